@@ -1,0 +1,58 @@
+"""``dualasm bench fk``: batched forward kinematics against a per-configuration pinocchio loop
+producing the same output (every link's world pose) on the same URDF."""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from ..errors import DualasmError
+from ..robot import Robot
+
+
+def pinocchio_fk(robot: Robot):
+    """A per-configuration pinocchio loop: ``q (n, dof)`` -> ``(n, n_links, 4, 4)``."""
+    try:
+        import pinocchio as pin
+    except ImportError:
+        raise DualasmError("pinocchio is needed for this benchmark: pip install 'dualasm[bench]'") from None
+    model = pin.buildModelFromUrdf(str(robot.config.urdf))
+    data = model.createData()
+    cols = [model.idx_qs[model.getJointId(j)] for j in robot.tree.joints]
+    frames = [model.getFrameId(link) for link in robot.links]
+
+    def fk(q: np.ndarray) -> np.ndarray:
+        full = robot.full_q(q)
+        qp = np.zeros((len(full), model.nq))
+        qp[:, cols] = full
+        out = np.empty((len(full), len(frames), 4, 4))
+        for k, qk in enumerate(qp):
+            pin.forwardKinematics(model, data, qk)
+            pin.updateFramePlacements(model, data)
+            for i, f in enumerate(frames):
+                out[k, i] = data.oMf[f].homogeneous
+        return out
+
+    return fk
+
+
+def _median_rate(fn, q: np.ndarray, runs: int) -> float:
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        fn(q)
+        times.append(time.perf_counter() - t)
+    return len(q) / statistics.median(times)
+
+
+def bench_fk(robot: Robot, n: int, runs: int, seed: int) -> dict[str, float]:
+    """Configurations/s (median over ``runs``) of ours and of the pinocchio loop, and their max deviation."""
+    q = robot.sample(n, np.random.default_rng(seed))
+    reference = pinocchio_fk(robot)
+    robot.fk(q[:2])  # compile once, outside the timing
+    ours_rate = _median_rate(robot.fk, q, runs)
+    pin_rate = _median_rate(reference, q, max(1, runs // 2))
+    error = float(np.abs(robot.fk(q) - reference(q)).max())
+    return {"ours": ours_rate, "pinocchio": pin_rate, "ratio": ours_rate / pin_rate, "max_error": error}

@@ -1,0 +1,10 @@
+"""Parts: meshes, convex pieces, mass properties; procedural builders; mesh import."""
+
+from ._builders import BUILDERS as BUILDERS
+from ._builders import build as build
+from ._part import DEFAULT_DENSITY as DEFAULT_DENSITY
+from ._part import Part as Part
+from ._part import decompose as decompose
+from ._part import load_mesh as load_mesh
+from ._stability import RestingFaces as RestingFaces
+from ._stability import resting_faces as resting_faces

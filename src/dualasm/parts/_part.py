@@ -1,0 +1,171 @@
+"""``Part``: a rigid part's mesh, convex pieces and mass properties, in its own frame."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from ..errors import DualasmError
+from ..geometry._se3 import Array
+from ._builders import build
+from ._stability import RestingFaces, resting_faces
+
+log = logging.getLogger(__name__)
+
+#: Default density [kg/m^3] (a printed plastic part, as in the paper's sets).
+DEFAULT_DENSITY = 1200.0
+MESH_SUFFIXES = (".stl", ".obj", ".ply")
+
+
+@dataclass(frozen=True, eq=False)
+class Part:
+    """A rigid part. All geometry is in the part's own frame, in metres."""
+
+    name: str
+    mesh: trimesh.Trimesh
+    """Watertight surface mesh (part frame) [m]."""
+    pieces: tuple[trimesh.Trimesh, ...]
+    """Convex pieces whose union is (or tightly covers) the mesh, for collision and physics."""
+    mass: float
+    """[kg]"""
+    com: Array = field(repr=False)
+    """Centre of mass ``(3,)`` [m], part frame."""
+    inertia: Array = field(repr=False)
+    """Inertia tensor about the centre of mass ``(3, 3)`` [kg m^2], part frame axes."""
+    source: str = ""
+    """Where the geometry came from: a file path or ``builder:NAME``."""
+
+    @classmethod
+    def from_trimesh(
+        cls,
+        name: str,
+        mesh: trimesh.Trimesh,
+        pieces: list[trimesh.Trimesh] | tuple[trimesh.Trimesh, ...],
+        *,
+        mass: float | None = None,
+        density: float = DEFAULT_DENSITY,
+        source: str = "",
+    ) -> Part:
+        """A part from a watertight mesh and its convex pieces; mass from density unless given."""
+        _check_watertight(mesh, source or name)
+        if density <= 0 or (mass is not None and mass <= 0):
+            raise DualasmError(
+                f"{name}: mass {mass} / density {density}: expected positive numbers (kg, kg/m^3)"
+            )
+        volume = float(mesh.volume)
+        mass = float(mass) if mass is not None else density * volume
+        inertia = np.asarray(mesh.moment_inertia, dtype=float) * (mass / volume)
+        return cls(
+            name=name,
+            mesh=mesh,
+            pieces=tuple(pieces),
+            mass=mass,
+            com=np.asarray(mesh.center_mass, dtype=float),
+            inertia=inertia,
+            source=source,
+        )
+
+    @classmethod
+    def from_mesh(
+        cls,
+        name: str,
+        path: str | Path,
+        *,
+        scale: float = 1.0,
+        mass: float | None = None,
+        density: float = DEFAULT_DENSITY,
+        decompose_threshold: float = 0.05,
+    ) -> Part:
+        """A part from an STL/OBJ/PLY file; ``scale`` converts file units to metres (0.001 for mm).
+
+        A convex mesh is its own single piece; otherwise it is decomposed with CoACD
+        (concavity threshold ``decompose_threshold``, relative to the part's size).
+        """
+        mesh = load_mesh(path, scale=scale)
+        pieces = [mesh] if mesh.is_convex else decompose(mesh, decompose_threshold)
+        return cls.from_trimesh(name, mesh, pieces, mass=mass, density=density, source=str(path))
+
+    @classmethod
+    def from_builder(
+        cls,
+        name: str,
+        builder: str,
+        params: Mapping[str, object] | None = None,
+        *,
+        mass: float | None = None,
+        density: float = DEFAULT_DENSITY,
+    ) -> Part:
+        """A part from a procedural builder (see ``BUILDERS``); it keeps the builder's convex pieces."""
+        mesh, pieces = build(builder, params)
+        return cls.from_trimesh(name, mesh, pieces, mass=mass, density=density, source=f"builder:{builder}")
+
+    @cached_property
+    def resting(self) -> RestingFaces:
+        """The faces this part can rest on, on a flat table."""
+        return resting_faces(self.mesh, self.com)
+
+    @property
+    def extents(self) -> Array:
+        """Axis-aligned size ``(3,)`` [m] in the part frame."""
+        return np.asarray(self.mesh.extents, dtype=float)
+
+    @property
+    def volume(self) -> float:
+        """[m^3]"""
+        return float(self.mesh.volume)
+
+
+def load_mesh(path: str | Path, *, scale: float = 1.0) -> trimesh.Trimesh:
+    """Read a mesh file as one ``Trimesh`` in metres."""
+    path = Path(path)
+    if path.suffix.lower() not in MESH_SUFFIXES:
+        raise DualasmError(
+            f"{path}: mesh format {path.suffix!r} is not supported; expected one of "
+            f"{', '.join(MESH_SUFFIXES)}"
+        )
+    if not path.is_file():
+        raise DualasmError(f"{path}: mesh file not found")
+    if not scale > 0:
+        raise DualasmError(f"{path}: mesh scale {scale}: expected a positive factor to metres")
+    try:
+        mesh = trimesh.load_mesh(path, process=True)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise DualasmError(f"{path}: could not read mesh ({exc})") from exc
+    if isinstance(mesh, trimesh.Scene):
+        mesh = mesh.to_mesh()
+    if len(mesh.faces) == 0:
+        raise DualasmError(f"{path}: mesh has no faces")
+    mesh.apply_scale(scale)
+    return mesh
+
+
+def decompose(mesh: trimesh.Trimesh, threshold: float = 0.05) -> list[trimesh.Trimesh]:
+    """Approximate convex decomposition with CoACD (seeded, so repeatable)."""
+    import coacd
+
+    coacd.set_log_level("error")
+    hulls = coacd.run_coacd(coacd.Mesh(mesh.vertices, mesh.faces), threshold=threshold, seed=0)
+    log.info("decomposed %d faces into %d convex pieces", len(mesh.faces), len(hulls))
+    return [trimesh.Trimesh(v, f).convex_hull for v, f in hulls]
+
+
+def _check_watertight(mesh: trimesh.Trimesh, where: str) -> None:
+    if mesh.is_watertight and mesh.volume > 0:
+        return
+    if not mesh.is_watertight:
+        open_edges = len(trimesh.grouping.group_rows(mesh.edges_sorted, require_count=1))
+        raise DualasmError(
+            f"{where}: mesh is not watertight ({open_edges} open edges); expected a closed "
+            "surface: repair it (e.g. trimesh.repair.fill_holes, or MeshLab's "
+            "'Close Holes') and export again"
+        )
+    raise DualasmError(
+        f"{where}: mesh encloses volume {mesh.volume:.3g} m^3; expected a positive volume "
+        "(are the face normals inverted? trimesh.repair.fix_inversion mends that)"
+    )

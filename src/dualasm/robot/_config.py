@@ -1,0 +1,142 @@
+"""The robot config (TOML): which URDF, the planned joints of each arm, flanges, tool-centre
+points, grippers, home configuration and the table."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from ..errors import DualasmError, did_you_mean
+from ..geometry._se3 import Array
+from ..task._schema import Reader
+
+ARMS = ("left", "right")
+
+
+@dataclass(frozen=True)
+class GripperConfig:
+    """A parallel-jaw gripper in the TCP frame: x = approach, y = closing axis, z = finger width."""
+
+    stroke: float
+    """Largest jaw opening [m]."""
+    palm_size: Array = field(repr=False)
+    """Palm box (x, y, z) [m]; it spans x from ``-finger_size[0]`` minus its depth, behind the fingers."""
+    finger_size: Array = field(repr=False)
+    """One finger box (x along approach, y thickness, z width) [m]; the finger tips reach the TCP."""
+    joints: tuple[str, ...] = ()
+    """URDF joints that open the jaws (each by half the width), if the URDF models them."""
+
+
+@dataclass(frozen=True)
+class ArmConfig:
+    name: str
+    joints: tuple[str, ...]
+    flange: str
+    T_flange_tcp: Array = field(repr=False)
+    home: Array = field(repr=False)
+    gripper: GripperConfig
+
+
+@dataclass(frozen=True)
+class TableConfig:
+    height: float
+    """Table top z in the world frame [m]."""
+    center: Array = field(repr=False)
+    """xy of the table top's centre [m]."""
+    size: Array = field(repr=False)
+    """x, y extent [m]."""
+    thickness: float
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    name: str
+    urdf: Path
+    waist: tuple[str, ...]
+    waist_home: Array = field(repr=False)
+    arms: dict[str, ArmConfig]
+    table: TableConfig
+    fixed: dict[str, float]
+    """Values of the URDF's other movable joints (head, fingers) [rad or m]; default 0."""
+    source: Path | None = None
+
+    @classmethod
+    def load(cls, name_or_path: str | Path) -> RobotConfig:
+        path = resolve_robot(name_or_path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise DualasmError(f"{path}: not valid TOML ({exc})") from exc
+        top = Reader(path, "", data)
+        top.check_keys({"name", "urdf", "waist", "arms", "table", "fixed"})
+        waist = top.sub("waist", {})
+        waist.check_keys({"joints", "home"})
+        w_joints = tuple(waist.get("joints", list, []))
+        arms_r = top.sub("arms")
+        arms_r.check_keys(set(ARMS))
+        arms = {side: _arm(arms_r.sub(side), side) for side in ARMS}
+        tr = top.sub("table")
+        tr.check_keys({"height", "center", "size", "thickness"})
+        table = TableConfig(
+            tr.get("height", float),
+            tr.vector("center", 2),
+            tr.vector("size", 2),
+            tr.number("thickness", 0.03, positive=True),
+        )
+        fixed_r = top.sub("fixed", {})
+        fixed = {k: fixed_r.get(k, float) for k in fixed_r.table}
+        return cls(
+            name=top.get("name", str, path.stem),
+            urdf=(path.parent / top.get("urdf", str)).resolve(),
+            waist=w_joints,
+            waist_home=waist.vector("home", len(w_joints), [0.0] * len(w_joints)),
+            arms=arms,
+            table=table,
+            fixed=fixed,
+            source=path,
+        )
+
+
+def _arm(r: Reader, side: str) -> ArmConfig:
+    r.check_keys({"joints", "flange", "tcp_xyz", "tcp_rpy", "home", "gripper"})
+    joints = r.get("joints", list)
+    if not joints or not all(isinstance(j, str) for j in joints):
+        raise r.error("joints", joints, "a non-empty array of URDF joint names")
+    from ..geometry import pose_from_xyz_rpy
+
+    g = r.sub("gripper")
+    g.check_keys({"stroke", "palm_size", "finger_size", "joints"})
+    gripper = GripperConfig(
+        g.number("stroke", positive=True),
+        g.vector("palm_size"),
+        g.vector("finger_size"),
+        tuple(g.get("joints", list, [])),
+    )
+    return ArmConfig(
+        name=side,
+        joints=tuple(joints),
+        flange=r.get("flange", str),
+        T_flange_tcp=pose_from_xyz_rpy(r.vector("tcp_xyz"), r.vector("tcp_rpy", default=[0.0, 0.0, 0.0])),
+        home=r.vector("home", len(joints)),
+        gripper=gripper,
+    )
+
+
+def builtin_robots() -> dict[str, Path]:
+    folder = resources.files("dualasm.robot") / "data"
+    return {Path(f.name).stem: Path(str(f)) for f in folder.iterdir() if f.name.endswith(".toml")}
+
+
+def resolve_robot(name_or_path: str | Path) -> Path:
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    robots = builtin_robots()
+    if str(name_or_path) in robots:
+        return robots[str(name_or_path)]
+    raise DualasmError(
+        f"robot {str(name_or_path)!r} is neither a robot config file nor a built-in robot; "
+        f"{did_you_mean(str(name_or_path), robots)}"
+    )

@@ -1,0 +1,68 @@
+"""Geometric validation of a task: settling onto the table, stable start poses, overlaps."""
+
+from __future__ import annotations
+
+import itertools
+import logging
+
+import numpy as np
+import trimesh
+
+from ..errors import DualasmError
+from ..geometry import matrix_to_rpy, tolerances
+from ..geometry._se3 import Array, axis_angle_to_matrix
+from ..parts import Part
+
+log = logging.getLogger(__name__)
+
+
+def settle(part: Part, T: Array, where: str) -> Array:
+    """Move a table-frame pose along z so the part's lowest point touches the table (z = 0)."""
+    z_low = float((part.mesh.vertices @ T[:3, :3].T + T[:3, 3])[:, 2].min())
+    if abs(z_low) > tolerances.SETTLE_REPORT:
+        log.warning("%s: settled onto the table by %.1f mm along z", where, -z_low * 1e3)
+    T = T.copy()
+    T[2, 3] -= z_low
+    return T
+
+
+def check_stable(part: Part, T: Array, where: str) -> None:
+    """A start pose must rest on one of the part's resting faces."""
+    down = T[:3, :3].T @ np.array([0.0, 0.0, -1.0])  # world down, in the part frame
+    normals = part.resting.normals
+    if len(normals) == 0:
+        raise DualasmError(f"{where}: part {part.name!r} has no stable resting face on a flat table")
+    angles = np.arccos(np.clip(normals @ down, -1.0, 1.0))
+    best = int(np.argmin(angles))
+    if angles[best] <= tolerances.STABLE_ANGLE:
+        return
+    # the smallest rotation of the start pose that brings the nearest resting face down
+    n_world = T[:3, :3] @ normals[best]
+    axis = np.cross(n_world, [0.0, 0.0, -1.0])
+    norm = np.linalg.norm(axis)
+    axis = axis / norm if norm > 1e-12 else np.array([1.0, 0.0, 0.0])
+    R = axis_angle_to_matrix(axis, angles[best]) @ T[:3, :3]
+    rpy = (np.round(np.degrees(matrix_to_rpy(R)), 1) + 0.0).tolist()  # + 0.0: no -0.0
+    raise DualasmError(
+        f"{where}: part {part.name!r} would not rest in this pose (its nearest resting face is "
+        f"{np.degrees(angles[best]):.1f} deg away); expected a stable resting pose, "
+        f"e.g. the nearest stable placement rpy_deg = {rpy}"
+    )
+
+
+def check_no_overlap(parts: list[Part], poses: list[Array], where: str, what: str) -> None:
+    """No two parts at ``poses`` intersect by more than ``tolerances.OVERLAP_VOLUME``."""
+    meshes = [p.mesh.copy().apply_transform(T) for p, T in zip(parts, poses, strict=True)]
+    for i, j in itertools.combinations(range(len(parts)), 2):
+        lo = np.maximum(meshes[i].bounds[0], meshes[j].bounds[0])
+        hi = np.minimum(meshes[i].bounds[1], meshes[j].bounds[1])
+        if np.any(hi - lo <= 0):
+            continue
+        inter = trimesh.boolean.intersection([meshes[i], meshes[j]], engine="manifold")
+        with np.errstate(invalid="ignore"):  # touching parts leave a degenerate intersection
+            volume = float(inter.volume) if len(inter.faces) else 0.0
+        if volume > tolerances.OVERLAP_VOLUME:
+            raise DualasmError(
+                f"{where}: parts {parts[i].name!r} and {parts[j].name!r} overlap {what} by "
+                f"{volume * 1e9:.1f} mm^3; expected them apart (touching is fine)"
+            )

@@ -1,0 +1,159 @@
+"""Loading a task file (TOML, DESIGN §5) into a validated ``Task``."""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DualasmError, did_you_mean
+from ..geometry import tolerances
+from ..parts import DEFAULT_DENSITY, Part
+from ._checks import check_no_overlap, check_stable, settle
+from ._model import ARMS, Step, Task, TaskPart
+from ._schema import Reader
+
+TOP_KEYS = {"name", "robot", "description", "holding_arm", "gravity", "parts", "steps"}
+PART_KEYS = {"name", "mesh", "mesh_scale", "builder", "params", "mass", "density", "start"}
+STEP_KEYS = {"part", "pose", "removal", "insert_distance", "threshold_deg"}
+DEFAULT_INSERT_DISTANCE = 0.04
+
+
+def builtin_tasks() -> dict[str, Path]:
+    """Built-in task names and their files."""
+    folder = resources.files("dualasm.task") / "builtin"
+    return {Path(f.name).stem: Path(str(f)) for f in folder.iterdir() if f.name.endswith(".toml")}
+
+
+def resolve_task(name_or_path: str | Path) -> Path:
+    """A task file path from a built-in name or a path."""
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    builtins = builtin_tasks()
+    if str(name_or_path) in builtins:
+        return builtins[str(name_or_path)]
+    if path.suffix == ".toml" or "/" in str(name_or_path):
+        raise DualasmError(f"{path}: task file not found")
+    raise DualasmError(
+        f"{name_or_path!r} is neither a task file nor a built-in task; "
+        f"{did_you_mean(str(name_or_path), builtins)}"
+    )
+
+
+def load_task(name_or_path: str | Path) -> Task:
+    """Read and validate a task file (or a built-in task by name)."""
+    path = resolve_task(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise DualasmError(f"{path}: not valid TOML ({exc})") from exc
+    return parse_task(data, path)
+
+
+def parse_task(data: dict, path: Path) -> Task:
+    """Validate parsed TOML ``data`` read from ``path`` (relative mesh paths resolve against it)."""
+    top = Reader(path, "", data)
+    top.check_keys(TOP_KEYS)
+    gravity = top.sub("gravity", {})
+    gravity.check_keys({"threshold_deg"})
+    threshold = gravity.number("threshold_deg", 90.0, lo=0.0, hi=180.0)
+    holding = top.get("holding_arm", str, None)
+    if holding is not None and holding not in ARMS:
+        raise top.error("holding_arm", holding, "'left' or 'right'")
+
+    parts = _parse_parts(top, path.parent)
+    steps = _parse_steps(top, [p.name for p in parts], threshold)
+    by_name = {p.name: p.part for p in parts}
+    check_no_overlap(
+        [by_name[parts[0].name]] + [by_name[s.part] for s in steps],
+        [np.eye(4)] + [s.T_asm_part for s in steps],
+        f"{path}: steps",
+        "at their assembled poses",
+    )
+    check_no_overlap(
+        [p.part for p in parts],
+        [p.T_table_start for p in parts],
+        f"{path}: parts[].start",
+        "at their start poses",
+    )
+    return Task(
+        name=top.get("name", str, path.stem),
+        description=top.get("description", str, ""),
+        robot=top.get("robot", str, "nextage"),
+        parts=tuple(parts),
+        steps=tuple(steps),
+        threshold_deg=threshold,
+        holding_arm=holding,
+        source=path,
+    )
+
+
+def _parse_parts(top: Reader, folder: Path) -> list[TaskPart]:
+    rows = top.items("parts")
+    if len(rows) < 2:
+        raise top.error("parts", f"{len(rows)} part(s)", "at least two [[parts]] tables")
+    out: list[TaskPart] = []
+    for r in rows:
+        r.check_keys(PART_KEYS)
+        name = r.get("name", str)
+        if any(p.name == name for p in out):
+            raise r.error("name", name, "a name no other part has (names must be unique)")
+        mass = r.number("mass", positive=True)
+        density = r.number("density", DEFAULT_DENSITY, positive=True)
+        if ("mesh" in r.table) == ("builder" in r.table):
+            raise r.error("mesh", r.table.get("mesh"), "exactly one of mesh = FILE or builder = NAME")
+        try:
+            if "mesh" in r.table:
+                mesh_file = (folder / r.get("mesh", str)).resolve()
+                scale = r.number("mesh_scale", 1.0, positive=True)
+                part = Part.from_mesh(name, mesh_file, scale=scale, mass=mass, density=density)
+                entry = {"mesh_file": mesh_file, "mesh_scale": scale}
+            else:
+                builder = r.get("builder", str)
+                params = r.get("params", dict, {})
+                part = Part.from_builder(name, builder, params, mass=mass, density=density)
+                entry = {"builder": builder, "params": params}
+        except DualasmError as exc:
+            key = "mesh" if "mesh" in r.table else "builder"
+            raise DualasmError(f"{top.file}: {r.path(key)}: {exc}") from None
+        T = settle(part, r.pose("start"), f"{top.file}: {r.path('start')}")
+        check_stable(part, T, f"{top.file}: {r.path('start')}")
+        out.append(TaskPart(part=part, T_table_start=T, **entry))
+    return out
+
+
+def _parse_steps(top: Reader, names: list[str], threshold: float) -> list[Step]:
+    rows = top.items("steps")
+    steps: list[Step] = []
+    for i, r in enumerate(rows, start=1):
+        r.check_keys(STEP_KEYS)
+        part = r.get("part", str)
+        if part not in names:
+            raise DualasmError(
+                f"{top.file}: {r.path('part')}: unknown part {part!r}; {did_you_mean(part, names)}"
+            )
+        if part == names[0]:
+            raise r.error("part", part, f"a part other than the base {names[0]!r} (the first listed part)")
+        if any(s.part == part for s in steps):
+            raise r.error("part", part, "each part added by one step only")
+        removal = r.vector("removal")
+        norm = float(np.linalg.norm(removal))
+        if not np.isfinite(norm) or norm < tolerances.MIN_VECTOR_NORM:
+            raise r.error("removal", removal.tolist(), "a non-zero direction (it is normalised)")
+        steps.append(
+            Step(
+                index=i,
+                part=part,
+                T_asm_part=r.pose("pose"),
+                removal=removal / norm,
+                insert_distance=r.number("insert_distance", DEFAULT_INSERT_DISTANCE, positive=True),
+                threshold_deg=r.number("threshold_deg", threshold, lo=0.0, hi=180.0),
+            )
+        )
+    missing = [n for n in names[1:] if not any(s.part == n for s in steps)]
+    if missing:
+        raise top.error("steps", f"no step adding {missing}", "one [[steps]] table per part after the base")
+    return steps

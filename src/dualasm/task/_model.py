@@ -1,0 +1,90 @@
+"""The task: parts with their start poses, and the assembly steps."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..geometry._se3 import Array
+from ..parts import Part
+
+ARMS = ("left", "right")
+
+
+@dataclass(frozen=True, eq=False)
+class TaskPart:
+    """A part of the task and where it starts."""
+
+    part: Part
+    T_table_start: Array = field(repr=False)
+    """Settled start pose ``(4, 4)`` in the table frame (z = 0 is the table top) [m]."""
+    mesh_file: Path | None = None
+    """The mesh file it was read from (``None`` for a procedural part)."""
+    mesh_scale: float = 1.0
+    builder: str | None = None
+    params: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.part.name
+
+
+@dataclass(frozen=True, eq=False)
+class Step:
+    """One assembly step: ``part`` joins the sub-assembly of all parts before it."""
+
+    index: int
+    """1-based."""
+    part: str
+    T_asm_part: Array = field(repr=False)
+    """Assembled pose ``(4, 4)`` in the assembly frame (the first part's frame) [m]."""
+    removal: Array
+    """Unit removal direction ``(3,)``, assembly frame."""
+    insert_distance: float
+    """Length of the straight insertion along ``-removal`` [m]."""
+    threshold_deg: float
+    """Gravity keeps the part seated while angle(R_world_asm · removal, g) exceeds this [deg]."""
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    """A validated assembly task (see DESIGN §5)."""
+
+    name: str
+    description: str
+    robot: str
+    """Built-in robot id or a path to a robot config."""
+    parts: tuple[TaskPart, ...]
+    """In file order; the first is the base of the assembly (its frame is the assembly frame)."""
+    steps: tuple[Step, ...]
+    threshold_deg: float
+    holding_arm: str | None = None
+    """``"left"``/``"right"`` when the task fixes which arm holds the sub-assembly."""
+    source: Path | None = None
+
+    def part(self, name: str) -> TaskPart:
+        for p in self.parts:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    @property
+    def base(self) -> TaskPart:
+        return self.parts[0]
+
+    def T_asm_part(self, name: str) -> Array:
+        """Assembled pose of any part (identity for the base)."""
+        for s in self.steps:
+            if s.part == name:
+                return s.T_asm_part
+        if name == self.base.name:
+            return np.eye(4)
+        raise KeyError(name)
+
+    def T_world_start(self, name: str, table_height: float) -> Array:
+        """Start pose in the world frame, for a table top at ``table_height`` [m]."""
+        T = self.part(name).T_table_start.copy()
+        T[2, 3] += table_height
+        return T

@@ -1,0 +1,105 @@
+"""Every malformed task file is a DualasmError naming the file and the key."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from dualasm import DualasmError
+from dualasm.task import load_task
+
+BAD = {
+    "missing mesh": (('builder = "block"', 'mesh = "nope.stl"'), r"parts\[1\]\.mesh.*not found"),
+    "unknown step part": (('part = "block"', 'part = "blok"'), r"steps\[0\]\.part.*did you mean 'block'"),
+    "duplicate name": (('name = "block"', 'name = "plate"'), r"parts\[1\]\.name.*unique"),
+    "zero removal": (
+        ("removal = [0.0, 0.0, 1.0]", "removal = [0.0, 0.0, 0.0]"),
+        r"steps\[0\]\.removal.*non-zero",
+    ),
+    "assembled overlap": (
+        ("xyz = [0.0, 0.0, 0.012]", "xyz = [0.0, 0.0, 0.0]"),
+        r"steps.*'plate' and 'block' overlap",
+    ),
+    "unstable start": (
+        ("rpy_deg = [0, 0, 0]", "rpy_deg = [30, 0, 0]"),
+        r"parts\[1\]\.start.*would not rest.*nearest stable placement rpy_deg = \[0\.0, 0\.0, 0\.0\]",
+    ),
+    "overlapping starts": (
+        ("xyz = [0.30, -0.15, 0.0]", "xyz = [0.31, 0.17, 0.0]"),
+        r"start.*'plate' and 'block' overlap",
+    ),
+    "wrong type vector": (
+        ("removal = [0.0, 0.0, 1.0]", 'removal = "up"'),
+        r"steps\[0\]\.removal: found 'up'; expected an array",
+    ),
+    "wrong type number": (
+        ('builder = "block"', 'builder = "block"\nmass = "heavy"'),
+        r"parts\[1\]\.mass: found 'heavy'; expected a number",
+    ),
+    "unknown key": (("removal =", "remvoal ="), r"steps\[0\]\.remvoal: unknown key; did you mean 'removal'"),
+    "unknown top key": (
+        ('robot = "nextage"', 'robots = "nextage"'),
+        r"robots: unknown key; did you mean 'robot'",
+    ),
+    "unknown builder": (
+        ('builder = "block"', 'builder = "blok"'),
+        r"parts\[1\]\.builder.*did you mean 'block'",
+    ),
+    "negative insert": (
+        ("removal = [0.0, 0.0, 1.0]", "removal = [0.0, 0.0, 1.0]\ninsert_distance = -0.1"),
+        r"insert_distance: found -0.1; expected a positive number",
+    ),
+    "threshold out of range": (
+        ("removal = [0.0, 0.0, 1.0]", "removal = [0.0, 0.0, 1.0]\nthreshold_deg = 200"),
+        r"threshold_deg: found 200.0; expected a number in \[0.0, 180.0\]",
+    ),
+    "base as step": (('part = "block"', 'part = "plate"'), r"steps\[0\]\.part.*other than the base"),
+}
+
+
+@pytest.mark.parametrize("case", BAD)
+def test_bad_task_is_a_clear_error(case, write_task):
+    replacement, pattern = BAD[case]
+    path = write_task(replacement)
+    with pytest.raises(DualasmError, match=pattern) as info:
+        load_task(path)
+    assert str(path) in str(info.value)
+
+
+def test_the_minimal_task_is_valid(write_task):
+    task = load_task(write_task())
+    assert [p.name for p in task.parts] == ["plate", "block"]
+
+
+def test_non_watertight_mesh(write_task, tmp_path):
+    box = trimesh.creation.box((0.03, 0.03, 0.03))
+    box.update_faces(np.arange(len(box.faces)) > 1)
+    box.export(tmp_path / "open.stl")
+    path = write_task(('builder = "block"', 'mesh = "open.stl"'))
+    with pytest.raises(DualasmError, match=r"parts\[1\]\.mesh.*not watertight.*repair"):
+        load_task(path)
+
+
+def test_mesh_part_in_millimetres(write_task, tmp_path):
+    trimesh.creation.box((30.0, 30.0, 30.0)).export(tmp_path / "cube_mm.stl")
+    path = write_task(
+        ('builder = "block"', 'mesh = "cube_mm.stl"\nmesh_scale = 0.001'),
+        ("xyz = [0.0, 0.0, 0.012]", "xyz = [0.0, 0.0, 0.027]"),
+    )
+    block = load_task(path).part("block")
+    assert np.isclose(block.part.volume, 0.03**3)
+    # the box is centred on its origin: settling lifts it by half its height
+    assert np.isclose(block.T_table_start[2, 3], 0.015)
+
+
+def test_missing_step_for_a_part(write_task):
+    text_without_steps = write_task().read_text().split("[[steps]]")[0]
+    path = write_task(text=text_without_steps)
+    with pytest.raises(DualasmError, match=r"steps.*no step adding \['block'\]"):
+        load_task(path)
+
+
+def test_not_toml_and_unknown_task(write_task):
+    with pytest.raises(DualasmError, match="not valid TOML"):
+        load_task(write_task(text="name = [unclosed"))
+    with pytest.raises(DualasmError, match="did you mean 'rings'"):
+        load_task("ring")
