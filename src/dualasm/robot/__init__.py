@@ -1,10 +1,14 @@
 """Robots: a standard URDF plus a robot config; batched forward kinematics."""
 
+from ._chain import ArmChain as ArmChain
 from ._config import ARMS as ARMS
 from ._config import ArmConfig as ArmConfig
 from ._config import GripperConfig as GripperConfig
 from ._config import RobotConfig as RobotConfig
 from ._config import TableConfig as TableConfig
 from ._config import builtin_robots as builtin_robots
+from ._ik import IkConfig as IkConfig
+from ._ik import IkResult as IkResult
+from ._ik import solve_ik as solve_ik
 from ._kinematics import KinematicTree as KinematicTree
 from ._robot import Robot as Robot

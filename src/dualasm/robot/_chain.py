@@ -1,0 +1,127 @@
+"""One arm's kinematic chain, root to flange, and its pose and Jacobian for given joint values."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from ..geometry._se3 import Array
+from ._robot import Robot
+
+
+@dataclass(frozen=True, eq=False)
+class ArmChain:
+    """The links from the root to an arm's flange. Joints on the path that are not the arm's
+    (the waist, say) keep the value they have in a given full configuration."""
+
+    side: str
+    columns: np.ndarray = field(repr=False)
+    """``(dof,)`` the arm's joints' columns in the robot's planned vector."""
+    origin: Array = field(repr=False)
+    axis: Array = field(repr=False)
+    kind: np.ndarray = field(repr=False)
+    full_col: np.ndarray = field(repr=False)
+    """``(n_chain,)`` column of the link's joint in the URDF's full vector (-1 for fixed)."""
+    var: np.ndarray = field(repr=False)
+    """``(n_chain,)`` index into the arm's joints for the link's joint (-1 if not an arm joint)."""
+    T_flange_tcp: Array = field(repr=False)
+    lower: Array = field(repr=False)
+    upper: Array = field(repr=False)
+
+    @classmethod
+    def from_robot(cls, robot: Robot, side: str) -> ArmChain:
+        tree = robot.tree
+        path = [robot.flange_index[side]]
+        while tree.parent[path[-1]] >= 0:
+            path.append(int(tree.parent[path[-1]]))
+        path = np.array(path[::-1][1:])  # the root's pose is the world origin
+        columns = robot.arm_columns[side]
+        arm_full = robot.to_full[columns]
+        qi = tree.q_index[path]
+        var = np.array([int(np.flatnonzero(arm_full == c)[0]) if c in arm_full else -1 for c in qi])
+        if tree.q_scale[path][var >= 0].tolist() != [1.0] * int((var >= 0).sum()):
+            raise ValueError("mimic joints inside an arm chain are not supported")
+        return cls(
+            side=side,
+            columns=columns,
+            origin=tree.origin[path].copy(),
+            axis=tree.axis[path].copy(),
+            kind=tree.kind[path].copy(),
+            full_col=qi.copy(),
+            var=var,
+            T_flange_tcp=robot.arm(side).T_flange_tcp,
+            lower=robot.lower[columns],
+            upper=robot.upper[columns],
+        )
+
+    @property
+    def dof(self) -> int:
+        return len(self.columns)
+
+
+@numba.njit(cache=True, inline="always")
+def _compose(A, B, out):  # pragma: no cover
+    """out = A @ B for rigid 4x4 transforms (the last row is taken as 0 0 0 1)."""
+    for r in range(3):
+        a0, a1, a2, a3 = A[r, 0], A[r, 1], A[r, 2], A[r, 3]
+        for c in range(4):
+            out[r, c] = a0 * B[0, c] + a1 * B[1, c] + a2 * B[2, c]
+        out[r, 3] += a3
+    out[3, 0] = 0.0
+    out[3, 1] = 0.0
+    out[3, 2] = 0.0
+    out[3, 3] = 1.0
+
+
+@numba.njit(cache=True)
+def chain_tcp_jacobian(
+    qa, qfull, origin, axis, kind, full_col, var, T_flange_tcp, T, J, work
+):  # pragma: no cover
+    """TCP pose ``T (4, 4)`` and world-frame geometric Jacobian ``J (6, dof)`` (rows: linear, angular)
+    of a chain at arm values ``qa`` (other joints from ``qfull``); ``work`` is ``(3, 4, 4)`` scratch."""
+    dof = qa.shape[0]
+    W, local, tmp = work[0], work[1], work[2]
+    W[:, :] = 0.0
+    for i in range(4):
+        W[i, i] = 1.0
+    for i in range(origin.shape[0]):
+        local[:, :] = origin[i]
+        if kind[i] != 0:
+            v = qa[var[i]] if var[i] >= 0 else qfull[full_col[i]]
+            ax, ay, az = axis[i, 0], axis[i, 1], axis[i, 2]
+            if kind[i] == 1:
+                c, s = np.cos(v), np.sin(v)
+                t = 1.0 - c
+                m00, m01, m02 = t * ax * ax + c, t * ax * ay - s * az, t * ax * az + s * ay
+                m10, m11, m12 = t * ax * ay + s * az, t * ay * ay + c, t * ay * az - s * ax
+                m20, m21, m22 = t * ax * az - s * ay, t * ay * az + s * ax, t * az * az + c
+                for r in range(3):
+                    o0, o1, o2 = origin[i, r, 0], origin[i, r, 1], origin[i, r, 2]
+                    local[r, 0] = o0 * m00 + o1 * m10 + o2 * m20
+                    local[r, 1] = o0 * m01 + o1 * m11 + o2 * m21
+                    local[r, 2] = o0 * m02 + o1 * m12 + o2 * m22
+            else:
+                for r in range(3):
+                    local[r, 3] += v * (origin[i, r, 0] * ax + origin[i, r, 1] * ay + origin[i, r, 2] * az)
+        _compose(W, local, tmp)
+        W[:, :] = tmp
+        k = var[i]
+        if k >= 0:  # column k: the joint axis in the world frame (position filled in below)
+            for r in range(3):
+                J[3 + r, k] = W[r, 0] * ax + W[r, 1] * ay + W[r, 2] * az
+                J[r, k] = W[r, 3]  # the joint's position, for now
+            if kind[i] == 2:
+                J[0, k] = np.nan  # marks a prismatic column
+    _compose(W, T_flange_tcp, T)
+    for k in range(dof):
+        zx, zy, zz = J[3, k], J[4, k], J[5, k]
+        if np.isnan(J[0, k]):
+            J[0, k], J[1, k], J[2, k] = zx, zy, zz
+            J[3, k], J[4, k], J[5, k] = 0.0, 0.0, 0.0
+            continue
+        rx, ry, rz = T[0, 3] - J[0, k], T[1, 3] - J[1, k], T[2, 3] - J[2, k]
+        J[0, k] = zy * rz - zz * ry
+        J[1, k] = zz * rx - zx * rz
+        J[2, k] = zx * ry - zy * rx

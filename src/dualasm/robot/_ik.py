@@ -1,0 +1,271 @@
+"""Batched inverse kinematics: damped least squares (Levenberg-Marquardt with error-dependent
+damping) within joint limits, random restarts, all targets solved in one compiled call."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from ..errors import DualasmError
+from ..geometry._se3 import Array, rotation_angle
+from ._chain import ArmChain, chain_tcp_jacobian
+from ._robot import Robot
+
+
+@dataclass(frozen=True)
+class IkConfig:
+    pos_tol: float = 1e-3
+    """Position tolerance [m]."""
+    rot_tol: float = 0.01
+    """Orientation tolerance [rad]."""
+    max_iter: int = 30
+    """Iterations per attempt."""
+    restarts: int = 60
+    """Random restarts after the seeded attempt fails."""
+    limit_margin: float = 0.0
+    """Solutions stay this far inside the joint limits [rad or m]."""
+    rot_weight: float = 0.2
+    """Metres of position error worth one radian of orientation error."""
+    max_step: float = 0.4
+    """Largest joint change per iteration [rad]."""
+    null_gain: float = 0.05
+    """Pull towards the seed in the null space (redundant arms)."""
+    best_of: int = 1
+    """Collect this many solutions and keep the one nearest the seed (continuity along paths)."""
+
+
+@dataclass(frozen=True, eq=False)
+class IkResult:
+    """Solutions for n targets of one arm."""
+
+    success: np.ndarray
+    """``(n,) bool``: within both tolerances (re-checked by forward kinematics)."""
+    q: Array = field(repr=False)
+    """``(n, robot.dof)`` full planned configurations: the seed with the arm's joints solved."""
+    pos_err: Array = field(repr=False)
+    """``(n,)`` [m]"""
+    rot_err: Array = field(repr=False)
+    """``(n,)`` [rad]"""
+    attempts: np.ndarray = field(repr=False)
+    """``(n,)`` attempts used (1 = solved from the seed)."""
+
+    @property
+    def rate(self) -> float:
+        return float(self.success.mean()) if len(self.success) else 0.0
+
+
+def solve_ik(
+    robot: Robot,
+    side: str,
+    T_world_tcp: Array,
+    *,
+    rng: np.random.Generator,
+    seed: Array | None = None,
+    config: IkConfig = IkConfig(),
+    chain: ArmChain | None = None,
+) -> IkResult:
+    """Solve ``T_world_tcp (n, 4, 4)`` for one arm. ``seed`` is a planned configuration ``(dof,)``
+    or one per target ``(n, dof)`` (default: home); joints other than the arm's keep its values."""
+    T = np.ascontiguousarray(np.asarray(T_world_tcp, dtype=float).reshape(-1, 4, 4))
+    n = len(T)
+    chain = chain or ArmChain.from_robot(robot, side)
+    seed = robot.home if seed is None else np.asarray(seed, dtype=float)
+    seeds = np.ascontiguousarray(np.broadcast_to(seed, (n, robot.dof)), dtype=float)
+    lo = chain.lower + config.limit_margin
+    hi = chain.upper - config.limit_margin
+    if np.any(lo > hi):
+        raise DualasmError(f"ik: limit_margin {config.limit_margin} leaves no range for some joint")
+    qa0 = np.clip(seeds[:, chain.columns], lo, hi)
+    restarts = rng.uniform(lo, hi, size=(n, config.restarts, chain.dof))
+    qa = np.empty((n, chain.dof))
+    attempts = np.zeros(n, dtype=np.int64)
+    _ik_kernel(
+        T,
+        qa0,
+        robot.full_q(seeds),
+        restarts,
+        chain.origin,
+        chain.axis,
+        chain.kind,
+        chain.full_col,
+        chain.var,
+        chain.T_flange_tcp,
+        lo,
+        hi,
+        config.pos_tol,
+        config.rot_tol,
+        config.max_iter,
+        config.rot_weight,
+        config.max_step,
+        config.null_gain,
+        config.best_of,
+        qa,
+        attempts,
+    )
+    q = seeds.copy()
+    q[:, chain.columns] = qa
+    reached = robot.tcp(q, side)
+    pos_err = np.linalg.norm(reached[:, :3, 3] - T[:, :3, 3], axis=1)
+    rot_err = rotation_angle(reached[:, :3, :3], T[:, :3, :3])
+    success = (pos_err <= config.pos_tol) & (rot_err <= config.rot_tol)
+    return IkResult(success, q, pos_err, rot_err, attempts)
+
+
+@numba.njit(cache=True)
+def _error(T_target, T, w, e):  # pragma: no cover
+    """Weighted world-frame pose error: position, then w * log(R_target R^T)."""
+    R = np.empty((3, 3))
+    for i in range(3):
+        e[i] = T_target[i, 3] - T[i, 3]
+        for j in range(3):
+            R[i, j] = T_target[i, 0] * T[j, 0] + T_target[i, 1] * T[j, 1] + T_target[i, 2] * T[j, 2]
+    c = min(1.0, max(-1.0, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0))
+    angle = np.arccos(c)
+    vx, vy, vz = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
+    if angle < 1e-6:
+        k = 0.5
+    elif angle > np.pi - 1e-4:  # near pi: the axis from the diagonal
+        ax = np.sqrt(max(0.0, (R[0, 0] + 1.0) / 2.0))
+        ay = np.sqrt(max(0.0, (R[1, 1] + 1.0) / 2.0))
+        az = np.sqrt(max(0.0, (R[2, 2] + 1.0) / 2.0))
+        if R[0, 1] < 0:
+            ay = -ay
+        if R[0, 2] < 0:
+            az = -az
+        e[3], e[4], e[5] = w * angle * ax, w * angle * ay, w * angle * az
+        return
+    else:
+        k = angle / (2.0 * np.sin(angle))
+    e[3], e[4], e[5] = w * k * vx, w * k * vy, w * k * vz
+
+
+@numba.njit(cache=True)
+def _solve_spd(A, b, x):  # pragma: no cover
+    """Solve the symmetric positive definite system ``A x = b`` in place (Cholesky; A is overwritten)."""
+    n = b.shape[0]
+    for j in range(n):
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        d = np.sqrt(d)
+        A[j, j] = d
+        for i in range(j + 1, n):
+            v = A[i, j]
+            for k in range(j):
+                v -= A[i, k] * A[j, k]
+            A[i, j] = v / d
+    for i in range(n):
+        v = b[i]
+        for k in range(i):
+            v -= A[i, k] * x[k]
+        x[i] = v / A[i, i]
+    for i in range(n - 1, -1, -1):
+        v = x[i]
+        for k in range(i + 1, n):
+            v -= A[k, i] * x[k]
+        x[i] = v / A[i, i]
+
+
+@numba.njit(cache=True)
+def _dls_step(J, e, lam, A, y, dq):  # pragma: no cover
+    """dq = J^T (J J^T + lam I)^-1 e."""
+    dof = J.shape[1]
+    for i in range(6):
+        for j in range(i + 1):
+            v = 0.0
+            for k in range(dof):
+                v += J[i, k] * J[j, k]
+            A[i, j] = v
+            A[j, i] = v
+        A[i, i] += lam
+    _solve_spd(A, e, y)
+    for k in range(dof):
+        v = 0.0
+        for i in range(6):
+            v += J[i, k] * y[i]
+        dq[k] = v
+
+
+@numba.njit(parallel=True, cache=True)
+def _ik_kernel(
+    targets,
+    qa0,
+    qfull,
+    restarts,
+    origin,
+    axis,
+    kind,
+    full_col,
+    var,
+    T_flange_tcp,  # pragma: no cover
+    lo,
+    hi,
+    pos_tol,
+    rot_tol,
+    max_iter,
+    w,
+    max_step,
+    null_gain,
+    best_of,
+    out,
+    attempts,
+):
+    n, dof = qa0.shape
+    for b in numba.prange(n):
+        T = np.empty((4, 4))
+        J = np.empty((6, dof))
+        work = np.empty((3, 4, 4))
+        A = np.empty((6, 6))
+        e, y, Jp = np.empty(6), np.empty(6), np.empty(6)
+        dq, dq2, pull, q = np.empty(dof), np.empty(dof), np.empty(dof), np.empty(dof)
+        best = qa0[b].copy()
+        best_dist = np.inf
+        found = 0
+        for attempt in range(restarts.shape[1] + 1):
+            q[:] = qa0[b] if attempt == 0 else restarts[b, attempt - 1]
+            converged = False
+            for _ in range(max_iter):
+                chain_tcp_jacobian(q, qfull[b], origin, axis, kind, full_col, var, T_flange_tcp, T, J, work)
+                _error(targets[b], T, w, e)
+                perr = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
+                rerr = np.sqrt(e[3] ** 2 + e[4] ** 2 + e[5] ** 2) / w
+                if perr < 0.5 * pos_tol and rerr < 0.5 * rot_tol:
+                    converged = True
+                    break
+                for k in range(dof):
+                    J[3, k] *= w
+                    J[4, k] *= w
+                    J[5, k] *= w
+                lam = (e @ e) + 1e-6
+                _dls_step(J, e, lam, A, y, dq)
+                if null_gain > 0.0 and dof > 6:  # pull towards the seed without moving the tool
+                    for k in range(dof):
+                        pull[k] = null_gain * (qa0[b, k] - q[k])
+                    for i in range(6):
+                        v = 0.0
+                        for k in range(dof):
+                            v += J[i, k] * pull[k]
+                        Jp[i] = v
+                    _dls_step(J, Jp, lam, A, y, dq2)
+                    for k in range(dof):
+                        dq[k] += pull[k] - dq2[k]
+                step = np.max(np.abs(dq))
+                scale = max_step / step if step > max_step else 1.0
+                for k in range(dof):
+                    q[k] = min(max(q[k] + scale * dq[k], lo[k]), hi[k])
+            if not converged:
+                continue
+            dist = np.sum((q - qa0[b]) ** 2)
+            if dist < best_dist:
+                best_dist = dist
+                best[:] = q
+            found += 1
+            attempts[b] = attempt + 1
+            if found >= best_of:
+                break
+        if found == 0:
+            attempts[b] = restarts.shape[1] + 1
+            best[:] = q
+        out[b] = best

@@ -1,0 +1,97 @@
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dualasm import DualasmError
+from dualasm.robot import ARMS, IkConfig, Robot, solve_ik
+
+
+@pytest.fixture(scope="module")
+def baxter(tmp_path_factory) -> Robot:
+    """The 7-DoF Baxter URDF of the example-robot-data package, loaded without edits."""
+    urdf = metadata.distribution("example-robot-data").locate_file(
+        "cmeel.prefix/share/example-robot-data/robots/baxter_description/urdf/baxter.urdf"
+    )
+    text = (Path(__file__).parent / "baxter.toml").read_text().replace('urdf = "URDF"', f'urdf = "{urdf}"')
+    path = tmp_path_factory.mktemp("baxter") / "baxter.toml"
+    path.write_text(text)
+    return Robot.load(path)
+
+
+def _reachable_targets(robot, side, n, rng):
+    q = np.tile(robot.home, (n, 1))
+    cols = robot.arm_columns[side]
+    q[:, cols] = rng.uniform(robot.lower[cols], robot.upper[cols], (n, len(cols)))
+    return q, robot.tcp(q, side)
+
+
+def _check(robot, side, res, T, config):
+    # every success re-checked by forward kinematics, within limits, other joints untouched
+    reached = robot.tcp(res.q[res.success], side)
+    assert np.linalg.norm(reached[:, :3, 3] - T[res.success, :3, 3], axis=1).max() <= config.pos_tol
+    dR = np.einsum("nji,njk->nik", reached[:, :3, :3], T[res.success, :3, :3])
+    angle = np.arccos(np.clip((np.trace(dR, axis1=1, axis2=2) - 1) / 2, -1, 1))
+    assert angle.max() <= config.rot_tol
+    assert np.all(res.q >= robot.lower - 1e-12) and np.all(res.q <= robot.upper + 1e-12)
+    others = np.setdiff1d(np.arange(robot.dof), robot.arm_columns[side])
+    assert np.allclose(res.q[:, others], robot.home[others])
+
+
+@pytest.mark.parametrize("side", ARMS)
+def test_ik_solves_reachable_targets_nextage(nextage, rng, side):
+    _, T = _reachable_targets(nextage, side, 1000, rng)
+    config = IkConfig()
+    res = solve_ik(nextage, side, T, rng=rng, config=config)
+    assert res.rate >= 0.995
+    _check(nextage, side, res, T, config)
+
+
+@pytest.mark.parametrize("side", ARMS)
+def test_ik_solves_reachable_targets_7dof(baxter, rng, side):
+    assert len(baxter.arm_columns[side]) == 7
+    _, T = _reachable_targets(baxter, side, 1000, rng)
+    res = solve_ik(baxter, side, T, rng=rng)
+    assert res.rate >= 0.995
+    _check(baxter, side, res, T, IkConfig())
+
+
+@pytest.mark.parametrize("robot_name", ["nextage", "baxter"])
+def test_seeded_ik_stays_near_the_seed(robot_name, nextage, baxter, rng):
+    robot = {"nextage": nextage, "baxter": baxter}[robot_name]
+    q, T = _reachable_targets(robot, "left", 300, rng)
+    cols = robot.arm_columns["left"]
+    seed = q.copy()
+    seed[:, cols] += rng.normal(0.0, 0.02, (300, len(cols)))
+    seed = np.clip(seed, robot.lower, robot.upper)
+    res = solve_ik(robot, "left", T, rng=rng, seed=seed)
+    assert res.rate == 1.0
+    jump = np.abs(res.q - seed).max(axis=1)
+    assert np.percentile(jump, 99) < 0.15  # continuity: no joint jumps from a nearby seed
+    assert np.mean(res.attempts == 1) > 0.99
+
+
+def test_unreachable_targets_fail_cleanly(nextage, rng):
+    T = np.tile(np.eye(4), (5, 1, 1))
+    T[:, 0, 3] = 2.0  # two metres in front: out of reach
+    res = solve_ik(nextage, "right", T, rng=rng, config=IkConfig(restarts=3))
+    assert not res.success.any() and np.all(res.pos_err > 1.0)
+
+
+def test_same_seed_same_solutions(nextage):
+    _, T = _reachable_targets(nextage, "right", 50, np.random.default_rng(1))
+    a = solve_ik(nextage, "right", T, rng=np.random.default_rng(7))
+    b = solve_ik(nextage, "right", T, rng=np.random.default_rng(7))
+    assert np.array_equal(a.q, b.q)
+
+
+def test_limit_margin_is_respected(nextage, rng):
+    _, T = _reachable_targets(nextage, "left", 200, rng)
+    config = IkConfig(limit_margin=0.05)
+    res = solve_ik(nextage, "left", T, rng=rng, config=config)
+    cols = nextage.arm_columns["left"]
+    assert np.all(res.q[:, cols] >= nextage.lower[cols] + 0.05 - 1e-12)
+    assert np.all(res.q[:, cols] <= nextage.upper[cols] - 0.05 + 1e-12)
+    with pytest.raises(DualasmError, match="limit_margin"):
+        solve_ik(nextage, "left", T, rng=rng, config=IkConfig(limit_margin=10.0))
