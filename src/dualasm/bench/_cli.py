@@ -25,6 +25,25 @@ def add_bench_parser(sub, handler) -> None:
     fk.add_argument("--runs", type=int, default=7, help="timed runs; the median is reported (default: 7)")
     fk.add_argument("--seed", type=int, default=0, help="seed of the random configurations (default: 0)")
     fk.set_defaults(func=handler)
+    ik = which.add_parser(
+        "ik",
+        help="batched IK vs a per-target pinocchio IK loop",
+        description="IK solves/s and success rate on reachable targets (forward kinematics "
+        "of random in-limit configurations) of both arms; tolerances 1 mm, 0.01 rad.",
+    )
+    ik.add_argument(
+        "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
+    )
+    ik.add_argument("--targets", type=int, default=1000, help="targets per arm (default: 1000)")
+    ik.add_argument(
+        "--reference-targets",
+        type=int,
+        default=200,
+        help="targets per arm for the (slow) pinocchio loop (default: 200)",
+    )
+    ik.add_argument("--runs", type=int, default=5, help="timed runs; the median is reported (default: 5)")
+    ik.add_argument("--seed", type=int, default=0, help="seed of the targets and restarts (default: 0)")
+    ik.set_defaults(func=handler)
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -44,4 +63,22 @@ def run_bench(args: argparse.Namespace) -> int:
             f"  ratio            {r['ratio']:>12.1f} x\n"
             f"  max |difference| {r['max_error']:.2e}"
         )
+    elif args.bench == "ik":
+        from ..robot import Robot
+        from ._ik import bench_ik
+
+        robot = Robot.load(args.robot)
+        r = bench_ik(robot, args.targets, args.runs, args.seed, args.reference_targets)
+        console.print(
+            f"ik on {robot.config.name}, {args.targets} targets per arm (pinocchio loop: "
+            f"{args.reference_targets}), seed {args.seed}, median of {args.runs} runs:"
+        )
+        for side in ("left", "right"):
+            ratio = r[f"{side}_ours"] / r[f"{side}_pinocchio"]
+            console.print(
+                f"  {side:<5} dualasm batched {r[f'{side}_ours']:>9,.0f} solves/s, success "
+                f"{r[f'{side}_ours_success']:.1%}\n"
+                f"        pinocchio loop  {r[f'{side}_pinocchio']:>9,.0f} solves/s, success "
+                f"{r[f'{side}_pinocchio_success']:.1%}   ratio {ratio:.0f} x"
+            )
     return 0
