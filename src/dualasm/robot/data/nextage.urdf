@@ -10,8 +10,8 @@
   </link>
   <link name="CHEST_JOINT0_Link">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="8"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
-    <visual><origin xyz="-0.04 0 0.2" rpy="0 0 0"/><geometry><box size="0.2 0.2 0.3"/></geometry></visual>
-    <collision><origin xyz="-0.04 0 0.2" rpy="0 0 0"/><geometry><box size="0.2 0.2 0.3"/></geometry></collision>
+    <visual><origin xyz="-0.04 0 0.2" rpy="0 0 0"/><geometry><box size="0.2 0.16 0.3"/></geometry></visual>
+    <collision><origin xyz="-0.04 0 0.2" rpy="0 0 0"/><geometry><box size="0.2 0.16 0.3"/></geometry></collision>
     <visual><origin xyz="-0.02 0 0.45" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.2"/></geometry></visual>
     <collision><origin xyz="-0.02 0 0.45" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.2"/></geometry></collision>
   </link>
@@ -35,8 +35,8 @@
   </link>
   <link name="LARM_JOINT2_Link">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.0"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
-    <visual><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.045" length="0.09"/></geometry></visual>
-    <collision><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.045" length="0.09"/></geometry></collision>
+    <visual><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.04" length="0.09"/></geometry></visual>
+    <collision><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.04" length="0.09"/></geometry></collision>
   </link>
   <link name="LARM_JOINT3_Link">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.0"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
@@ -80,8 +80,8 @@
   </link>
   <link name="RARM_JOINT2_Link">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.0"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
-    <visual><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.045" length="0.09"/></geometry></visual>
-    <collision><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.045" length="0.09"/></geometry></collision>
+    <visual><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.04" length="0.09"/></geometry></visual>
+    <collision><origin xyz="0 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.04" length="0.09"/></geometry></collision>
   </link>
   <link name="RARM_JOINT3_Link">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.0"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>

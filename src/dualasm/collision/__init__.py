@@ -1,0 +1,8 @@
+"""Collision checking: the fast sphere checker and coal's exact reference."""
+
+from ._exact import ExactChecker as ExactChecker
+from ._fast import FastChecker as FastChecker
+from ._fast import interpolate as interpolate
+from ._model import SphereModel as SphereModel
+from ._world import Attachment as Attachment
+from ._world import Obstacle as Obstacle

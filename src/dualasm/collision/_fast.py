@@ -1,0 +1,374 @@
+"""The fast checker, conservative by construction: a configuration it calls free is free for
+the exact geometry (given its margin). Links and carried parts are covered by spheres; links
+with convex geometry (boxes, cylinders) are also kept as convex pieces, and obstacles are
+convex pieces. A pair is checked as spheres against the larger side's convex pieces where
+there are some (tight), else sphere against sphere. Every configuration of a batch is
+checked in one compiled call, with a bounding-sphere broad phase per link."""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+
+import numba
+import numpy as np
+
+from ..geometry._se3 import Array, transform_points
+from ..robot import ARMS, Robot
+from ._model import SphereModel
+from ._spheres import cover_with_spheres
+from ._world import Attachment, Obstacle, halfspaces
+
+
+def hand_links(robot: Robot, side: str) -> set[int]:
+    """The flange link and every link below it (palm, fingers)."""
+    tree = robot.tree
+    out = {robot.flange_index[side]}
+    for i in range(len(tree.links)):  # parents come before children
+        if int(tree.parent[i]) in out:
+            out.add(i)
+    return out
+
+
+def interpolate(qa: Array, qb: Array, resolution: float) -> Array:
+    """States from ``qa`` to ``qb`` inclusive, successive ones at most ``resolution`` apart."""
+    qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
+    steps = max(1, int(np.ceil(np.max(np.abs(qb - qa)) / resolution)))
+    t = np.linspace(0.0, 1.0, steps + 1)[:, None]
+    return qa + t * (qb - qa)
+
+
+class FastChecker:
+    """Validity of configurations and edges of one robot in one scene."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        model: SphereModel,
+        obstacles: Sequence[Obstacle] = (),
+        attached: Sequence[Attachment] = (),
+        margin: float = 0.0,
+    ):
+        self.robot, self.model, self.margin = robot, model, float(margin)
+        n_links = len(robot.links)
+        link, centre, radius, key = [model.link], [model.centre], [model.radius], [model.link]
+        for a in attached:  # a carried part: its own sphere group on the flange
+            c, r = cover_with_spheres(a.part.mesh)
+            link.append(np.full(len(r), robot.flange_index[a.side]))
+            centre.append(transform_points(robot.arm(a.side).T_flange_tcp @ a.T_tcp_part, c))
+            radius.append(r)
+            key.append(np.full(len(r), n_links + ARMS.index(a.side)))
+        key = np.concatenate(key)
+        order = np.argsort(key, kind="stable")
+        self.link = np.concatenate(link)[order]
+        self.centre = np.concatenate(centre)[order]
+        self.radius = np.concatenate(radius)[order]
+        keys, first = np.unique(key[order], return_index=True)
+        self.group_start = np.append(first, len(order)).astype(np.int64)
+        self.group_link = self.link[first]
+        self.group_centre, self.group_radius = _bounding_spheres(self.centre, self.radius, self.group_start)
+        pieces = model.pieces
+        order = np.argsort(pieces.link, kind="stable")
+        self._pieces = (pieces.planes, pieces.start, pieces.centre, pieces.radius, order)
+        self._piece_range = np.searchsorted(pieces.link[order], np.arange(n_links + 1)).astype(np.int64)
+        self.sphere_pairs, self.one_way, self.two_way = self._pairs(
+            {int(k): g for g, k in enumerate(keys)}, n_links
+        )
+        self._world(obstacles)
+
+    def _pairs(self, group_of: dict[int, int], n_links: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What to check: enabled link pairs, each carried part against every robot link but
+        its own hand, and the two carried parts against each other. Returns sphere-sphere
+        group pairs, (group, link) pairs checked against the link's pieces, and (group a,
+        link a, group b, link b) pairs where both sides have pieces: free if either a's
+        spheres clear b's pieces or b's spheres clear a's."""
+        has_pieces = self._piece_range[1:] > self._piece_range[:-1]
+        spheres, one_way, two_way = [], [], []
+        for a, b in self.model.link_pairs():
+            if a not in group_of or b not in group_of:
+                continue
+            if has_pieces[a] and has_pieces[b]:
+                two_way.append((group_of[a], a, group_of[b], b))
+            elif has_pieces[b]:
+                one_way.append((group_of[a], b))
+            elif has_pieces[a]:
+                one_way.append((group_of[b], a))
+            else:
+                spheres.append((group_of[a], group_of[b]))
+        for i, side in enumerate(ARMS):
+            if n_links + i not in group_of:
+                continue
+            own = hand_links(self.robot, side)
+            for other in sorted(set(self.model.link.tolist()) - own):
+                if has_pieces[other]:
+                    one_way.append((group_of[n_links + i], other))
+                else:
+                    spheres.append((group_of[n_links + i], group_of[other]))
+        if n_links in group_of and n_links + 1 in group_of:
+            spheres.append((group_of[n_links], group_of[n_links + 1]))
+        return (
+            np.array(spheres, dtype=np.int64).reshape(-1, 2),
+            np.array(one_way, dtype=np.int64).reshape(-1, 2),
+            np.array(two_way, dtype=np.int64).reshape(-1, 4),
+        )
+
+    def _world(self, obstacles: Sequence[Obstacle]) -> None:
+        planes, start, centres, radii = [], [0], [], []
+        for piece in (p for o in obstacles for p in o.pieces):
+            h = halfspaces(piece)
+            planes.append(h)
+            start.append(start[-1] + len(h))
+            c = piece.bounds.mean(axis=0)
+            centres.append(c)
+            radii.append(np.linalg.norm(piece.vertices - c, axis=1).max())
+        self.world_planes = np.concatenate(planes) if planes else np.zeros((0, 4))
+        self.world_start = np.array(start, dtype=np.int64)
+        self.world_centre = np.array(centres).reshape(-1, 3)
+        self.world_radius = np.array(radii)
+
+    def in_limits(self, q: Array) -> np.ndarray:
+        q = np.atleast_2d(q)
+        return np.all((q >= self.robot.lower) & (q <= self.robot.upper), axis=1)
+
+    def collision_free(self, q: Array) -> np.ndarray:
+        """``(n,) bool`` for configurations ``(n, dof)``: no self, world or carried-part collision."""
+        Ts = self.robot.fk(q)
+        planes, start, centre, radius, order = self._pieces
+        out = np.empty(len(Ts), dtype=np.bool_)
+        _free_kernel(
+            Ts,
+            self.link,
+            self.centre,
+            self.radius,
+            self.group_start,
+            self.group_link,
+            self.group_centre,
+            self.group_radius,
+            self.sphere_pairs,
+            self.one_way,
+            self.two_way,
+            self._piece_range,
+            order,
+            planes,
+            start,
+            centre,
+            radius,
+            self.world_planes,
+            self.world_start,
+            self.world_centre,
+            self.world_radius,
+            self.margin,
+            out,
+        )
+        return out
+
+    def valid(self, q: Array) -> np.ndarray:
+        """``(n,) bool``: within the joint limits and collision free."""
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        ok = self.in_limits(q)
+        if ok.any():
+            ok[ok] = self.collision_free(q[ok])
+        return ok
+
+    def edge_valid(self, qa: Array, qb: Array, resolution: float = 0.02) -> bool:
+        """Every configuration on the straight joint-space segment, at most ``resolution`` [rad]
+        apart in every joint, is valid (checked in one batch)."""
+        return bool(self.valid(interpolate(qa, qb, resolution)).all())
+
+
+def _bounding_spheres(centre: Array, radius: Array, start: np.ndarray) -> tuple[Array, Array]:
+    centres, radii = [], []
+    for a, b in itertools.pairwise(start):
+        lo = (centre[a:b] - radius[a:b, None]).min(axis=0)
+        hi = (centre[a:b] + radius[a:b, None]).max(axis=0)
+        c = (lo + hi) / 2
+        centres.append(c)
+        radii.append(np.max(np.linalg.norm(centre[a:b] - c, axis=1) + radius[a:b]))
+    return np.array(centres), np.array(radii)
+
+
+@numba.njit(cache=True, inline="always")
+def _apart(a, i, b, j, reach):  # pragma: no cover
+    dx, dy, dz = a[i, 0] - b[j, 0], a[i, 1] - b[j, 1], a[i, 2] - b[j, 2]
+    return dx * dx + dy * dy + dz * dz >= reach * reach
+
+
+@numba.njit(cache=True, inline="always")
+def _to_world(T, c, out, k):  # pragma: no cover
+    for r in range(3):
+        out[k, r] = T[r, 0] * c[0] + T[r, 1] * c[1] + T[r, 2] * c[2] + T[r, 3]
+
+
+@numba.njit(cache=True, inline="always")
+def _separation(planes, lo, hi, x, y, z):  # pragma: no cover
+    """Largest plane distance of a point: a lower bound of its distance to the convex piece."""
+    sep = -np.inf
+    for h in range(lo, hi):
+        d = planes[h, 0] * x + planes[h, 1] * y + planes[h, 2] * z - planes[h, 3]
+        sep = max(sep, d)
+    return sep
+
+
+@numba.njit(cache=True)
+def _clear_of_link(
+    T,
+    W,
+    GW,
+    g,
+    group_start,
+    group_radius,
+    radius,
+    lo,
+    hi,
+    order,
+    planes,
+    start,
+    centre,  # pragma: no cover
+    piece_radius,
+    margin,
+):
+    """Do group g's spheres (world centres W) clear every convex piece of a link at pose T?"""
+    PC = np.empty((1, 3))
+    for kk in range(lo, hi):
+        k = order[kk]
+        _to_world(T, centre[k], PC, 0)
+        if _apart(GW, g, PC, 0, group_radius[g] + piece_radius[k] + margin):
+            continue
+        for s in range(group_start[g], group_start[g + 1]):
+            if _apart(W, s, PC, 0, radius[s] + piece_radius[k] + margin):
+                continue
+            dx, dy, dz = W[s, 0] - T[0, 3], W[s, 1] - T[1, 3], W[s, 2] - T[2, 3]
+            x = T[0, 0] * dx + T[1, 0] * dy + T[2, 0] * dz  # into the link frame
+            y = T[0, 1] * dx + T[1, 1] * dy + T[2, 1] * dz
+            z = T[0, 2] * dx + T[1, 2] * dy + T[2, 2] * dz
+            if _separation(planes, start[k], start[k + 1], x, y, z) < radius[s] + margin:
+                return False
+    return True
+
+
+@numba.njit(parallel=True, cache=True)
+def _free_kernel(
+    Ts,
+    link,
+    centre,
+    radius,
+    group_start,
+    group_link,
+    group_centre,
+    group_radius,  # pragma: no cover
+    sphere_pairs,
+    one_way,
+    two_way,
+    piece_range,
+    order,
+    planes,
+    start,
+    piece_centre,
+    piece_radius,
+    world_planes,
+    world_start,
+    world_centre,
+    world_radius,
+    margin,
+    out,
+):
+    n, S, G = Ts.shape[0], link.shape[0], group_link.shape[0]
+    for b in numba.prange(n):
+        W = np.empty((S, 3))
+        for s in range(S):
+            _to_world(Ts[b, link[s]], centre[s], W, s)
+        GW = np.empty((G, 3))
+        for g in range(G):
+            _to_world(Ts[b, group_link[g]], group_centre[g], GW, g)
+        free = True
+        for p in range(sphere_pairs.shape[0]):
+            ga, gb = sphere_pairs[p, 0], sphere_pairs[p, 1]
+            if _apart(GW, ga, GW, gb, group_radius[ga] + group_radius[gb] + margin):
+                continue
+            for i in range(group_start[ga], group_start[ga + 1]):
+                for j in range(group_start[gb], group_start[gb + 1]):
+                    if not _apart(W, i, W, j, radius[i] + radius[j] + margin):
+                        free = False
+                        break
+                if not free:
+                    break
+            if not free:
+                break
+        for p in range(one_way.shape[0] if free else 0):
+            g, L = one_way[p, 0], one_way[p, 1]
+            if not _clear_of_link(
+                Ts[b, L],
+                W,
+                GW,
+                g,
+                group_start,
+                group_radius,
+                radius,
+                piece_range[L],
+                piece_range[L + 1],
+                order,
+                planes,
+                start,
+                piece_centre,
+                piece_radius,
+                margin,
+            ):
+                free = False
+                break
+        for p in range(two_way.shape[0] if free else 0):
+            ga, La, gb, Lb = two_way[p, 0], two_way[p, 1], two_way[p, 2], two_way[p, 3]
+            if _clear_of_link(
+                Ts[b, Lb],
+                W,
+                GW,
+                ga,
+                group_start,
+                group_radius,
+                radius,
+                piece_range[Lb],
+                piece_range[Lb + 1],
+                order,
+                planes,
+                start,
+                piece_centre,
+                piece_radius,
+                margin,
+            ):
+                continue
+            if not _clear_of_link(
+                Ts[b, La],
+                W,
+                GW,
+                gb,
+                group_start,
+                group_radius,
+                radius,
+                piece_range[La],
+                piece_range[La + 1],
+                order,
+                planes,
+                start,
+                piece_centre,
+                piece_radius,
+                margin,
+            ):
+                free = False
+                break
+        for g in range(G if free else 0):
+            for k in range(world_centre.shape[0]):
+                if _apart(GW, g, world_centre, k, group_radius[g] + world_radius[k] + margin):
+                    continue
+                for s in range(group_start[g], group_start[g + 1]):
+                    if _apart(W, s, world_centre, k, radius[s] + world_radius[k] + margin):
+                        continue
+                    sep = _separation(
+                        world_planes, world_start[k], world_start[k + 1], W[s, 0], W[s, 1], W[s, 2]
+                    )
+                    if sep < radius[s] + margin:
+                        free = False
+                        break
+                if not free:
+                    break
+            if not free:
+                break
+        out[b] = free
