@@ -44,6 +44,31 @@ def add_bench_parser(sub, handler) -> None:
     ik.add_argument("--runs", type=int, default=5, help="timed runs; the median is reported (default: 5)")
     ik.add_argument("--seed", type=int, default=0, help="seed of the targets and restarts (default: 0)")
     ik.set_defaults(func=handler)
+    cd = which.add_parser(
+        "cd",
+        help="fast collision/validity check vs coal's exact check",
+        description="Configurations/s of the fast checker (spheres and convex pieces) "
+        "against coal on the URDF geometry and part meshes, on a built-in task scene "
+        "(table, parts at their start poses, a part in each hand); false negatives must be 0.",
+    )
+    cd.add_argument(
+        "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
+    )
+    cd.add_argument(
+        "--task", default="rings", help="built-in task or task file for the scene (default: rings)"
+    )
+    cd.add_argument(
+        "--configs", type=int, default=10_000, help="configurations for the fast check (default: 10000)"
+    )
+    cd.add_argument(
+        "--exact-configs",
+        type=int,
+        default=2000,
+        help="configurations for coal's (slow) check (default: 2000)",
+    )
+    cd.add_argument("--runs", type=int, default=7, help="timed runs of the fast check; median (default: 7)")
+    cd.add_argument("--seed", type=int, default=0, help="seed of the configurations and grips (default: 0)")
+    cd.set_defaults(func=handler)
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -81,4 +106,19 @@ def run_bench(args: argparse.Namespace) -> int:
                 f"        pinocchio loop  {r[f'{side}_pinocchio']:>9,.0f} solves/s, success "
                 f"{r[f'{side}_pinocchio_success']:.1%}   ratio {ratio:.0f} x"
             )
+    elif args.bench == "cd":
+        from ..robot import Robot
+        from ._cd import bench_cd
+
+        robot = Robot.load(args.robot)
+        r = bench_cd(robot, args.task, args.configs, args.exact_configs, args.runs, args.seed)
+        console.print(
+            f"cd on {robot.config.name} in the {args.task} scene ({r['spheres']:.0f} spheres), "
+            f"seed {args.seed}:\n"
+            f"  fast checker   {r['fast']:>10,.0f} configs/s (median of {args.runs} runs of {args.configs})\n"
+            f"  coal exact     {r['exact']:>10,.0f} configs/s ({args.exact_configs} configs)\n"
+            f"  ratio          {r['ratio']:>10.0f} x\n"
+            f"  false negatives {r['false_negatives']:.0f} of {args.exact_configs}; false positives "
+            f"{r['false_positive_rate']:.1%} of the exactly free ({r['free']:.1%} free)"
+        )
     return 0

@@ -1,0 +1,148 @@
+import numpy as np
+import pytest
+import trimesh
+
+from dualasm.collision import Attachment, ExactChecker, FastChecker, Obstacle, SphereModel, interpolate
+from dualasm.collision._geometry import link_shapes
+from dualasm.collision._spheres import cover_cylinder, cover_with_spheres
+from dualasm.geometry import make_pose, rpy_to_matrix, transform_points
+from dualasm.task import builtin_tasks, load_task
+
+
+@pytest.fixture(scope="module")
+def model(nextage) -> SphereModel:
+    return SphereModel.for_robot(nextage)
+
+
+def _inside_some_sphere(points, centres, radii):
+    return np.any(np.linalg.norm(points[:, None] - centres[None], axis=-1) <= radii[None], axis=1)
+
+
+@pytest.mark.parametrize(
+    "mesh",
+    [
+        trimesh.creation.box((0.2, 0.16, 0.3)),
+        trimesh.creation.box((0.06, 0.01, 0.02)),
+        trimesh.creation.icosphere(2, 0.03),
+    ],
+    ids=["chest", "finger", "ball"],
+)
+def test_spheres_contain_the_solid(mesh):
+    centres, radii = cover_with_spheres(mesh)
+    pts = np.vstack(
+        [trimesh.sample.volume_mesh(mesh, 5000), trimesh.sample.sample_surface(mesh, 5000, seed=3)[0]]
+    )
+    assert _inside_some_sphere(pts, centres, radii).all()
+
+
+def test_axis_spheres_contain_a_cylinder():
+    mesh = trimesh.creation.cylinder(0.045, 0.22, sections=64)
+    centres, radii = cover_cylinder(0.045, 0.22)
+    pts = np.vstack([trimesh.sample.volume_mesh(mesh, 5000), mesh.vertices])
+    assert _inside_some_sphere(pts, centres, radii).all()
+    assert radii.max() < 0.045 * 1.2  # and stay tight
+
+
+def test_every_link_shape_is_covered(nextage, model):
+    for shape in link_shapes(nextage.config.urdf):
+        mine = model.link == nextage.tree.link_index(shape.link)
+        # a cylinder's own surface (the shape mesh is the polygon around it)
+        mesh = trimesh.creation.cylinder(*shape.size, sections=64) if shape.kind == "cylinder" else shape.mesh
+        pts = transform_points(shape.T_link_shape, trimesh.sample.sample_surface(mesh, 2000, seed=0)[0])
+        assert _inside_some_sphere(pts, model.centre[mine], model.radius[mine]).all(), shape.link
+
+
+def test_disabled_pairs_are_adjacent_or_touching_at_home(nextage, model):
+    reasons = {r for _, _, r in model.disabled}
+    assert reasons <= {"adjacent", "touching at home"}
+    pairs = {frozenset(p[:2]) for p in model.disabled}
+    assert frozenset(("LARM_JOINT0_Link", "LARM_JOINT1_Link")) in pairs
+    # the two arms are always checked against each other, and the arms against the body
+    assert frozenset(("LHAND_Palm", "RHAND_Palm")) not in pairs
+    assert frozenset(("CHEST_JOINT0_Link", "LARM_JOINT3_Link")) not in pairs
+
+
+def _scene(nextage, task_name, rng):
+    """Table, the task's parts at their start poses, and a part in each hand."""
+    task = load_task(task_name)
+    h = nextage.config.table.height
+    obstacles = [Obstacle.table(nextage.config.table)] + [
+        Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts[1:]
+    ]
+
+    def grip(part):  # the part's box centre 2 cm beyond the TCP, any orientation
+        R = rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3))
+        return make_pose(R, [0.02, 0.0, 0.0] - R @ part.mesh.bounds.mean(axis=0))
+
+    attached = [
+        Attachment("left", task.base.part, grip(task.base.part)),
+        Attachment("right", task.parts[1].part, grip(task.parts[1].part)),
+    ]
+    return obstacles, attached
+
+
+def _configs(nextage, n, rng):
+    """Half near home (arms near each other, the body and the table), half uniform."""
+    near = nextage.home + rng.normal(0.0, 0.5, (n // 2, nextage.dof))
+    q = np.vstack([near, nextage.sample(n - n // 2, rng)])
+    q[:, 0] = rng.uniform(-0.3, 0.3, n)
+    return np.clip(q, nextage.lower, nextage.upper)
+
+
+@pytest.mark.parametrize("task_name", sorted(builtin_tasks()))
+def test_fast_checker_has_no_false_negatives(nextage, model, task_name, rng):
+    """2,000 configurations per built-in task scene (10,000 in all): fast free implies exact free."""
+    obstacles, attached = _scene(nextage, task_name, rng)
+    fast = FastChecker(nextage, model, obstacles, attached)
+    exact = ExactChecker(nextage, model, obstacles, attached)
+    q = _configs(nextage, 2000, rng)
+    f, e = fast.collision_free(q), exact.collision_free(q)
+    assert not np.any(f & ~e), f"{np.sum(f & ~e)} false negatives"
+    assert e.any() and (~e).any()  # the scene exercises both outcomes
+    false_positive_rate = np.sum(~f & e) / e.sum()
+    assert false_positive_rate < 0.5
+    print(f"{task_name}: exact free {e.mean():.1%}, false positives {false_positive_rate:.1%} of free")  # noqa: T201
+
+
+def test_margin_only_adds_caution(nextage, model, rng):
+    obstacles, attached = _scene(nextage, "rings", rng)
+    q = _configs(nextage, 500, rng)
+    plain = FastChecker(nextage, model, obstacles, attached).collision_free(q)
+    wide = FastChecker(nextage, model, obstacles, attached, margin=0.02).collision_free(q)
+    assert not np.any(wide & ~plain)
+    assert np.sum(plain & ~wide) > 0
+
+
+def test_home_is_free_and_a_crossed_arm_is_not(nextage, model):
+    fast = FastChecker(nextage, model, [Obstacle.table(nextage.config.table)])
+    assert fast.valid(nextage.home).all()
+    q = nextage.home.copy()
+    q[nextage.joint_names.index("LARM_JOINT0")] = -1.5  # swing the left arm into the right one
+    q[nextage.joint_names.index("RARM_JOINT0")] = 1.5
+    exact = ExactChecker(nextage, model, [Obstacle.table(nextage.config.table)])
+    assert not exact.collision_free(q[None])[0]
+    assert not fast.valid(q)[0]
+
+
+def test_edges_are_checked_at_the_resolution(nextage, model):
+    states = interpolate(np.zeros(3), np.array([0.1, -0.05, 0.0]), 0.02)
+    assert np.allclose(states[0], 0) and np.allclose(states[-1], [0.1, -0.05, 0.0])
+    assert np.abs(np.diff(states, axis=0)).max() <= 0.02 + 1e-12
+    fast = FastChecker(nextage, model, [Obstacle.table(nextage.config.table)])
+    q = nextage.home.copy()
+    bad = q.copy()
+    bad[nextage.joint_names.index("LARM_JOINT0")] = -1.5
+    bad[nextage.joint_names.index("RARM_JOINT0")] = 1.5
+    # both ends free, the middle of a sweep through the other arm is not
+    assert fast.valid(q)[0]
+    assert not fast.edge_valid(q, bad)
+    assert not fast.valid(np.where(np.arange(nextage.dof) == 1, 9.0, q))[0]  # out of limits
+
+
+def test_cache_round_trip(nextage, model, tmp_path, monkeypatch):
+    monkeypatch.setenv("DUALASM_CACHE", str(tmp_path))
+    built = SphereModel.for_robot(nextage)
+    again = SphereModel.for_robot(nextage)
+    assert len(list(tmp_path.glob("spheres-*.npz"))) == 1
+    assert np.array_equal(built.radius, again.radius) and built.disabled == again.disabled
+    assert np.array_equal(built.radius, model.radius)
