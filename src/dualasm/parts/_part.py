@@ -88,6 +88,7 @@ class Part:
         (concavity threshold ``decompose_threshold``, relative to the part's size).
         """
         mesh = load_mesh(path, scale=scale)
+        _check_watertight(mesh, str(path))  # before decomposing: CoACD cannot mend an open mesh
         pieces = [mesh] if mesh.is_convex else decompose(mesh, decompose_threshold)
         return cls.from_trimesh(name, mesh, pieces, mass=mass, density=density, source=str(path))
 
