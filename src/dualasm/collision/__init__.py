@@ -3,6 +3,9 @@
 from ._exact import ExactChecker as ExactChecker
 from ._fast import FastChecker as FastChecker
 from ._fast import interpolate as interpolate
+from ._hand import ConvexSet as ConvexSet
+from ._hand import gripper_boxes as gripper_boxes
+from ._hand import hands_free as hands_free
 from ._model import SphereModel as SphereModel
 from ._world import Attachment as Attachment
 from ._world import Obstacle as Obstacle

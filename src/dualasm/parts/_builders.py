@@ -27,7 +27,7 @@ def block(size: Sequence[float] = (0.03, 0.03, 0.03)) -> Built:
     return piece.copy(), [piece]
 
 
-def plate(size: Sequence[float] = (0.10, 0.08, 0.012)) -> Built:
+def plate(size: Sequence[float] = (0.08, 0.07, 0.012)) -> Built:
     """A flat plate of ``size`` (x, y, thickness) [m]."""
     return block(size)
 
@@ -62,7 +62,7 @@ def slot(
 
 def ring(
     across_flats: float = 0.036,
-    thickness: float = 0.012,
+    thickness: float = 0.016,
     hole_radius: float = 0.0085,
     sides: int = 6,
     hole_sides: int = 24,
@@ -90,7 +90,7 @@ def bearing(
 
 
 def wheel(
-    across_flats: float = 0.07, thickness: float = 0.02, hole_radius: float = 0.011, sides: int = 8
+    across_flats: float = 0.07, thickness: float = 0.02, hole_radius: float = 0.013, sides: int = 8
 ) -> Built:
     """A wheel: a wide octagonal ring that slides onto an axle (see :func:`ring`)."""
     return ring(across_flats, thickness, hole_radius, sides)
@@ -142,9 +142,9 @@ def shaft(
 
 def axle(
     base: Sequence[float] = (0.05, 0.05, 0.02),
-    radius: float = 0.01,
+    radius: float = 0.012,
     length: float = 0.024,
-    bore_radius: float = 0.004,
+    bore_radius: float = 0.0065,
     bore_depth: float = 0.016,
     sides: int = 8,
 ) -> Built:
@@ -169,16 +169,17 @@ def axle(
 def bolt(
     head_across_flats: float = 0.026,
     head_height: float = 0.006,
-    shank_radius: float = 0.0035,
+    shank_radius: float = 0.006,
     shank_length: float = 0.015,
     sides: int = 6,
 ) -> Built:
     """A bolt resting on its hexagonal head, shank up: head ``head_across_flats`` x ``head_height``,
-    shank an octagon of circumradius ``shank_radius`` and ``shank_length`` [m]."""
+    shank a hexagon (flat faces for the fingers) of circumradius ``shank_radius`` and
+    ``shank_length`` [m]."""
     r_head = head_across_flats / 2 / np.cos(np.pi / sides)
     pieces = [
         prism(regular_polygon(r_head, sides, phase=np.pi / sides), 0.0, head_height),
-        _rod(shank_radius, head_height, head_height + shank_length, 8),
+        _rod(shank_radius, head_height, head_height + shank_length, 6),
     ]
     return union(pieces), pieces
 

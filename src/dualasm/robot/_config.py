@@ -22,9 +22,11 @@ class GripperConfig:
     stroke: float
     """Largest jaw opening [m]."""
     palm_size: Array = field(repr=False)
-    """Palm box (x, y, z) [m]; it spans x from ``-finger_size[0]`` minus its depth, behind the fingers."""
+    """Palm box (x depth along the approach, y, z) [m], directly behind the fingers."""
     finger_size: Array = field(repr=False)
-    """One finger box (x along approach, y thickness, z width) [m]; the finger tips reach the TCP."""
+    """One finger box (x along approach, y thickness, z width) [m]."""
+    finger_tip: float = 0.01
+    """How far the finger tips reach beyond the TCP along x [m]; the palm sits behind the fingers."""
     joints: tuple[str, ...] = ()
     """URDF joints that open the jaws (each by half the width), if the URDF models them."""
 
@@ -107,11 +109,12 @@ def _arm(r: Reader, side: str) -> ArmConfig:
     from ..geometry import pose_from_xyz_rpy
 
     g = r.sub("gripper")
-    g.check_keys({"stroke", "palm_size", "finger_size", "joints"})
+    g.check_keys({"stroke", "palm_size", "finger_size", "finger_tip", "joints"})
     gripper = GripperConfig(
         g.number("stroke", positive=True),
         g.vector("palm_size"),
         g.vector("finger_size"),
+        g.number("finger_tip", 0.01, lo=-1.0, hi=1.0),
         tuple(g.get("joints", list, [])),
     )
     return ArmConfig(

@@ -55,8 +55,8 @@
   </link>
   <link name="LHAND_Palm">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
-    <visual><origin xyz="0.035 0 0" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.05"/></geometry></visual>
-    <collision><origin xyz="0.035 0 0" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.05"/></geometry></collision>
+    <visual><origin xyz="0.029 0 0" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.05"/></geometry></visual>
+    <collision><origin xyz="0.029 0 0" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.05"/></geometry></collision>
   </link>
   <link name="LHAND_Finger1">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
@@ -100,8 +100,8 @@
   </link>
   <link name="RHAND_Palm">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
-    <visual><origin xyz="0.035 0 0" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.05"/></geometry></visual>
-    <collision><origin xyz="0.035 0 0" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.05"/></geometry></collision>
+    <visual><origin xyz="0.029 0 0" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.05"/></geometry></visual>
+    <collision><origin xyz="0.029 0 0" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.05"/></geometry></collision>
   </link>
   <link name="RHAND_Finger1">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
@@ -226,14 +226,14 @@
   <joint name="LHAND_JOINT_FINGER1" type="prismatic">
     <parent link="LHAND_Palm"/>
     <child link="LHAND_Finger1"/>
-    <origin xyz="0.1 0 0" rpy="0 0 0"/>
+    <origin xyz="0.094 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="0.0425" effort="20" velocity="0.1"/>
   </joint>
   <joint name="LHAND_JOINT_FINGER2" type="prismatic">
     <parent link="LHAND_Palm"/>
     <child link="LHAND_Finger2"/>
-    <origin xyz="0.1 0 0" rpy="0 0 0"/>
+    <origin xyz="0.094 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="0" upper="0.0425" effort="20" velocity="0.1"/>
   </joint>
@@ -245,14 +245,14 @@
   <joint name="RHAND_JOINT_FINGER1" type="prismatic">
     <parent link="RHAND_Palm"/>
     <child link="RHAND_Finger1"/>
-    <origin xyz="0.1 0 0" rpy="0 0 0"/>
+    <origin xyz="0.094 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="0.0425" effort="20" velocity="0.1"/>
   </joint>
   <joint name="RHAND_JOINT_FINGER2" type="prismatic">
     <parent link="RHAND_Palm"/>
     <child link="RHAND_Finger2"/>
-    <origin xyz="0.1 0 0" rpy="0 0 0"/>
+    <origin xyz="0.094 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="0" upper="0.0425" effort="20" velocity="0.1"/>
   </joint>

@@ -1,0 +1,6 @@
+"""Grasp synthesis on planar facets: parallel-jaw and suction grasps, in the part frame."""
+
+from ._facets import Facets as Facets
+from ._synthesis import GraspConfig as GraspConfig
+from ._synthesis import GraspSet as GraspSet
+from ._synthesis import parallel_grasps as parallel_grasps

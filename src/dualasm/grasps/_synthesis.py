@@ -1,0 +1,145 @@
+"""Grasp synthesis on planar facets (the paper's method): contact points sampled on each facet,
+each paired with the anti-parallel facet across the part, several approach directions about
+the closing axis; grasps whose hand would cut into the part itself are dropped."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..collision import ConvexSet, hands_free
+from ..collision._hand import OPEN_MARGIN
+from ..geometry import frames_along
+from ..geometry._se3 import Array, make_pose
+from ..parts import Part
+from ..robot import GripperConfig
+from ._facets import Facets
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class GraspConfig:
+    """The density knobs and filters of grasp synthesis."""
+
+    spacing: float = 0.005
+    """Distance between contact points sampled on a facet [m]."""
+    max_per_facet: int = 30
+    """At most this many contact points per facet."""
+    edge_margin: float = 0.0015
+    """Contacts stay this far inside their facets [m]."""
+    approaches: int = 8
+    """Approach directions about each closing axis."""
+    normal_tol_deg: float = 10.0
+    """Contact normals anti-parallel within this [deg]."""
+    max_com_distance: float = 0.06
+    """Grasp centre at most this far from the centre of mass [m] (torque)."""
+    min_width: float = 0.002
+    """Narrowest jaw opening [m]."""
+    seed: int = 0
+    """Seeds the choice among contact points when a facet has more than ``max_per_facet``."""
+
+
+@dataclass(frozen=True, eq=False)
+class GraspSet:
+    """Parallel-jaw grasps of one part, in the part frame."""
+
+    part: str
+    T_part_tcp: Array = field(repr=False)
+    """``(g, 4, 4)``: TCP x = approach, y = closing axis, origin at the middle of the contacts."""
+    width: Array = field(repr=False)
+    """``(g,)`` jaw width at contact [m]."""
+    contacts: Array = field(repr=False)
+    """``(g, 2, 3)`` contact points [m], part frame."""
+    facets: np.ndarray = field(repr=False)
+    """``(g, 2)`` facet index of each contact."""
+
+    def __len__(self) -> int:
+        return len(self.width)
+
+    def subset(self, mask: np.ndarray) -> GraspSet:
+        return GraspSet(
+            self.part, self.T_part_tcp[mask], self.width[mask], self.contacts[mask], self.facets[mask]
+        )
+
+    @property
+    def facet_pairs(self) -> int:
+        return len({tuple(p) for p in self.facets.tolist()})
+
+
+def parallel_grasps(part: Part, gripper: GripperConfig, config: GraspConfig = GraspConfig()) -> GraspSet:
+    """All parallel-jaw grasps of ``part`` for ``gripper`` (see :class:`GraspConfig`)."""
+    facets = Facets.of(part.mesh)
+    rng = np.random.default_rng(config.seed)
+    points, facet_of = [], []
+    for f in range(len(facets)):  # per facet: tens of facets, each sampled with numpy
+        pts = facets.sample(f, config.spacing, config.edge_margin)
+        if len(pts) > config.max_per_facet:
+            pts = pts[np.sort(rng.choice(len(pts), config.max_per_facet, replace=False))]
+        points.append(pts)
+        facet_of.append(np.full(len(pts), f))
+    p = np.concatenate(points)
+    fp = np.concatenate(facet_of)
+    n = facets.normal[fp]
+    q, fq, ok = _opposite(part, facets, p, n, config)
+    p, fp, n, q, fq = p[ok], fp[ok], n[ok], q[ok], fq[ok]
+    width = np.linalg.norm(q - p, axis=1)
+    centre = (p + q) / 2
+    keep = (
+        (width >= config.min_width)
+        & (width <= gripper.stroke - 2 * OPEN_MARGIN)
+        & (np.linalg.norm(centre - part.com, axis=1) <= config.max_com_distance)
+        & (fp < fq)
+    )
+    p, q, fp, fq, n, width, centre = (a[keep] for a in (p, q, fp, fq, n, width, centre))
+    T = _frames(-n, centre, config.approaches)
+    k = config.approaches
+    grasps = GraspSet(
+        part.name,
+        T,
+        np.repeat(width, k),
+        np.repeat(np.stack([p, q], axis=1), k, axis=0),
+        np.repeat(np.stack([fp, fq], axis=1), k, axis=0),
+    )
+    free = hands_free(gripper, grasps.T_part_tcp, grasps.width, ConvexSet(part.pieces))[0]
+    log.info(
+        "%s: %d contact pairs, %d grasps, %d clear of the part", part.name, len(p), len(grasps), free.sum()
+    )
+    return grasps.subset(free)
+
+
+def _opposite(part: Part, facets: Facets, p: Array, n: Array, config: GraspConfig):
+    """The far contact across the part from each ``p`` along ``-n``: the last surface crossing,
+    on a facet anti-parallel to p's and at least ``edge_margin`` inside it."""
+    mesh = part.mesh
+    origins = p + n * 1e-4
+    loc, ray, tri = mesh.ray.intersects_location(origins, -n, multiple_hits=True)
+    dist = np.einsum("ij,ij->i", loc - origins[ray], -n[ray])
+    q = np.zeros_like(p)
+    face = np.full(len(p), -1)
+    best = np.full(len(p), -np.inf)
+    for r, d, x, t in zip(ray, dist, loc, tri, strict=True):  # hits, a few per ray
+        if d > best[r]:
+            best[r], q[r], face[r] = d, x, t
+    ok = face >= 0
+    cos_tol = np.cos(np.radians(config.normal_tol_deg))
+    ok[ok] = np.einsum("ij,ij->i", mesh.face_normals[face[ok]], n[ok]) <= -cos_tol
+    fq = np.where(ok, facets.face_facet[np.maximum(face, 0)], -1)
+    for f in np.unique(fq[ok]):
+        sel = np.flatnonzero(ok & (fq == f))
+        ok[sel] = facets.margin(int(f), q[sel]) >= config.edge_margin
+    return q, fq, ok
+
+
+def _frames(closing: Array, centre: Array, approaches: int) -> Array:
+    """TCP frames ``(n * approaches, 4, 4)``: y along each closing axis, x turned about it."""
+    base = frames_along(closing)  # z along the closing axis
+    theta = 2 * np.pi * np.arange(approaches) / approaches
+    u, v = base[:, :, 0], base[:, :, 1]
+    x = np.cos(theta)[None, :, None] * u[:, None] + np.sin(theta)[None, :, None] * v[:, None]
+    y = np.broadcast_to(closing[:, None], x.shape)
+    z = np.cross(x, y)
+    R = np.stack([x, y, z], axis=-1).reshape(-1, 3, 3)
+    return make_pose(R, np.repeat(centre, approaches, axis=0))

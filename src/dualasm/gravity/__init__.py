@@ -1,0 +1,5 @@
+"""The gravity constraint on a held sub-assembly."""
+
+from ._constraint import GRAVITY as GRAVITY
+from ._constraint import gravity_ok as gravity_ok
+from ._constraint import removal_angles as removal_angles

@@ -1,0 +1,29 @@
+"""The gravity constraint (DESIGN §4): a placed part stays seated while the angle between its
+removal direction, turned into the world by the sub-assembly's orientation, and gravity
+exceeds its threshold."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry._se3 import Array
+
+GRAVITY = np.array([0.0, 0.0, -1.0])
+
+
+def removal_angles(R_world_asm: Array, removals: Array) -> Array:
+    """Angles [deg] ``(n, m)`` between gravity and removal directions ``(m, 3)`` (assembly frame)
+    for orientations ``(n, 3, 3)``."""
+    d = np.einsum(
+        "nij,mj->nmi", np.asarray(R_world_asm).reshape(-1, 3, 3), np.asarray(removals).reshape(-1, 3)
+    )
+    return np.degrees(np.arccos(np.clip(d @ GRAVITY, -1.0, 1.0)))
+
+
+def gravity_ok(R_world_asm: Array, removals: Array, thresholds_deg: Array) -> np.ndarray:
+    """``(n,) bool``: every removal direction beyond its threshold. With no removals, all pass."""
+    removals = np.asarray(removals, dtype=float).reshape(-1, 3)
+    R = np.asarray(R_world_asm).reshape(-1, 3, 3)
+    if len(removals) == 0:
+        return np.ones(len(R), dtype=bool)
+    return np.all(removal_angles(R, removals) > np.asarray(thresholds_deg, dtype=float)[None], axis=1)

@@ -1,0 +1,7 @@
+"""The assembly space: positions × orientations, filtered by gravity."""
+
+from ._assembly import AssemblySpace as AssemblySpace
+from ._assembly import SpaceConfig as SpaceConfig
+from ._assembly import assembled_centre as assembled_centre
+from ._assembly import positions as positions
+from ._ga import GASpace as GASpace

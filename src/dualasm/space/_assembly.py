@@ -1,0 +1,85 @@
+"""The assembly space: positions in a box in front of the robot × orientations, and the
+gravity filter applied to it before any collision or IK work."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import DualasmError
+from ..geometry import orientation_set
+from ..geometry._se3 import Array, make_pose
+from ..gravity import gravity_ok
+from ..task import Task
+
+
+@dataclass(frozen=True)
+class SpaceConfig:
+    positions: int = 5
+    """Assembly positions sampled in the box."""
+    center: tuple[float, float, float] = (0.32, 0.0, 0.10)
+    """Centre of the box of positions, world frame [m] (in the air between the hands)."""
+    half_extent: tuple[float, float, float] = (0.04, 0.06, 0.05)
+    """Half size of the box [m]."""
+    orientations: str = "icosphere1"
+    """Orientation set (directions) of geometry.DIRECTION_SETS."""
+    spins: int = 6
+    """Turns about each direction."""
+
+
+def positions(config: SpaceConfig) -> Array:
+    """``(n, 3)``: the box centre first, then a Halton sequence over the box (deterministic)."""
+    from scipy.stats import qmc
+
+    if config.positions < 1:
+        raise DualasmError(f"positions: found {config.positions}; expected an integer >= 1")
+    c, h = np.asarray(config.center, dtype=float), np.asarray(config.half_extent, dtype=float)
+    rest = qmc.Halton(d=3, scramble=False).random(config.positions)[1:]  # the first point is a corner
+    return np.vstack([c, c + (2 * rest - 1) * h])
+
+
+@dataclass(frozen=True, eq=False)
+class AssemblySpace:
+    """Candidate poses of the assembly frame: every position × every orientation."""
+
+    T_world_asm: Array = field(repr=False)
+    """``(n_positions * n_orientations, 4, 4)``, position-major."""
+    n_positions: int
+    n_orientations: int
+
+    @classmethod
+    def for_task(cls, task: Task, config: SpaceConfig = SpaceConfig()) -> AssemblySpace:
+        """Poses that put the assembled product's bounding-box centre at each position."""
+        R = orientation_set(config.orientations, config.spins)
+        P = positions(config)
+        centre = assembled_centre(task)
+        T = make_pose(R[None], P[:, None] - np.einsum("oij,j->oi", R, centre)[None])
+        return cls(T.reshape(-1, 4, 4), len(P), len(R))
+
+    def __len__(self) -> int:
+        return len(self.T_world_asm)
+
+    def feasible(self, removals: Array, thresholds_deg: Array) -> np.ndarray:
+        """``(n,) bool``: poses where every given removal direction passes its threshold."""
+        return gravity_ok(self.T_world_asm[:, :3, :3], removals, thresholds_deg)
+
+    def for_step(self, task: Task, k: int, include_added: bool = True) -> np.ndarray:
+        """Indices of the poses allowed for step ``k`` (1-based): the parts placed before it, and
+        the part it adds (it must stay once released) unless ``include_added`` is False."""
+        placed = [s for s in task.steps if s.index < k or (include_added and s.index == k)]
+        removals = np.array([s.removal for s in placed]).reshape(-1, 3)
+        thresholds = np.array([s.threshold_deg for s in placed])
+        return np.flatnonzero(self.feasible(removals, thresholds))
+
+
+def assembled_centre(task: Task) -> Array:
+    """Centre ``(3,)`` of the assembled product's bounding box, assembly frame [m]."""
+    corners = []
+    for p in task.parts:
+        b = p.part.mesh.bounds
+        T = task.T_asm_part(p.name)
+        box = np.array(np.meshgrid(*b.T, indexing="ij")).reshape(3, -1).T
+        corners.append(box @ T[:3, :3].T + T[:3, 3])
+    pts = np.concatenate(corners)
+    return (pts.min(axis=0) + pts.max(axis=0)) / 2

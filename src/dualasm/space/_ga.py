@@ -1,0 +1,175 @@
+"""The G-A spaces of a task: every part's grasps and stable placements, and the assembly
+space, cached on disk under a hash of what they are made from (meshes, gripper, knobs)."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..collision import ConvexSet, Obstacle, hands_free
+from ..collision._model import cache_dir
+from ..geometry._se3 import Array
+from ..grasps import GraspConfig, GraspSet, parallel_grasps
+from ..placements import Placements, stable_placements
+from ..robot import GripperConfig
+from ..task import Task
+from ._assembly import AssemblySpace, SpaceConfig
+
+log = logging.getLogger(__name__)
+CACHE_VERSION = 1
+
+
+@dataclass(frozen=True, eq=False)
+class GASpace:
+    task: Task
+    gripper: GripperConfig
+    grasps: dict[str, GraspSet] = field(repr=False)
+    placements: dict[str, Placements] = field(repr=False)
+    assembly: AssemblySpace = field(repr=False)
+    key: str = ""
+    from_cache: bool = False
+    synthesis_s: dict[str, float] = field(default_factory=dict)
+    """Seconds of synthesis per part (0 when read from the cache)."""
+
+    @classmethod
+    def build(
+        cls,
+        task: Task,
+        gripper: GripperConfig,
+        grasp_config: GraspConfig | None = None,
+        space_config: SpaceConfig | None = None,
+        *,
+        use_cache: bool = True,
+    ) -> GASpace:
+        grasp_config = grasp_config or GraspConfig()
+        space_config = space_config or SpaceConfig()
+        key = cache_key(task, gripper, grasp_config)
+        path = cache_dir() / f"ga-{task.name}-{key}.npz"
+        assembly = AssemblySpace.for_task(task, space_config)
+        if use_cache and path.is_file():
+            grasps, placements = _read(path, task)
+            return cls(
+                task, gripper, grasps, placements, assembly, key, True, {p.name: 0.0 for p in task.parts}
+            )
+        grasps, placements, seconds = {}, {}, {}
+        for p in task.parts:
+            t = time.perf_counter()
+            grasps[p.name] = parallel_grasps(p.part, gripper, grasp_config)
+            placements[p.name] = stable_placements(p.part, grasps[p.name], gripper)
+            seconds[p.name] = time.perf_counter() - t
+        if use_cache:
+            _write(path, grasps, placements)
+        return cls(task, gripper, grasps, placements, assembly, key, False, seconds)
+
+    def free_at_start(self, name: str, table_height: float) -> np.ndarray:
+        """``(g,) bool``: grasps of part ``name`` at its start pose that clear the table and the
+        other parts at theirs."""
+        from ..robot import TableConfig
+
+        table = Obstacle.table(TableConfig(table_height, np.array([0.45, 0.0]), np.array([2.0, 2.0]), 0.05))
+        others = [
+            Obstacle.part(p.part, self.task.T_world_start(p.name, table_height))
+            for p in self.task.parts
+            if p.name != name
+        ]
+        world = ConvexSet([piece for o in [table, *others] for piece in o.pieces])
+        g = self.grasps[name]
+        T = self.task.T_world_start(name, table_height)
+        return hands_free(self.gripper, g.T_part_tcp, g.width, world, T_world_frame=T)[0]
+
+    def free_in_assembly(self, name: str, present: list[str]) -> np.ndarray:
+        """``(g,) bool``: grasps of part ``name`` at its assembled pose that clear the parts
+        ``present`` at theirs (all in the assembly frame, so the same at every assembly pose)."""
+        obstacles = [
+            Obstacle.part(self.task.part(o).part, self.task.T_asm_part(o)) for o in present if o != name
+        ]
+        g = self.grasps[name]
+        if not obstacles:
+            return np.ones(len(g), dtype=bool)
+        pieces = ConvexSet([piece for o in obstacles for piece in o.pieces])
+        return hands_free(
+            self.gripper, g.T_part_tcp, g.width, pieces, T_world_frame=self.task.T_asm_part(name)
+        )[0]
+
+    def free_of_table(self, name: str, T_world_asm: Array, table_height: float) -> np.ndarray:
+        """``(n, g) bool``: grasps of part ``name`` at its assembled pose in each assembly pose
+        that clear the table."""
+        from ..robot import TableConfig
+
+        table = ConvexSet(
+            Obstacle.table(
+                TableConfig(table_height, np.array([0.45, 0.0]), np.array([2.0, 2.0]), 0.05)
+            ).pieces
+        )
+        g = self.grasps[name]
+        T = np.asarray(T_world_asm) @ self.task.T_asm_part(name)
+        return hands_free(self.gripper, g.T_part_tcp, g.width, table, T_world_frame=T)
+
+
+def cache_key(task: Task, gripper: GripperConfig, config: GraspConfig) -> str:
+    h = hashlib.sha256()
+    for p in task.parts:
+        h.update(p.name.encode())
+        h.update(np.ascontiguousarray(p.part.mesh.vertices).tobytes())
+        h.update(np.ascontiguousarray(p.part.mesh.faces).tobytes())
+        h.update(np.asarray(p.part.com).tobytes())
+    h.update(
+        json.dumps(
+            [
+                CACHE_VERSION,
+                gripper.stroke,
+                gripper.palm_size.tolist(),
+                gripper.finger_size.tolist(),
+                gripper.finger_tip,
+                dataclasses.asdict(config),
+            ]
+        ).encode()
+    )
+    return h.hexdigest()[:16]
+
+
+def _write(path: Path, grasps: dict[str, GraspSet], placements: dict[str, Placements]) -> None:
+    arrays = {}
+    for name, g in grasps.items():
+        arrays.update(
+            {
+                f"{name}/T": g.T_part_tcp,
+                f"{name}/width": g.width,
+                f"{name}/contacts": g.contacts,
+                f"{name}/facets": g.facets,
+            }
+        )
+        pl = placements[name]
+        arrays.update(
+            {
+                f"{name}/placement_T": pl.T_table_part,
+                f"{name}/placement_margin": pl.margin,
+                f"{name}/placement_grasps": pl.grasps,
+            }
+        )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez_compressed(tmp, **arrays)
+    tmp.replace(path)
+
+
+def _read(path: Path, task: Task) -> tuple[dict[str, GraspSet], dict[str, Placements]]:
+    data = np.load(path, allow_pickle=False)
+    grasps, placements = {}, {}
+    for p in task.parts:
+        n = p.name
+        grasps[n] = GraspSet(
+            n, data[f"{n}/T"], data[f"{n}/width"], data[f"{n}/contacts"], data[f"{n}/facets"]
+        )
+        placements[n] = Placements(
+            n, data[f"{n}/placement_T"], data[f"{n}/placement_margin"], data[f"{n}/placement_grasps"]
+        )
+    log.info("G-A spaces of %s read from %s", task.name, path)
+    return grasps, placements
