@@ -77,6 +77,116 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+GRASP_FLAGS = (
+    ("spacing", float, "distance between contact points on a facet [m]"),
+    ("max_per_facet", int, "at most this many contact points per facet"),
+    ("edge_margin", float, "contacts stay this far inside their facets [m]"),
+    ("approaches", int, "approach directions about each closing axis"),
+    ("normal_tol_deg", float, "contact normals anti-parallel within this [deg]"),
+    ("max_com_distance", float, "grasp centre at most this far from the centre of mass [m]"),
+)
+
+
+def add_grasp_flags(p: argparse.ArgumentParser) -> None:
+    from .grasps import GraspConfig
+
+    defaults = GraspConfig()
+    for name, kind, text in GRASP_FLAGS:
+        p.add_argument(
+            f"--{name.replace('_', '-')}",
+            type=kind,
+            default=getattr(defaults, name),
+            help=f"{text} (default: {getattr(defaults, name)})",
+        )
+
+
+def grasp_config(args: argparse.Namespace):
+    from .grasps import GraspConfig
+
+    return GraspConfig(**{name: getattr(args, name) for name, _, _ in GRASP_FLAGS})
+
+
+def _cmd_grasps(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from .errors import DualasmError
+    from .robot import Robot
+    from .space import GASpace
+    from .task import load_task
+
+    task = load_task(args.task)
+    robot = Robot.load(task.robot)
+    names = [p.name for p in task.parts]
+    if args.part is not None and args.part not in names:
+        from .errors import did_you_mean
+
+        raise DualasmError(
+            f"--part {args.part!r} is not a part of {task.name}; {did_you_mean(args.part, names)}"
+        )
+    ga = GASpace.build(task, robot.arm("left").gripper, grasp_config(args), use_cache=not args.no_cache)
+    table = Table(
+        "part",
+        "grasps",
+        "facet pairs",
+        "free at start",
+        "placements",
+        "synthesis [s]",
+        title=f"grasps of {task.name}" + (" (from the cache)" if ga.from_cache else ""),
+    )
+    shown = [args.part] if args.part else names
+    for name in shown:
+        g = ga.grasps[name]
+        free = ga.free_at_start(name, robot.config.table.height)
+        table.add_row(
+            name,
+            str(len(g)),
+            str(g.facet_pairs),
+            str(int(free.sum())),
+            str(len(ga.placements[name])),
+            f"{ga.synthesis_s[name]:.2f}",
+        )
+    Console().print(table)
+    if args.out:
+        write_grasps(args.out, {n: ga.grasps[n] for n in shown})
+        Console().print(f"wrote {args.out}")
+    return 0
+
+
+def write_grasps(path: str, grasps: dict) -> None:
+    """Grasps per part as JSON (readable) or NPZ (arrays), by the file's suffix."""
+    import json
+    from pathlib import Path
+
+    from .errors import DualasmError
+
+    out = Path(path)
+    if out.suffix == ".npz":
+        np.savez_compressed(
+            out,
+            **{
+                f"{n}/{k}": getattr(g, k)
+                for n, g in grasps.items()
+                for k in ("T_part_tcp", "width", "contacts", "facets")
+            },
+        )
+    elif out.suffix == ".json":
+        out.write_text(
+            json.dumps(
+                {
+                    n: {
+                        "T_part_tcp": g.T_part_tcp.tolist(),
+                        "width": g.width.tolist(),
+                        "contacts": g.contacts.tolist(),
+                    }
+                    for n, g in grasps.items()
+                }
+            )
+        )
+    else:
+        raise DualasmError(f"--out {path}: expected a .json or .npz file name")
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_bench
 
@@ -108,6 +218,20 @@ def build_parser() -> argparse.ArgumentParser:
         help="built-in task name (see `dualasm tasks`) or path to a task .toml",
     )
     p.set_defaults(func=_cmd_show)
+
+    p = sub.add_parser(
+        "grasps",
+        help="synthesise the grasps of a task's parts",
+        description="Grasps on planar facets for every part (or one): counts, facet pairs, "
+        "how many the table and the other parts leave free at the start poses, and the stable "
+        "placements. Cached on disk (~/.cache/dualasm or $DUALASM_CACHE).",
+    )
+    p.add_argument("task", metavar="TASK_OR_FILE", help="built-in task name or path to a task .toml")
+    p.add_argument("--part", help="only this part")
+    p.add_argument("--out", metavar="FILE", help="write the grasps (part frame) to FILE.json or FILE.npz")
+    p.add_argument("--no-cache", action="store_true", help="synthesise again and do not write the cache")
+    add_grasp_flags(p)
+    p.set_defaults(func=_cmd_grasps)
 
     from .bench import add_bench_parser
 

@@ -1,9 +1,8 @@
-import coal
 import numpy as np
 import pytest
 import trimesh
 
-from dualasm.collision import ConvexSet, gripper_boxes, hands_free
+from dualasm.collision import ConvexSet, exact_hands_free, hands_free
 from dualasm.collision._hand import OPEN_MARGIN
 from dualasm.geometry import make_pose, rpy_to_matrix
 from dualasm.grasps import GraspConfig, parallel_grasps
@@ -54,30 +53,7 @@ def test_parallel_grasps_are_sound(task, name, gripper):
 
 
 def _coal_boxes_hit(gripper, T_world_tcp, width, pieces) -> np.ndarray:
-    """Exact reference: the same three boxes against convex pieces, with coal."""
-    convex = []
-    for p in pieces:
-        pts = coal.StdVec_Vec3s()
-        for v in p.vertices:
-            pts.append(np.asarray(v, dtype=float))
-        convex.append(coal.Convex.convexHull(pts, False, None))
-    identity = coal.Transform3s()
-    boxes = gripper_boxes(gripper, width)
-    hit = np.zeros(len(T_world_tcp), dtype=bool)
-    request, result = coal.CollisionRequest(), coal.CollisionResult()
-    for i, T in enumerate(T_world_tcp):
-        for centre, half in boxes[i]:
-            c = T[:3, :3] @ centre + T[:3, 3]
-            tf = coal.Transform3s(np.ascontiguousarray(T[:3, :3]), c)
-            box = coal.Box(*(2 * half))
-            for shape in convex:
-                result.clear()
-                if coal.collide(box, tf, shape, identity, request, result):
-                    hit[i] = True
-                    break
-            if hit[i]:
-                break
-    return hit
+    return ~exact_hands_free(gripper, T_world_tcp, width, pieces)
 
 
 @pytest.mark.parametrize(("task", "name"), PARTS)
@@ -88,11 +64,11 @@ def test_no_grasp_cuts_into_its_own_part(task, name, gripper):
 
 
 def test_hand_check_has_no_false_negatives_near_contact(gripper, rng):
-    """10,000+ grasp x pose pairs: a ring's grasps with the ring near the branched base."""
+    """20,000+ grasp x pose pairs: a ring's grasps with the ring near the branched base."""
     task = load_task("rings")
     ring, base = task.part("ring1").part, task.part("base").part
     g = parallel_grasps(ring, gripper)
-    n_poses = 10_000 // len(g) + 1
+    n_poses = 20_000 // len(g) + 1
     poses = make_pose(
         rpy_to_matrix(rng.uniform(-np.pi, np.pi, (n_poses, 3))),
         rng.uniform([-0.08, -0.08, -0.04], [0.08, 0.08, 0.12], (n_poses, 3)),
@@ -101,7 +77,7 @@ def test_hand_check_has_no_false_negatives_near_contact(gripper, rng):
     T = (poses[:, None] @ g.T_part_tcp[None]).reshape(-1, 4, 4)
     width = np.tile(g.width, n_poses)
     hit = _coal_boxes_hit(gripper, T, width, base.pieces)
-    assert len(T) >= 10_000
+    assert len(T) >= 20_000
     assert hit.any() and (~hit).any()
     assert not np.any(free.ravel() & hit)
     fp = np.sum(~free.ravel() & ~hit) / np.sum(~hit)

@@ -69,6 +69,20 @@ def add_bench_parser(sub, handler) -> None:
     cd.add_argument("--runs", type=int, default=7, help="timed runs of the fast check; median (default: 7)")
     cd.add_argument("--seed", type=int, default=0, help="seed of the configurations and grips (default: 0)")
     cd.set_defaults(func=handler)
+    gr = which.add_parser(
+        "grasps",
+        help="grasp synthesis and hand collision checks",
+        description="Synthesis time per part; hand poses checked per second, vectorised vs a "
+        "per-pose coal loop, near contact; the time to check a task's whole G-A space "
+        "(all grasps at the start poses and at every assembly pose).",
+    )
+    gr.add_argument("--task", default="rings", help="built-in task or task file (default: rings)")
+    gr.add_argument(
+        "--exact-poses", type=int, default=3000, help="hand poses for coal's loop (default: 3000)"
+    )
+    gr.add_argument("--runs", type=int, default=5, help="timed runs; the median is reported (default: 5)")
+    gr.add_argument("--seed", type=int, default=0, help="seed of the poses (default: 0)")
+    gr.set_defaults(func=handler)
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -120,5 +134,20 @@ def run_bench(args: argparse.Namespace) -> int:
             f"  ratio          {r['ratio']:>10.0f} x\n"
             f"  false negatives {r['false_negatives']:.0f} of {args.exact_configs}; false positives "
             f"{r['false_positive_rate']:.1%} of the exactly free ({r['free']:.1%} free)"
+        )
+    elif args.bench == "grasps":
+        from ._grasps import bench_grasps
+
+        r = bench_grasps(args.task, args.runs, args.seed, args.exact_poses)
+        console.print(f"grasps of {args.task}, median of {args.runs} runs:")
+        for name, seconds in r["synthesis_s"].items():
+            console.print(f"  synthesis {name:<8} {r['counts'][name]:>5} grasps in {seconds * 1e3:7.1f} ms")
+        console.print(
+            f"  hand checks near contact: {r['rate']:>12,.0f} hand poses/s vectorised, "
+            f"{r['exact_rate']:,.0f}/s coal loop ({r['rate'] / r['exact_rate']:.0f} x)\n"
+            f"  false negatives {r['false_negatives']} of {args.exact_poses}; false positives "
+            f"{r['false_positive_rate']:.1%} of the free\n"
+            f"  whole G-A space ({r['poses']} assembly poses): {r['space_checks']:,} hand poses in "
+            f"{r['space_s']:.3f} s"
         )
     return 0

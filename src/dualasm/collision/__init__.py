@@ -1,6 +1,7 @@
 """Collision checking: the fast sphere checker and coal's exact reference."""
 
 from ._exact import ExactChecker as ExactChecker
+from ._exact import exact_hands_free as exact_hands_free
 from ._fast import FastChecker as FastChecker
 from ._fast import interpolate as interpolate
 from ._hand import ConvexSet as ConvexSet

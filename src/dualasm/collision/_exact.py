@@ -107,3 +107,27 @@ class ExactChecker:
                 if other != side and side == ARMS[0] and hit(g, t, g2, t2):
                     return False
         return True
+
+
+def exact_hands_free(gripper, T_world_tcp: Array, width: Array, pieces) -> np.ndarray:
+    """The reference of ``hands_free``: the gripper's three boxes against convex pieces, with
+    coal, one hand pose at a time -> ``(n,) bool``."""
+    from ._hand import gripper_boxes
+
+    convex = [_convex(p) for p in pieces]
+    identity = coal.Transform3s()
+    boxes = gripper_boxes(gripper, np.broadcast_to(width, len(T_world_tcp)))
+    free = np.ones(len(T_world_tcp), dtype=bool)
+    request, result = coal.CollisionRequest(), coal.CollisionResult()
+    for i, T in enumerate(T_world_tcp):
+        for centre, half in boxes[i]:
+            tf = coal.Transform3s(np.ascontiguousarray(T[:3, :3]), T[:3, :3] @ centre + T[:3, 3])
+            box = coal.Box(*(2 * half))
+            for shape in convex:
+                result.clear()
+                if coal.collide(box, tf, shape, identity, request, result):
+                    free[i] = False
+                    break
+            if not free[i]:
+                break
+    return free

@@ -14,6 +14,7 @@ import numba
 import numpy as np
 
 from ..geometry._se3 import Array, transform_points
+from ..geometry.tolerances import CONTACT
 from ..robot import ARMS, Robot
 from ._model import SphereModel
 from ._spheres import cover_with_spheres
@@ -49,7 +50,7 @@ class FastChecker:
         attached: Sequence[Attachment] = (),
         margin: float = 0.0,
     ):
-        self.robot, self.model, self.margin = robot, model, float(margin)
+        self.robot, self.model, self.margin = robot, model, float(margin) + CONTACT
         n_links = len(robot.links)
         link, centre, radius, key = [model.link], [model.centre], [model.radius], [model.link]
         for a in attached:  # a carried part: its own sphere group on the flange

@@ -13,6 +13,7 @@ import numpy as np
 import trimesh
 
 from ..geometry._se3 import Array
+from ..geometry.tolerances import CONTACT
 from ..robot import GripperConfig
 from ._world import halfspaces
 
@@ -136,7 +137,7 @@ def _hands_kernel(
                         + h1 * abs(nx * T[0, 1] + ny * T[1, 1] + nz * T[2, 1])
                         + h2 * abs(nx * T[0, 2] + ny * T[1, 2] + nz * T[2, 2])
                     )
-                    if nx * cx + ny * cy + nz * cz - planes[p, 3] - extent > 0.0:
+                    if nx * cx + ny * cy + nz * cz - planes[p, 3] - extent > CONTACT:
                         separated = True
                         break
                 if not separated:  # the box's faces
@@ -152,7 +153,7 @@ def _hands_kernel(
                             )
                             lo = min(lo, s)
                             hi = max(hi, s)
-                        if lo > half or hi < -half:
+                        if lo > half + CONTACT or hi < -half - CONTACT:
                             separated = True
                             break
                 if not separated:

@@ -10,3 +10,6 @@ SETTLE_REPORT = 1e-3
 STABLE_ANGLE = 0.035
 #: A removal vector shorter than this cannot be normalised.
 MIN_VECTOR_NORM = 1e-9
+#: Solids closer than this count as touching, so as colliding, in the fast checks [m]
+#: (coal's exact checks report contact at about this distance).
+CONTACT = 1e-6
