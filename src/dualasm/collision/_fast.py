@@ -13,9 +13,9 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from ..geometry._se3 import Array, transform_points
+from ..geometry._se3 import Array
 from ..geometry.tolerances import CONTACT
-from ..robot import ARMS, Robot
+from ..robot import Robot
 from ._model import SphereModel
 from ._spheres import cover_with_spheres
 from ._world import Attachment, Obstacle, halfspaces
@@ -52,26 +52,35 @@ class FastChecker:
     ):
         self.robot, self.model, self.margin = robot, model, float(margin) + CONTACT
         n_links = len(robot.links)
-        link, centre, radius, key = [model.link], [model.centre], [model.radius], [model.link]
-        for a in attached:  # a carried part: its own sphere group on the flange
+        # a carried part is a virtual link n_links + i, posed at its hand's flange
+        self.loads = list(attached)
+        self._flange = np.array([robot.flange_index[a.side] for a in attached], dtype=np.int64)
+        self._T_flange_load = np.array(
+            [robot.arm(a.side).T_flange_tcp @ a.T_tcp_part for a in attached]
+        ).reshape(-1, 4, 4)
+        link, centre, radius = [model.link], [model.centre], [model.radius]
+        piece_link, piece_meshes = [], []
+        for i, a in enumerate(attached):
             c, r = cover_with_spheres(a.part.mesh)
-            link.append(np.full(len(r), robot.flange_index[a.side]))
-            centre.append(transform_points(robot.arm(a.side).T_flange_tcp @ a.T_tcp_part, c))
+            link.append(np.full(len(r), n_links + i))
+            centre.append(c)
             radius.append(r)
-            key.append(np.full(len(r), n_links + ARMS.index(a.side)))
-        key = np.concatenate(key)
-        order = np.argsort(key, kind="stable")
-        self.link = np.concatenate(link)[order]
-        self.centre = np.concatenate(centre)[order]
-        self.radius = np.concatenate(radius)[order]
-        keys, first = np.unique(key[order], return_index=True)
+            piece_link += [n_links + i] * len(a.part.pieces)
+            piece_meshes += list(a.part.pieces)
+        link = np.concatenate(link)
+        order = np.argsort(link, kind="stable")
+        self.link, self.centre, self.radius = (
+            link[order],
+            np.concatenate(centre)[order],
+            np.concatenate(radius)[order],
+        )
+        keys, first = np.unique(self.link, return_index=True)
         self.group_start = np.append(first, len(order)).astype(np.int64)
         self.group_link = self.link[first]
         self.group_centre, self.group_radius = _bounding_spheres(self.centre, self.radius, self.group_start)
-        pieces = model.pieces
-        order = np.argsort(pieces.link, kind="stable")
-        self._pieces = (pieces.planes, pieces.start, pieces.centre, pieces.radius, order)
-        self._piece_range = np.searchsorted(pieces.link[order], np.arange(n_links + 1)).astype(np.int64)
+        self._pieces, self._piece_range = _piece_table(
+            model, piece_link, piece_meshes, n_links + len(attached)
+        )
         self.sphere_pairs, self.one_way, self.two_way = self._pairs(
             {int(k): g for g, k in enumerate(keys)}, n_links
         )
@@ -79,15 +88,16 @@ class FastChecker:
 
     def _pairs(self, group_of: dict[int, int], n_links: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """What to check: enabled link pairs, each carried part against every robot link but
-        its own hand, and the two carried parts against each other. Returns sphere-sphere
-        group pairs, (group, link) pairs checked against the link's pieces, and (group a,
-        link a, group b, link b) pairs where both sides have pieces: free if either a's
-        spheres clear b's pieces or b's spheres clear a's."""
+        its own hand and against the other hand's parts. Returns sphere-sphere group pairs,
+        (group, link) pairs checked against the link's pieces, and (group a, link a, group b,
+        link b) pairs where both sides have pieces: free if either a's spheres clear b's pieces
+        or b's spheres clear a's."""
         has_pieces = self._piece_range[1:] > self._piece_range[:-1]
         spheres, one_way, two_way = [], [], []
-        for a, b in self.model.link_pairs():
+
+        def add(a: int, b: int) -> None:
             if a not in group_of or b not in group_of:
-                continue
+                return
             if has_pieces[a] and has_pieces[b]:
                 two_way.append((group_of[a], a, group_of[b], b))
             elif has_pieces[b]:
@@ -96,17 +106,18 @@ class FastChecker:
                 one_way.append((group_of[b], a))
             else:
                 spheres.append((group_of[a], group_of[b]))
-        for i, side in enumerate(ARMS):
-            if n_links + i not in group_of:
-                continue
-            own = hand_links(self.robot, side)
-            for other in sorted(set(self.model.link.tolist()) - own):
-                if has_pieces[other]:
-                    one_way.append((group_of[n_links + i], other))
-                else:
-                    spheres.append((group_of[n_links + i], group_of[other]))
-        if n_links in group_of and n_links + 1 in group_of:
-            spheres.append((group_of[n_links], group_of[n_links + 1]))
+
+        for a, b in self.model.link_pairs():
+            add(a, b)
+        robot_links = sorted(set(self.model.link.tolist()))
+        for i, load in enumerate(self.loads):
+            own = hand_links(self.robot, load.side)
+            for other in robot_links:
+                if other not in own:
+                    add(n_links + i, other)
+            for j in range(i + 1, len(self.loads)):
+                if self.loads[j].side != load.side:
+                    add(n_links + i, n_links + j)
         return (
             np.array(spheres, dtype=np.int64).reshape(-1, 2),
             np.array(one_way, dtype=np.int64).reshape(-1, 2),
@@ -134,6 +145,8 @@ class FastChecker:
     def collision_free(self, q: Array) -> np.ndarray:
         """``(n,) bool`` for configurations ``(n, dof)``: no self, world or carried-part collision."""
         Ts = self.robot.fk(q)
+        if self.loads:
+            Ts = np.concatenate([Ts, Ts[:, self._flange] @ self._T_flange_load], axis=1)
         planes, start, centre, radius, order = self._pieces
         out = np.empty(len(Ts), dtype=np.bool_)
         _free_kernel(
@@ -175,6 +188,22 @@ class FastChecker:
         """Every configuration on the straight joint-space segment, at most ``resolution`` [rad]
         apart in every joint, is valid (checked in one batch)."""
         return bool(self.valid(interpolate(qa, qb, resolution)).all())
+
+
+def _piece_table(model: SphereModel, load_link: list[int], load_pieces: list, n_links: int):
+    """The robot's link pieces plus the carried parts' pieces (virtual links), sorted by link."""
+    p = model.pieces
+    planes = [p.planes] + [halfspaces(m) for m in load_pieces]
+    counts = np.concatenate([np.diff(p.start), [len(h) for h in planes[1:]]]).astype(np.int64)
+    start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    centre = np.vstack([p.centre.reshape(-1, 3)] + [m.bounds.mean(axis=0)[None] for m in load_pieces])
+    radius = np.concatenate(
+        [p.radius, [np.linalg.norm(m.vertices - m.bounds.mean(axis=0), axis=1).max() for m in load_pieces]]
+    )
+    link = np.concatenate([p.link, np.asarray(load_link, dtype=np.int64)])
+    order = np.argsort(link, kind="stable")
+    piece_range = np.searchsorted(link[order], np.arange(n_links + 1)).astype(np.int64)
+    return (np.concatenate(planes), start, centre, radius, order), piece_range
 
 
 def _bounding_spheres(centre: Array, radius: Array, start: np.ndarray) -> tuple[Array, Array]:

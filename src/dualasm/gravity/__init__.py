@@ -3,3 +3,4 @@
 from ._constraint import GRAVITY as GRAVITY
 from ._constraint import gravity_ok as gravity_ok
 from ._constraint import removal_angles as removal_angles
+from ._held import HeldGravity as HeldGravity

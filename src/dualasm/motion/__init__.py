@@ -1,0 +1,12 @@
+"""Motion planning: RRT-Connect with injected checks, smoothing, straight-line moves, timing."""
+
+from ._checks import ArmCheck as ArmCheck
+from ._rrt import PathResult as PathResult
+from ._rrt import RrtConfig as RrtConfig
+from ._rrt import RrtStats as RrtStats
+from ._rrt import edge_states as edge_states
+from ._rrt import rrt_connect as rrt_connect
+from ._smooth import path_length as path_length
+from ._smooth import shortcut as shortcut
+from ._timing import densify as densify
+from ._timing import time_path as time_path

@@ -1,0 +1,31 @@
+"""Shortcut smoothing: replace a stretch of a path by a straight edge when that edge is valid.
+Each accepted shortcut is a straight line between two points of the path, so the path
+never gets longer."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry._se3 import Array
+from ._rrt import Check, edge_states
+
+
+def path_length(path: Array) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+
+
+def shortcut(
+    path: Array, *, check: Check, rng: np.random.Generator, attempts: int = 100, resolution: float = 0.02
+) -> Array:
+    """Try ``attempts`` random shortcuts between waypoints of ``path`` ``(k, d)``; every edge of
+    the result is checked state by state at ``resolution`` [rad]."""
+    path = np.asarray(path, dtype=float)
+    for _ in range(attempts):
+        if len(path) <= 2:
+            break
+        i, j = np.sort(rng.choice(len(path), 2, replace=False))
+        if j - i < 2:
+            continue
+        if not np.any(check(edge_states(path[i], path[j], resolution))):
+            path = np.vstack([path[: i + 1], path[j:]])
+    return path
