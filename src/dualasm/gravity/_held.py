@@ -74,16 +74,19 @@ class HeldGravity:
 
     def project(self, qa: Array, target: float = 0.02, iterations: int = 20) -> Array | None:
         """Move an arm configuration onto h_j >= ``target`` for all j (Gauss-Newton on the
-        violated margins, within the joint limits); None if it does not get there."""
+        violated margins, within the joint limits); None if it does not get there. The target
+        is capped at half the largest margin a constraint allows (1 + cos(threshold)), so a
+        thin cone is aimed at its middle."""
         q = np.asarray(qa, dtype=float).copy()
+        goal = np.minimum(target, 0.5 * (1.0 + self.cos))
         lo, hi = self.chain.lower, self.chain.upper
         for _ in range(iterations):
             h, J = self.jacobian(q)
-            low = h < target
+            low = h < goal
             if not low.any():
                 return q
             Jl = J[low]
-            dq = Jl.T @ np.linalg.solve(Jl @ Jl.T + 1e-9 * np.eye(int(low.sum())), target + 1e-3 - h[low])
+            dq = Jl.T @ np.linalg.solve(Jl @ Jl.T + 1e-12 * np.eye(int(low.sum())), 1.05 * goal[low] - h[low])
             step = np.abs(dq).max()
             if step > 0.5:
                 dq *= 0.5 / step

@@ -1,6 +1,10 @@
 """Motion planning: RRT-Connect with injected checks, smoothing, straight-line moves, timing."""
 
 from ._checks import ArmCheck as ArmCheck
+from ._linear import cartesian_line as cartesian_line
+from ._linear import linear_move as linear_move
+from ._ompl import PLANNERS as PLANNERS
+from ._ompl import ompl_plan as ompl_plan
 from ._rrt import PathResult as PathResult
 from ._rrt import RrtConfig as RrtConfig
 from ._rrt import RrtStats as RrtStats

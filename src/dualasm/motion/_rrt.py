@@ -111,9 +111,12 @@ class _Planner:
         dist = float(np.linalg.norm(d))
         q_new = target if dist <= self.config.step else q_near + d * (self.config.step / dist)
         if self.project is not None and q_new is not target:
-            q_new = self.project(q_new)
-            if q_new is None:
+            q_proj = self.project(q_new)
+            # a projection that lands far away would make a long edge: count it as failed
+            if q_proj is None or np.linalg.norm(q_proj - q_near) > 2.0 * self.config.step:
                 self.projections_failed += 1
+                return None
+            q_new = q_proj
         return q_new
 
     def extend(self, tree: _Tree, target: Array) -> tuple[str, int]:

@@ -1,0 +1,70 @@
+"""Straight-line Cartesian moves of one arm (approach, lift, insertion, retreat): the TCP
+follows a line (orientation interpolated along the shortest rotation), every waypoint solved
+by IK seeded from the previous one, so the joints move continuously."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from ..geometry._se3 import Array, make_pose
+from ..robot import ArmChain, IkConfig, Robot, solve_ik
+from ._rrt import Check, PathResult, RrtStats
+
+
+def cartesian_line(T_start: Array, T_goal: Array, step: float = 0.005, rot_step: float = 0.05) -> Array:
+    """Poses ``(k, 4, 4)`` from ``T_start`` to ``T_goal``: positions on the segment, at most
+    ``step`` [m] and ``rot_step`` [rad] apart."""
+    dp = np.linalg.norm(T_goal[:3, 3] - T_start[:3, 3])
+    rots = Rotation.from_matrix(np.stack([T_start[:3, :3], T_goal[:3, :3]]))
+    angle = (rots[0].inv() * rots[1]).magnitude()
+    n = max(1, int(np.ceil(max(dp / step, angle / rot_step))))
+    s = np.linspace(0.0, 1.0, n + 1)
+    R = Slerp([0.0, 1.0], rots)(s).as_matrix()
+    p = T_start[:3, 3] + s[:, None] * (T_goal[:3, 3] - T_start[:3, 3])
+    return make_pose(R, p)
+
+
+def linear_move(
+    robot: Robot,
+    side: str,
+    q_start: Array,
+    T_goal: Array,
+    *,
+    rng: np.random.Generator,
+    check: Check | None = None,
+    step: float = 0.005,
+    max_joint_jump: float = 0.1,
+    ik: IkConfig | None = None,
+) -> PathResult:
+    """Move ``side``'s TCP from its pose at ``q_start`` (planned configuration) straight to
+    ``T_goal``. Fails with a reason when a waypoint has no IK solution, when the joints would
+    jump by more than ``max_joint_jump`` [rad] between waypoints, or when ``check`` (given)
+    rejects a waypoint. The path holds the arm's joints only."""
+    chain = ArmChain.from_robot(robot, side)
+    ik = ik or IkConfig(restarts=0, max_iter=50)
+    q_start = np.asarray(q_start, dtype=float)
+    poses = cartesian_line(robot.tcp(q_start, side)[0], np.asarray(T_goal, dtype=float), step)
+    q = q_start.copy()
+    out = [q_start[chain.columns]]
+    for k, T in enumerate(poses[1:], start=1):  # sequential by nature: each waypoint seeds the next
+        res = solve_ik(robot, side, T[None], rng=rng, seed=q, config=ik, chain=chain)
+        if not res.success[0]:
+            return _failed(f"no IK at waypoint {k} of {len(poses) - 1}", chain.dof)
+        qa = res.q[0, chain.columns]
+        if np.max(np.abs(qa - out[-1])) > max_joint_jump:
+            return _failed(f"joint jump at waypoint {k} (a singularity or joint limit)", chain.dof)
+        q = res.q[0]
+        out.append(qa)
+    path = np.array(out)
+    if check is not None:
+        codes = check(path)
+        bad = np.flatnonzero(codes)
+        if len(bad):
+            causes = getattr(check, "causes", ("invalid",))
+            return _failed(f"waypoint {int(bad[0])} invalid: {causes[int(codes[bad[0]]) - 1]}", chain.dof)
+    return PathResult("solved", "", path, RrtStats(nodes=len(path)))
+
+
+def _failed(reason: str, dof: int) -> PathResult:
+    return PathResult("failed", reason, np.zeros((0, dof)))

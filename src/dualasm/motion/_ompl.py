@@ -1,0 +1,85 @@
+"""OMPL's planners behind the same interface as :func:`rrt_connect`: the same state check
+(called one state at a time, as OMPL does) and edges checked at the same resolution."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import DualasmError
+from ..geometry._se3 import Array
+from ._rrt import Check, PathResult, RrtConfig, RrtStats
+
+PLANNERS = ("RRTConnect", "RRT", "BiTRRT", "KPIECE1", "PRM")
+
+
+def ompl_plan(
+    start: Array,
+    goal: Array,
+    *,
+    check: Check,
+    lower: Array,
+    upper: Array,
+    seed: int,
+    config: RrtConfig | None = None,
+    planner: str = "RRTConnect",
+) -> PathResult:
+    """Plan with OMPL's ``planner`` (see :data:`PLANNERS`) in the box ``lower..upper``."""
+    try:
+        from ompl import base as ob
+        from ompl import geometric as og
+        from ompl import util as ou
+    except ImportError:
+        raise DualasmError("the OMPL backend needs the ompl package: pip install ompl") from None
+    if planner not in PLANNERS:
+        from ..errors import did_you_mean
+
+        raise DualasmError(f"planner {planner!r} is unknown; {did_you_mean(planner, PLANNERS)}")
+    config = config or RrtConfig()
+    t0 = time.perf_counter()
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(int(seed) + 1)  # OMPL reads 0 as "no seed"
+    d = len(start)
+    space = ob.RealVectorStateSpace(d)
+    bounds = ob.RealVectorBounds(d)
+    for i in range(d):
+        bounds.setLow(i, float(lower[i]))
+        bounds.setHigh(i, float(upper[i]))
+    space.setBounds(bounds)
+    si = ob.SpaceInformation(space)
+    buffer = np.empty((1, d))
+    counts = {"checks": 0, "check_s": 0.0}
+
+    def valid(state) -> bool:
+        ts = time.perf_counter()
+        for i in range(d):
+            buffer[0, i] = state[i]
+        ok = check(buffer)[0] == 0
+        counts["checks"] += 1
+        counts["check_s"] += time.perf_counter() - ts
+        return bool(ok)
+
+    si.setStateValidityChecker(valid)
+    # OMPL steps edges by a fraction of the space's extent, in the L2 norm: at most our
+    # per-joint resolution, so it checks at least as densely
+    si.setStateValidityCheckingResolution(config.resolution / space.getMaximumExtent())
+    si.setup()
+    s, g = si.allocState(), si.allocState()
+    for i in range(d):
+        s[i], g[i] = float(start[i]), float(goal[i])
+    pdef = ob.ProblemDefinition(si)
+    pdef.setStartAndGoalStates(s, g)
+    p = getattr(og, planner)(si)
+    if hasattr(p, "setRange"):
+        p.setRange(config.step)
+    p.setProblemDefinition(pdef)
+    p.setup()
+    solved = p.solve(float(config.time_limit))
+    exact = bool(solved) and pdef.hasExactSolution()
+    stats = RrtStats(samples=counts["checks"], check_s=counts["check_s"], total_s=time.perf_counter() - t0)
+    if not exact:
+        return PathResult("failed", f"OMPL {planner}: {solved}", np.zeros((0, d)), stats)
+    path = pdef.getSolutionPath()
+    q = np.array([[path.getState(k)[i] for i in range(d)] for k in range(path.getStateCount())])
+    return PathResult("solved", "", q, stats)
