@@ -83,6 +83,20 @@ def add_bench_parser(sub, handler) -> None:
     gr.add_argument("--runs", type=int, default=5, help="timed runs; the median is reported (default: 5)")
     gr.add_argument("--seed", type=int, default=0, help="seed of the poses (default: 0)")
     gr.set_defaults(func=handler)
+    rr = which.add_parser(
+        "rrt",
+        help="our RRT-Connect vs OMPL's, with and without the gravity constraint",
+        description="The holding arm carries a task's base with its first part placed, between "
+        "random configurations that keep that part seated; both planners use the same state "
+        "check and edge resolution. Success rate, median and 90th-percentile time.",
+    )
+    rr.add_argument(
+        "--tasks", default="rings,blocks", help="comma-separated built-in tasks (default: rings,blocks)"
+    )
+    rr.add_argument("--queries", type=int, default=20, help="start/goal pairs per setting (default: 20)")
+    rr.add_argument("--time-limit", type=float, default=2.0, help="per query [s] (default: 2)")
+    rr.add_argument("--seed", type=int, default=0, help="seed of the queries and planners (default: 0)")
+    rr.set_defaults(func=handler)
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -150,4 +164,24 @@ def run_bench(args: argparse.Namespace) -> int:
             f"  whole G-A space ({r['poses']} assembly poses): {r['space_checks']:,} hand poses in "
             f"{r['space_s']:.3f} s"
         )
+    elif args.bench == "rrt":
+        from ._rrt import bench_rrt
+
+        rows = bench_rrt(args.tasks.split(","), args.queries, args.seed, args.time_limit)
+        console.print(
+            f"rrt: {args.queries} queries per setting, time limit {args.time_limit} s, seed {args.seed}"
+        )
+        for r in rows:
+            ours, ompl = r["ours"], r["ompl"]
+            console.print(
+                f"  {r['label']:<26} ours {ours['success']:5.0%} median {ours['median_s'] * 1e3:7.1f} ms "
+                f"p90 {ours['p90_s'] * 1e3:7.1f} ms | OMPL {ompl['success']:5.0%} median "
+                f"{ompl['median_s'] * 1e3:7.1f} ms p90 {ompl['p90_s'] * 1e3:7.1f} ms | "
+                f"{ompl['median_s'] / ours['median_s']:.1f} x"
+            )
+            if "rejected_raw" in r:
+                console.print(
+                    f"  {'':<26} samples breaking gravity: {r['rejected_raw']:.1%} uniform, "
+                    f"{r['rejected_projected']:.1%} after projection"
+                )
     return 0
