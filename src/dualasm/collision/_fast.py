@@ -53,7 +53,7 @@ class FastChecker:
         self.robot, self.model, self.margin = robot, model, float(margin) + CONTACT
         n_links = len(robot.links)
         # a carried part is a virtual link n_links + i, posed at its hand's flange
-        self.loads = list(attached)
+        self.loads, self.obstacles = list(attached), list(obstacles)
         self._flange = np.array([robot.flange_index[a.side] for a in attached], dtype=np.int64)
         self._T_flange_load = np.array(
             [robot.arm(a.side).T_flange_tcp @ a.T_tcp_part for a in attached]

@@ -1,0 +1,193 @@
+import itertools
+
+import numpy as np
+import pytest
+
+from dualasm.bench._queries import held_queries
+from dualasm.collision import ExactChecker
+from dualasm.motion import (
+    RrtConfig,
+    cartesian_line,
+    densify,
+    edge_states,
+    linear_move,
+    ompl_plan,
+    path_length,
+    rrt_connect,
+    shortcut,
+    time_path,
+)
+
+
+class Disc:
+    """A toy 2-D check: the unit square minus a disc, for the planner's own logic."""
+
+    causes = ("collision",)
+
+    def __call__(self, q):
+        return (np.linalg.norm(np.atleast_2d(q) - 0.5, axis=1) < 0.3).astype(np.int8)
+
+
+def test_rrt_connect_goes_around_an_obstacle():
+    check = Disc()
+    r = rrt_connect(
+        np.array([0.1, 0.5]),
+        np.array([0.9, 0.5]),
+        check=check,
+        sample=lambda rng: rng.uniform(0, 1, 2),
+        rng=np.random.default_rng(0),
+        config=RrtConfig(step=0.1, resolution=0.01),
+    )
+    assert r.solved and np.allclose(r.path[0], [0.1, 0.5]) and np.allclose(r.path[-1], [0.9, 0.5])
+    for a, b in zip(r.path[:-1], r.path[1:], strict=True):
+        assert not check(edge_states(a, b, 0.01)).any()
+    assert r.stats.rejected["collision"] > 0
+    bad = rrt_connect(
+        np.array([0.5, 0.5]),
+        np.array([0.9, 0.5]),
+        check=check,
+        sample=lambda rng: rng.uniform(0, 1, 2),
+        rng=np.random.default_rng(0),
+    )
+    assert not bad.solved and "start" in bad.reason
+
+
+@pytest.fixture(scope="module")
+def rings():
+    return held_queries("rings", 4, 0)
+
+
+@pytest.fixture(scope="module")
+def blocks():
+    return held_queries("blocks", 4, 1)
+
+
+def _exactly_valid(queries, path):
+    """Every interpolated state, re-checked with coal and the gravity constraint."""
+    checker = queries.check.checker
+    exact = ExactChecker(checker.robot, checker.model, checker.obstacles, checker.loads)
+    states = np.vstack([path[:1]] + [edge_states(a, b, 0.02) for a, b in itertools.pairwise(path)])
+    full = queries.check.full(states)
+    assert exact.collision_free(full).all()
+    if queries.gravity is not None:
+        assert queries.gravity.ok(states).all()
+    return states
+
+
+@pytest.mark.parametrize("name", ["rings", "blocks"])
+def test_paths_are_valid_when_rechecked_exactly(name, rings, blocks):
+    q = {"rings": rings, "blocks": blocks}[name]
+    solved = 0
+    for i in range(len(q.starts)):
+        r = rrt_connect(
+            q.starts[i],
+            q.goals[i],
+            check=q.check,
+            sample=q.check.sample,
+            rng=np.random.default_rng(i),
+            project=q.gravity.project,
+        )
+        if not r.solved:
+            continue
+        solved += 1
+        _exactly_valid(q, r.path)
+        smooth = shortcut(r.path, check=q.check, rng=np.random.default_rng(i))
+        assert path_length(smooth) <= path_length(r.path) + 1e-12
+        assert np.allclose(smooth[0], r.path[0]) and np.allclose(smooth[-1], r.path[-1])
+        _exactly_valid(q, smooth)
+    assert solved >= 2
+
+
+def test_gravity_constraint_holds_at_175_degrees_on_every_state(blocks):
+    g = blocks.gravity
+    r = rrt_connect(
+        blocks.starts[0],
+        blocks.goals[0],
+        check=blocks.check,
+        sample=blocks.check.sample,
+        rng=np.random.default_rng(3),
+        project=g.project,
+    )
+    assert r.solved
+    states = _exactly_valid(blocks, r.path)
+    # independently of the constraint's own code: the plate's normal in the world, against gravity
+    R = g.robot.tcp(blocks.check.full(states), g.side)[:, :3, :3] @ g.R_tcp_asm
+    angle = np.degrees(np.arccos(np.clip((R @ g.removals[0]) @ [0.0, 0.0, -1.0], -1, 1)))
+    assert np.all(angle > 175.0)
+
+
+def test_same_seed_same_path(rings):
+    kwargs = dict(check=rings.check, sample=rings.check.sample, project=rings.gravity.project)
+    a = rrt_connect(rings.starts[1], rings.goals[1], rng=np.random.default_rng(5), **kwargs)
+    b = rrt_connect(rings.starts[1], rings.goals[1], rng=np.random.default_rng(5), **kwargs)
+    assert np.array_equal(a.path, b.path)
+
+
+def test_gravity_jacobian_matches_finite_differences(blocks, rng):
+    g = blocks.gravity
+    for q in blocks.starts[:3]:
+        h, J = g.jacobian(q)
+        eps = 1e-6
+        fd = np.array(
+            [(g.margins(q + eps * e)[0] - g.margins(q - eps * e)[0]) / (2 * eps) for e in np.eye(len(q))]
+        ).T
+        assert np.allclose(h, g.margins(q)[0])
+        assert np.allclose(J, fd, atol=1e-6)
+
+
+def test_projection_lands_on_the_constraint(blocks, rng):
+    g = blocks.gravity
+    raw = np.array([blocks.check.sample(rng) for _ in range(200)])
+    assert g.ok(raw).mean() < 0.05  # a 5 deg cone: rejection sampling almost never hits it
+    projected = [g.project(q) for q in raw]
+    landed = np.array([p for p in projected if p is not None])
+    assert len(landed) > 150 and g.ok(landed).all()
+
+
+def test_ompl_backend_paths_are_valid(rings):
+    r = ompl_plan(
+        rings.starts[0],
+        rings.goals[0],
+        check=rings.check,
+        lower=rings.check.lower,
+        upper=rings.check.upper,
+        seed=0,
+    )
+    assert r.solved
+    _exactly_valid(rings, r.path)
+
+
+def test_linear_move_follows_the_line(nextage, rng):
+    T0 = nextage.tcp(nextage.home, "right")[0]
+    T1 = T0.copy()
+    T1[:3, 3] += [0.05, 0.03, -0.12]
+    r = linear_move(nextage, "right", nextage.home, T1, rng=rng)
+    assert r.solved
+    q = np.tile(nextage.home, (len(r.path), 1))
+    q[:, nextage.arm_columns["right"]] = r.path
+    p = nextage.tcp(q, "right")[:, :3, 3]
+    d = T1[:3, 3] - T0[:3, 3]
+    off_line = np.linalg.norm(np.cross(p - T0[:3, 3], d / np.linalg.norm(d)), axis=1)
+    assert off_line.max() < 1.5e-3
+    assert np.linalg.norm(p[-1] - T1[:3, 3]) < 1e-3
+    assert np.abs(np.diff(r.path, axis=0)).max() < 0.1
+    far = T0.copy()
+    far[0, 3] += 1.0
+    assert not linear_move(nextage, "right", nextage.home, far, rng=rng).solved
+
+
+def test_cartesian_line_steps():
+    T0, T1 = np.eye(4), np.eye(4)
+    T1[:3, 3] = [0.1, 0.0, 0.0]
+    poses = cartesian_line(T0, T1, step=0.005)
+    assert len(poses) == 21 and np.abs(np.diff(poses[:, 0, 3])).max() <= 0.005 + 1e-12
+
+
+def test_timing_respects_limits():
+    path = np.array([[0.0, 0.0], [1.0, 0.5], [1.0, -0.5]])
+    t, q = time_path(path, velocity=0.5, acceleration=1.0, max_step=0.02)
+    assert np.all(np.diff(t) > 0) and np.abs(np.diff(q, axis=0)).max() <= 0.02 + 1e-12
+    v = np.abs(np.diff(q, axis=0)) / np.diff(t)[:, None]
+    assert v.max() <= 0.5 * 1.02  # the peak speed, within sampling
+    assert np.allclose(q[0], path[0]) and np.allclose(q[-1], path[-1])
+    assert len(densify(path, 0.02)) == len(q)
