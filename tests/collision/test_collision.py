@@ -2,11 +2,12 @@ import numpy as np
 import pytest
 import trimesh
 
-from dualasm.collision import Attachment, ExactChecker, FastChecker, Obstacle, SphereModel, interpolate
+from dualasm.bench._cd import configurations, scene
+from dualasm.collision import ExactChecker, FastChecker, Obstacle, SphereModel, interpolate
 from dualasm.collision._geometry import link_shapes
 from dualasm.collision._spheres import cover_cylinder, cover_with_spheres
-from dualasm.geometry import make_pose, rpy_to_matrix, transform_points
-from dualasm.task import builtin_tasks, load_task
+from dualasm.geometry import transform_points
+from dualasm.task import builtin_tasks
 
 
 @pytest.fixture(scope="module")
@@ -63,30 +64,11 @@ def test_disabled_pairs_are_adjacent_or_touching_at_home(nextage, model):
 
 
 def _scene(nextage, task_name, rng):
-    """Table, the task's parts at their start poses, and a part in each hand."""
-    task = load_task(task_name)
-    h = nextage.config.table.height
-    obstacles = [Obstacle.table(nextage.config.table)] + [
-        Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts[1:]
-    ]
-
-    def grip(part):  # the part's box centre 2 cm beyond the TCP, any orientation
-        R = rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3))
-        return make_pose(R, [0.02, 0.0, 0.0] - R @ part.mesh.bounds.mean(axis=0))
-
-    attached = [
-        Attachment("left", task.base.part, grip(task.base.part)),
-        Attachment("right", task.parts[1].part, grip(task.parts[1].part)),
-    ]
-    return obstacles, attached
+    return scene(nextage, task_name, rng)
 
 
 def _configs(nextage, n, rng):
-    """Half near home (arms near each other, the body and the table), half uniform."""
-    near = nextage.home + rng.normal(0.0, 0.5, (n // 2, nextage.dof))
-    q = np.vstack([near, nextage.sample(n - n // 2, rng)])
-    q[:, 0] = rng.uniform(-0.3, 0.3, n)
-    return np.clip(q, nextage.lower, nextage.upper)
+    return configurations(nextage, n, rng)
 
 
 @pytest.mark.parametrize("task_name", sorted(builtin_tasks()))

@@ -18,6 +18,9 @@ from dualasm.motion import (
     time_path,
 )
 
+#: Bounded by iterations, not by the clock, so results do not depend on the machine's speed.
+DETERMINISTIC = RrtConfig(max_iterations=2000, time_limit=600.0)
+
 
 class Disc:
     """A toy 2-D check: the unit square minus a disc, for the planner's own logic."""
@@ -117,7 +120,9 @@ def test_gravity_constraint_holds_at_175_degrees_on_every_state(blocks):
 
 
 def test_same_seed_same_path(rings):
-    kwargs = dict(check=rings.check, sample=rings.check.sample, project=rings.gravity.project)
+    kwargs = dict(
+        check=rings.check, sample=rings.check.sample, project=rings.gravity.project, config=DETERMINISTIC
+    )
     a = rrt_connect(rings.starts[1], rings.goals[1], rng=np.random.default_rng(5), **kwargs)
     b = rrt_connect(rings.starts[1], rings.goals[1], rng=np.random.default_rng(5), **kwargs)
     assert np.array_equal(a.path, b.path)

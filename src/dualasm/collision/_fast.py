@@ -303,6 +303,8 @@ def _free_kernel(
     out,
 ):
     n, S, G = Ts.shape[0], link.shape[0], group_link.shape[0]
+    identity = np.eye(4)
+    world_order = np.arange(world_centre.shape[0])
     for b in numba.prange(n):
         W = np.empty((S, 3))
         for s in range(S):
@@ -384,21 +386,24 @@ def _free_kernel(
             ):
                 free = False
                 break
-        for g in range(G if free else 0):
-            for k in range(world_centre.shape[0]):
-                if _apart(GW, g, world_centre, k, group_radius[g] + world_radius[k] + margin):
-                    continue
-                for s in range(group_start[g], group_start[g + 1]):
-                    if _apart(W, s, world_centre, k, radius[s] + world_radius[k] + margin):
-                        continue
-                    sep = _separation(
-                        world_planes, world_start[k], world_start[k + 1], W[s, 0], W[s, 1], W[s, 2]
-                    )
-                    if sep < radius[s] + margin:
-                        free = False
-                        break
-                if not free:
-                    break
-            if not free:
+        for g in range(G if free else 0):  # the world: pieces at rest, an identity "link"
+            if not _clear_of_link(
+                identity,
+                W,
+                GW,
+                g,
+                group_start,
+                group_radius,
+                radius,
+                0,
+                world_centre.shape[0],
+                world_order,
+                world_planes,
+                world_start,
+                world_centre,
+                world_radius,
+                margin,
+            ):
+                free = False
                 break
         out[b] = free

@@ -8,6 +8,7 @@ import numba
 import numpy as np
 
 from ..geometry._se3 import Array
+from ._kinematics import compose, joint_local
 from ._robot import Robot
 
 
@@ -61,20 +62,6 @@ class ArmChain:
         return len(self.columns)
 
 
-@numba.njit(cache=True, inline="always")
-def _compose(A, B, out):  # pragma: no cover
-    """out = A @ B for rigid 4x4 transforms (the last row is taken as 0 0 0 1)."""
-    for r in range(3):
-        a0, a1, a2, a3 = A[r, 0], A[r, 1], A[r, 2], A[r, 3]
-        for c in range(4):
-            out[r, c] = a0 * B[0, c] + a1 * B[1, c] + a2 * B[2, c]
-        out[r, 3] += a3
-    out[3, 0] = 0.0
-    out[3, 1] = 0.0
-    out[3, 2] = 0.0
-    out[3, 3] = 1.0
-
-
 @numba.njit(cache=True)
 def chain_tcp_jacobian(
     qa, qfull, origin, axis, kind, full_col, var, T_flange_tcp, T, J, work
@@ -87,34 +74,21 @@ def chain_tcp_jacobian(
     for i in range(4):
         W[i, i] = 1.0
     for i in range(origin.shape[0]):
-        local[:, :] = origin[i]
+        v = 0.0
         if kind[i] != 0:
             v = qa[var[i]] if var[i] >= 0 else qfull[full_col[i]]
-            ax, ay, az = axis[i, 0], axis[i, 1], axis[i, 2]
-            if kind[i] == 1:
-                c, s = np.cos(v), np.sin(v)
-                t = 1.0 - c
-                m00, m01, m02 = t * ax * ax + c, t * ax * ay - s * az, t * ax * az + s * ay
-                m10, m11, m12 = t * ax * ay + s * az, t * ay * ay + c, t * ay * az - s * ax
-                m20, m21, m22 = t * ax * az - s * ay, t * ay * az + s * ax, t * az * az + c
-                for r in range(3):
-                    o0, o1, o2 = origin[i, r, 0], origin[i, r, 1], origin[i, r, 2]
-                    local[r, 0] = o0 * m00 + o1 * m10 + o2 * m20
-                    local[r, 1] = o0 * m01 + o1 * m11 + o2 * m21
-                    local[r, 2] = o0 * m02 + o1 * m12 + o2 * m22
-            else:
-                for r in range(3):
-                    local[r, 3] += v * (origin[i, r, 0] * ax + origin[i, r, 1] * ay + origin[i, r, 2] * az)
-        _compose(W, local, tmp)
+        joint_local(origin[i], axis[i], kind[i], v, local)
+        compose(W, local, tmp)
         W[:, :] = tmp
         k = var[i]
         if k >= 0:  # column k: the joint axis in the world frame (position filled in below)
+            ax, ay, az = axis[i, 0], axis[i, 1], axis[i, 2]
             for r in range(3):
                 J[3 + r, k] = W[r, 0] * ax + W[r, 1] * ay + W[r, 2] * az
                 J[r, k] = W[r, 3]  # the joint's position, for now
             if kind[i] == 2:
                 J[0, k] = np.nan  # marks a prismatic column
-    _compose(W, T_flange_tcp, T)
+    compose(W, T_flange_tcp, T)
     for k in range(dof):
         zx, zy, zz = J[3, k], J[4, k], J[5, k]
         if np.isnan(J[0, k]):

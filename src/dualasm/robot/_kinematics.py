@@ -150,6 +150,44 @@ def _limits(j) -> tuple[float, float, float]:
     return lo, hi, vel
 
 
+@numba.njit(cache=True, inline="always")
+def joint_local(origin, axis, kind, v, local):  # pragma: no cover
+    """local = origin · motion(v): a turn about ``axis`` (revolute), a shift along it
+    (prismatic) or nothing (fixed)."""
+    local[:, :] = origin
+    if kind == 0:
+        return
+    ax, ay, az = axis[0], axis[1], axis[2]
+    if kind == 1:  # Rodrigues
+        c, s = np.cos(v), np.sin(v)
+        t = 1.0 - c
+        m00, m01, m02 = t * ax * ax + c, t * ax * ay - s * az, t * ax * az + s * ay
+        m10, m11, m12 = t * ax * ay + s * az, t * ay * ay + c, t * ay * az - s * ax
+        m20, m21, m22 = t * ax * az - s * ay, t * ay * az + s * ax, t * az * az + c
+        for r in range(3):
+            o0, o1, o2 = origin[r, 0], origin[r, 1], origin[r, 2]
+            local[r, 0] = o0 * m00 + o1 * m10 + o2 * m20
+            local[r, 1] = o0 * m01 + o1 * m11 + o2 * m21
+            local[r, 2] = o0 * m02 + o1 * m12 + o2 * m22
+    else:
+        for r in range(3):
+            local[r, 3] += v * (origin[r, 0] * ax + origin[r, 1] * ay + origin[r, 2] * az)
+
+
+@numba.njit(cache=True, inline="always")
+def compose(A, B, out):  # pragma: no cover
+    """out = A @ B for rigid 4x4 transforms (the last row is taken as 0 0 0 1)."""
+    for r in range(3):
+        a0, a1, a2, a3 = A[r, 0], A[r, 1], A[r, 2], A[r, 3]
+        for c in range(4):
+            out[r, c] = a0 * B[0, c] + a1 * B[1, c] + a2 * B[2, c]
+        out[r, 3] += a3
+    out[3, 0] = 0.0
+    out[3, 1] = 0.0
+    out[3, 2] = 0.0
+    out[3, 3] = 1.0
+
+
 @numba.njit(parallel=True, fastmath=False, cache=True)
 def _fk_kernel(q, parent, origin, axis, kind, q_index, q_scale, q_offset, out):  # pragma: no cover
     n, n_links = q.shape[0], parent.shape[0]
@@ -157,33 +195,6 @@ def _fk_kernel(q, parent, origin, axis, kind, q_index, q_scale, q_offset, out): 
         out[b, 0] = origin[0]
         local = np.empty((4, 4))
         for i in range(1, n_links):
-            local[:, :] = origin[i]
-            if kind[i] != 0:
-                v = q_scale[i] * q[b, q_index[i]] + q_offset[i]
-                ax, ay, az = axis[i, 0], axis[i, 1], axis[i, 2]
-                if kind[i] == 1:  # Rodrigues: origin · R(axis, v)
-                    c, s = np.cos(v), np.sin(v)
-                    t = 1.0 - c
-                    m00, m01, m02 = t * ax * ax + c, t * ax * ay - s * az, t * ax * az + s * ay
-                    m10, m11, m12 = t * ax * ay + s * az, t * ay * ay + c, t * ay * az - s * ax
-                    m20, m21, m22 = t * ax * az - s * ay, t * ay * az + s * ax, t * az * az + c
-                    for r in range(3):
-                        o0, o1, o2 = origin[i, r, 0], origin[i, r, 1], origin[i, r, 2]
-                        local[r, 0] = o0 * m00 + o1 * m10 + o2 * m20
-                        local[r, 1] = o0 * m01 + o1 * m11 + o2 * m21
-                        local[r, 2] = o0 * m02 + o1 * m12 + o2 * m22
-                else:  # prismatic: origin · translate(axis * v)
-                    for r in range(3):
-                        local[r, 3] += v * (
-                            origin[i, r, 0] * ax + origin[i, r, 1] * ay + origin[i, r, 2] * az
-                        )
-            p = parent[i]
-            for r in range(3):
-                a0, a1, a2, a3 = out[b, p, r, 0], out[b, p, r, 1], out[b, p, r, 2], out[b, p, r, 3]
-                for col in range(4):
-                    out[b, i, r, col] = a0 * local[0, col] + a1 * local[1, col] + a2 * local[2, col]
-                out[b, i, r, 3] += a3
-            out[b, i, 3, 0] = 0.0
-            out[b, i, 3, 1] = 0.0
-            out[b, i, 3, 2] = 0.0
-            out[b, i, 3, 3] = 1.0
+            v = q_scale[i] * q[b, q_index[i]] + q_offset[i] if kind[i] != 0 else 0.0
+            joint_local(origin[i], axis[i], kind[i], v, local)
+            compose(out[b, parent[i]], local, out[b, i])
