@@ -100,3 +100,24 @@ def test_grasps_are_deterministic(gripper):
     assert np.array_equal(
         parallel_grasps(part, gripper, config).T_part_tcp, parallel_grasps(part, gripper, config).T_part_tcp
     )
+
+
+@pytest.mark.parametrize(("task", "name"), [("rings", "base"), ("blocks", "plate"), ("wheel", "wheel")])
+def test_suction_cups_sit_inside_their_facets(task, name):
+    from dualasm.grasps import Facets, SuctionConfig, suction_grasps
+
+    part = _part(task, name)
+    config = SuctionConfig(cup_radius=0.008, max_per_facet=10_000)
+    g = suction_grasps(part, config)
+    assert len(g) > 0 and np.all(g.width == 0)
+    p = g.contacts[:, 0]
+    _, distance, tri = trimesh.proximity.closest_point(part.mesh, p)
+    assert distance.max() < 1e-9
+    approach = g.T_part_tcp[:, :3, 0]
+    assert np.allclose(np.einsum("ij,ij->i", approach, part.mesh.face_normals[tri]), -1.0)
+    facets = Facets.of(part.mesh)
+    for f in np.unique(g.facets[:, 0]):
+        sel = g.facets[:, 0] == f
+        assert facets.margin(int(f), p[sel]).min() >= config.cup_radius - 1e-12
+    bigger = suction_grasps(part, SuctionConfig(cup_radius=0.015, max_per_facet=10_000))
+    assert len(bigger) < len(g)
