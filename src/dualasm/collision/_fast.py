@@ -61,7 +61,7 @@ class FastChecker:
         link, centre, radius = [model.link], [model.centre], [model.radius]
         piece_link, piece_meshes = [], []
         for i, a in enumerate(attached):
-            c, r = cover_with_spheres(a.part.mesh)
+            c, r = _load_spheres(a.part.mesh)
             link.append(np.full(len(r), n_links + i))
             centre.append(c)
             radius.append(r)
@@ -142,11 +142,20 @@ class FastChecker:
         q = np.atleast_2d(q)
         return np.all((q >= self.robot.lower) & (q <= self.robot.upper), axis=1)
 
-    def collision_free(self, q: Array) -> np.ndarray:
-        """``(n,) bool`` for configurations ``(n, dof)``: no self, world or carried-part collision."""
+    def collision_free(self, q: Array, T_tcp_load: Array | None = None) -> np.ndarray:
+        """``(n,) bool`` for configurations ``(n, dof)``: no self, world or carried-part collision.
+        ``T_tcp_load (n, n_loads, 4, 4)``, when given, holds each carried part differently in
+        each configuration (one grasp pair per configuration, say)."""
         Ts = self.robot.fk(q)
         if self.loads:
-            Ts = np.concatenate([Ts, Ts[:, self._flange] @ self._T_flange_load], axis=1)
+            if T_tcp_load is None:
+                T_flange_load = self._T_flange_load
+            else:
+                T_flange_tcp = np.array([self.robot.arm(a.side).T_flange_tcp for a in self.loads])
+                T_flange_load = T_flange_tcp[None] @ np.asarray(T_tcp_load, dtype=float).reshape(
+                    len(Ts), -1, 4, 4
+                )
+            Ts = np.concatenate([Ts, Ts[:, self._flange] @ T_flange_load], axis=1)
         planes, start, centre, radius, order = self._pieces
         out = np.empty(len(Ts), dtype=np.bool_)
         _free_kernel(
@@ -176,18 +185,30 @@ class FastChecker:
         )
         return out
 
-    def valid(self, q: Array) -> np.ndarray:
-        """``(n,) bool``: within the joint limits and collision free."""
+    def valid(self, q: Array, T_tcp_load: Array | None = None) -> np.ndarray:
+        """``(n,) bool``: within the joint limits and collision free (see :meth:`collision_free`)."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
         ok = self.in_limits(q)
         if ok.any():
-            ok[ok] = self.collision_free(q[ok])
+            ok[ok] = self.collision_free(q[ok], None if T_tcp_load is None else np.asarray(T_tcp_load)[ok])
         return ok
 
     def edge_valid(self, qa: Array, qb: Array, resolution: float = 0.02) -> bool:
         """Every configuration on the straight joint-space segment, at most ``resolution`` [rad]
         apart in every joint, is valid (checked in one batch)."""
         return bool(self.valid(interpolate(qa, qb, resolution)).all())
+
+
+_LOAD_SPHERES: dict[int, tuple] = {}
+
+
+def _load_spheres(mesh) -> tuple[Array, Array]:
+    """Spheres of a carried part, fitted once per mesh (the planner builds many checkers)."""
+    hit = _LOAD_SPHERES.get(id(mesh))
+    if hit is None or hit[0] is not mesh:
+        hit = (mesh, *cover_with_spheres(mesh))
+        _LOAD_SPHERES[id(mesh)] = hit
+    return hit[1], hit[2]
 
 
 def _piece_table(model: SphereModel, load_link: list[int], load_pieces: list, n_links: int):

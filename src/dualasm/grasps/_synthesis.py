@@ -64,6 +64,18 @@ class GraspSet:
             self.part, self.T_part_tcp[mask], self.width[mask], self.contacts[mask], self.facets[mask]
         )
 
+    def with_flips(self) -> GraspSet:
+        """These grasps followed by the same grasps turned half a turn about the approach axis
+        (the jaws swapped): the same hold for a symmetric gripper, a different wrist roll for the arm."""
+        flip = np.diag([1.0, -1.0, -1.0, 1.0])
+        return GraspSet(
+            self.part,
+            np.concatenate([self.T_part_tcp, self.T_part_tcp @ flip]),
+            np.tile(self.width, 2),
+            np.concatenate([self.contacts, self.contacts[:, ::-1]]),
+            np.concatenate([self.facets, self.facets[:, ::-1]]),
+        )
+
     @property
     def facet_pairs(self) -> int:
         return len({tuple(p) for p in self.facets.tolist()})

@@ -141,7 +141,7 @@ def shaft(
 
 
 def axle(
-    base: Sequence[float] = (0.05, 0.05, 0.02),
+    base: Sequence[float] = (0.05, 0.05, 0.04),
     radius: float = 0.012,
     length: float = 0.024,
     bore_radius: float = 0.0065,

@@ -1,0 +1,232 @@
+"""Choosing how a step is done (the paper's "assembly pose and IK" stage): an assembly pose
+that gravity allows, a grasp for each hand that is clear of the table and the parts at the
+start and in the assembly, IK for pick-up, pre-insertion and insertion, and a pair of grasps
+whose two arms are clear of each other. Selection order 2: every feasible grasp of both hands
+at a pose first, then the pairs."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..collision import Attachment, FastChecker, Obstacle, SphereModel
+from ..geometry._se3 import Array, invert
+from ..robot import IkConfig, Robot, solve_ik
+from ..space import GASpace
+from ..task import Task
+
+#: IK while screening candidates: a few restarts, since most candidates are tried only once.
+SCREEN_IK = IkConfig(restarts=4)
+
+
+@dataclass(frozen=True, eq=False)
+class StepChoice:
+    """How step ``step`` is done, or why it cannot be (``status`` ``"failed"``, ``reason``)."""
+
+    status: str
+    reason: str
+    step: int
+    holding_arm: str
+    pose: int = -1
+    """Index into the assembly space."""
+    T_world_asm: Array = field(default_factory=lambda: np.eye(4), repr=False)
+    hold_grasp: int = -1
+    add_grasp: int = -1
+    q_pick_hold: Array = field(default_factory=lambda: np.zeros(0), repr=False)
+    """Planned configurations (robot.dof): the holding arm at its pick-up (step 1) ..."""
+    q_assembly: Array = field(default_factory=lambda: np.zeros(0), repr=False)
+    """... both arms at the assembly pose, the added part at its pre-insertion offset ..."""
+    q_insert: Array = field(default_factory=lambda: np.zeros(0), repr=False)
+    """... and after the insertion."""
+    q_pick_add: Array = field(default_factory=lambda: np.zeros(0), repr=False)
+    counts: dict = field(default_factory=dict)
+    seconds: dict = field(default_factory=dict)
+
+
+def _other(side: str) -> str:
+    return "right" if side == "left" else "left"
+
+
+def select_step(
+    task: Task,
+    robot: Robot,
+    ga: GASpace,
+    model: SphereModel,
+    k: int,
+    holding_arm: str,
+    *,
+    rng: np.random.Generator,
+    hold_grasp: int | None = None,
+    max_poses: int | None = None,
+    exclude_hold: frozenset[int] = frozenset(),
+) -> StepChoice:
+    """Choose pose, grasps and configurations for step ``k`` (1-based) with ``holding_arm``
+    holding the base; from step 2 on the holding grasp is given (``hold_grasp``); at step 1
+    the grasps in ``exclude_hold`` are not tried (backtracking). Grasp indices count the
+    grasp set followed by its flipped copy (``GraspSet.with_flips``)."""
+    t0 = time.perf_counter()
+    seconds = {"cd": 0.0, "ik": 0.0}
+    step = task.steps[k - 1]
+    names = [p.name for p in task.parts]
+    placed = names[: names.index(step.part)]
+    h = robot.config.table.height
+    adder = _other(holding_arm)
+    base = task.base.name
+
+    t = time.perf_counter()
+    # the holding hand keeps its grasp to the end: it must clear every part of the product;
+    # each grasp is also tried turned half a turn about its approach (the same hold for a
+    # symmetric gripper, another wrist roll for the arm)
+    hold_ok = np.tile(ga.free_in_assembly(base, names), 2)
+    if k == 1:
+        hold_ok &= np.tile(ga.free_at_start(base, h), 2)
+        hold_ok[list(exclude_hold)] = False
+    else:
+        only = np.zeros_like(hold_ok)
+        only[hold_grasp] = hold_ok[hold_grasp]
+        hold_ok = only
+    add_ok = np.tile(ga.free_at_start(step.part, h) & ga.free_in_assembly(step.part, [*placed, step.part]), 2)
+    seconds["cd"] += time.perf_counter() - t
+    G1, G2 = ga.grasps[base].with_flips(), ga.grasps[step.part].with_flips()
+    counts = {
+        "hold_grasps": int(hold_ok.sum()),
+        "add_grasps": int(add_ok.sum()),
+        "poses_tried": 0,
+        "pairs_tried": 0,
+    }
+    if not hold_ok.any() or not add_ok.any():
+        return _fail("no grasp clear of the table and the parts", k, holding_arm, counts, seconds, t0)
+
+    # pick-up IK, once per grasp (the start poses do not depend on the assembly pose)
+    t = time.perf_counter()
+    add_idx = np.flatnonzero(add_ok)
+    pick_add = solve_ik(
+        robot, adder, task.T_world_start(step.part, h) @ G2.T_part_tcp[add_idx], rng=rng, config=SCREEN_IK
+    )
+    add_idx = add_idx[pick_add.success]
+    q_pick_add = pick_add.q[pick_add.success]
+    hold_idx = rng.permutation(np.flatnonzero(hold_ok))  # seeded: backtracking sees varied grasps
+    q_pick_hold = np.zeros((len(hold_idx), robot.dof))
+    if k == 1:
+        pick_hold = solve_ik(
+            robot,
+            holding_arm,
+            task.T_world_start(base, h) @ G1.T_part_tcp[hold_idx],
+            rng=rng,
+            config=SCREEN_IK,
+        )
+        hold_idx, q_pick_hold = hold_idx[pick_hold.success], pick_hold.q[pick_hold.success]
+    seconds["ik"] += time.perf_counter() - t
+    if not len(add_idx) or not len(hold_idx):
+        return _fail("no grasp reachable at the start poses", k, holding_arm, counts, seconds, t0)
+
+    poses = ga.assembly.for_step(task, k)
+    if max_poses is not None:
+        poses = poses[:max_poses]
+    table = [Obstacle.table(robot.config.table)]
+    T_asm_add = task.T_asm_part(step.part)
+    offset = np.eye(4)
+    offset[:3, 3] = step.removal * step.insert_distance  # pre-insertion, in the assembly frame
+    for p in poses:
+        counts["poses_tried"] += 1
+        T_asm = ga.assembly.T_world_asm[p]
+        t = time.perf_counter()
+        hold = solve_ik(robot, holding_arm, T_asm @ G1.T_part_tcp[hold_idx], rng=rng, config=SCREEN_IK)
+        ins = solve_ik(robot, adder, T_asm @ T_asm_add @ G2.T_part_tcp[add_idx], rng=rng, config=SCREEN_IK)
+        pre = solve_ik(
+            robot,
+            adder,
+            T_asm @ offset @ T_asm_add @ G2.T_part_tcp[add_idx],
+            rng=rng,
+            seed=ins.q,
+            config=SCREEN_IK,
+        )
+        seconds["ik"] += time.perf_counter() - t
+        h_ok = np.flatnonzero(hold.success)
+        a_ok = np.flatnonzero(
+            ins.success & pre.success & (np.abs(pre.q - ins.q).max(axis=1) < 0.5)
+        )  # no flip on the way in
+        if not len(h_ok) or not len(a_ok):
+            continue
+        # pairs (order 2): every feasible grasp of both hands, then all pairs in one check of
+        # both arms together, each carrying its load, clear of each other and of the table
+        t = time.perf_counter()
+        i, j = (a.ravel() for a in np.meshgrid(h_ok, a_ok, indexing="ij"))
+        counts["pairs_tried"] += len(i)
+        q = hold.q[i].copy()
+        q[:, robot.arm_columns[adder]] = pre.q[j][:, robot.arm_columns[adder]]
+        g1, g2 = hold_idx[i], add_idx[j]
+        T_load = np.stack(
+            [invert(G1.T_part_tcp[g1]) @ task.T_asm_part(n) for n in placed] + [invert(G2.T_part_tcp[g2])],
+            axis=1,
+        )
+        loads = [Attachment(holding_arm, task.part(n).part, T_load[0, m]) for m, n in enumerate(placed)]
+        loads.append(Attachment(adder, task.part(step.part).part, T_load[0, -1]))
+        ok = np.flatnonzero(FastChecker(robot, model, table, loads).valid(q, T_load))
+        seconds["cd"] += time.perf_counter() - t
+        if not len(ok):
+            continue
+        f = ok[0]
+        q_ins = q[f].copy()
+        q_ins[robot.arm_columns[adder]] = ins.q[j[f], robot.arm_columns[adder]]
+        seconds["total"] = time.perf_counter() - t0
+        return StepChoice(
+            "solved",
+            "",
+            k,
+            holding_arm,
+            int(p),
+            T_asm,
+            int(g1[f]),
+            int(g2[f]),
+            q_pick_hold[i[f]] if k == 1 else np.zeros(0),
+            q[f],
+            q_ins,
+            q_pick_add[j[f]],
+            counts,
+            seconds,
+        )
+    return _fail(
+        f"no assembly pose of {len(poses)} works for both hands", k, holding_arm, counts, seconds, t0
+    )
+
+
+def _fail(reason: str, k: int, side: str, counts: dict, seconds: dict, t0: float) -> StepChoice:
+    seconds["total"] = time.perf_counter() - t0
+    return StepChoice("failed", reason, k, side, counts=counts, seconds=seconds)
+
+
+def select_all(
+    task: Task,
+    robot: Robot,
+    ga: GASpace,
+    model: SphereModel,
+    *,
+    rng: np.random.Generator,
+    arms: tuple[str, ...] = ("left", "right"),
+    max_backtracks: int = 30,
+) -> list[StepChoice]:
+    """Choices for every step: each holding arm in turn; when a later step has no choice, back
+    to step 1 with that holding grasp excluded. Returns the steps' choices (all solved), or the
+    failed attempt's choices ending with the failure."""
+    last: list[StepChoice] = []
+    for arm in arms if task.holding_arm is None else (task.holding_arm,):
+        excluded: set[int] = set()
+        for _ in range(max_backtracks):
+            first = select_step(task, robot, ga, model, 1, arm, rng=rng, exclude_hold=frozenset(excluded))
+            chosen = [first]
+            while chosen[-1].status == "solved" and len(chosen) < len(task.steps):
+                chosen.append(
+                    select_step(
+                        task, robot, ga, model, len(chosen) + 1, arm, rng=rng, hold_grasp=first.hold_grasp
+                    )
+                )
+            last = chosen
+            if chosen[-1].status == "solved":
+                return chosen
+            if first.status != "solved":
+                break  # no holding grasp left for this arm
+            excluded.add(first.hold_grasp)
+    return last

@@ -1,0 +1,84 @@
+import numpy as np
+import pytest
+
+from dualasm.collision import Attachment, ExactChecker, Obstacle, SphereModel
+from dualasm.geometry import invert
+from dualasm.gravity import gravity_ok
+from dualasm.planner import select_all, select_step
+from dualasm.space import GASpace
+from dualasm.task import load_task
+
+
+@pytest.fixture(scope="module")
+def model(nextage):
+    return SphereModel.for_robot(nextage)
+
+
+def _tcp_error(robot, q, side, T):
+    reached = robot.tcp(q, side)[0]
+    return np.linalg.norm(reached[:3, 3] - T[:3, 3])
+
+
+@pytest.mark.parametrize("name", ["rings", "wheel", "peg", "bearing"])
+def test_every_step_gets_a_sound_choice(name, nextage, model):
+    task = load_task(name)
+    ga = GASpace.build(task, nextage.arm("left").gripper)
+    choices = select_all(task, nextage, ga, model, rng=np.random.default_rng(0))
+    assert [c.status for c in choices] == ["solved"] * len(task.steps)
+    names = [p.name for p in task.parts]
+    hold_set = ga.grasps[names[0]].with_flips()
+    for c in choices:
+        step = task.steps[c.step - 1]
+        adder = "right" if c.holding_arm == "left" else "left"
+        add_set = ga.grasps[step.part].with_flips()
+        assert c.hold_grasp == choices[0].hold_grasp  # the holding hand keeps its grasp
+        # the configurations reach the poses they stand for
+        T_hold = c.T_world_asm @ hold_set.T_part_tcp[c.hold_grasp]
+        T_ins = c.T_world_asm @ task.T_asm_part(step.part) @ add_set.T_part_tcp[c.add_grasp]
+        T_pre = T_ins.copy()
+        T_pre[:3, 3] += c.T_world_asm[:3, :3] @ step.removal * step.insert_distance
+        assert _tcp_error(nextage, c.q_assembly, c.holding_arm, T_hold) < 1e-3
+        assert _tcp_error(nextage, c.q_assembly, adder, T_pre) < 1e-3
+        assert _tcp_error(nextage, c.q_insert, adder, T_ins) < 1e-3
+        T_pick = task.T_world_start(step.part, nextage.config.table.height) @ add_set.T_part_tcp[c.add_grasp]
+        assert _tcp_error(nextage, c.q_pick_add, adder, T_pick) < 1e-3
+        # gravity keeps every part placed so far, and the one just added, at this pose
+        placed = task.steps[: c.step]
+        assert gravity_ok(
+            c.T_world_asm[None, :3, :3],
+            np.array([s.removal for s in placed]),
+            np.array([s.threshold_deg for s in placed]),
+        )[0]
+        # both arms with their loads at the pre-insertion pose: free by coal's exact check
+        present = names[: names.index(step.part)]
+        loads = [
+            Attachment(
+                c.holding_arm,
+                task.part(n).part,
+                invert(hold_set.T_part_tcp[c.hold_grasp]) @ task.T_asm_part(n),
+            )
+            for n in present
+        ]
+        loads.append(Attachment(adder, task.part(step.part).part, invert(add_set.T_part_tcp[c.add_grasp])))
+        exact = ExactChecker(nextage, model, [Obstacle.table(nextage.config.table)], loads)
+        assert exact.collision_free(c.q_assembly[None])[0]
+        assert c.seconds["total"] > 0 and c.counts["poses_tried"] >= 1
+
+
+def test_same_seed_same_choices(nextage, model):
+    task = load_task("rings")
+    ga = GASpace.build(task, nextage.arm("left").gripper)
+    a = select_all(task, nextage, ga, model, rng=np.random.default_rng(4))
+    b = select_all(task, nextage, ga, model, rng=np.random.default_rng(4))
+    assert [(c.pose, c.hold_grasp, c.add_grasp) for c in a] == [
+        (c.pose, c.hold_grasp, c.add_grasp) for c in b
+    ]
+    assert np.array_equal(a[-1].q_assembly, b[-1].q_assembly)
+
+
+def test_an_unmeetable_threshold_fails_with_a_reason(nextage, model, write_task):
+    path = write_task(("removal = [0.0, 0.0, 1.0]", "removal = [0.0, 0.0, 1.0]\nthreshold_deg = 180.0"))
+    task = load_task(path)
+    ga = GASpace.build(task, nextage.arm("left").gripper)
+    c = select_step(task, nextage, ga, model, 1, "left", rng=np.random.default_rng(0))
+    assert c.status == "failed" and "no assembly pose of 0" in c.reason
