@@ -19,6 +19,9 @@ from ..task import Task
 
 #: IK while screening candidates: a few restarts, since most candidates are tried only once.
 SCREEN_IK = IkConfig(restarts=4)
+#: The stand-off before a grasp: back along the approach and up [m].
+APPROACH = 0.05
+RISE = 0.03
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,6 +44,9 @@ class StepChoice:
     q_insert: Array = field(default_factory=lambda: np.zeros(0), repr=False)
     """... and after the insertion."""
     q_pick_add: Array = field(default_factory=lambda: np.zeros(0), repr=False)
+    q_pre_hold: Array = field(default_factory=lambda: np.zeros(0), repr=False)
+    """The stand-offs above the parts before grasping (see :func:`pre_grasp`)."""
+    q_pre_add: Array = field(default_factory=lambda: np.zeros(0), repr=False)
     counts: dict = field(default_factory=dict)
     seconds: dict = field(default_factory=dict)
 
@@ -99,25 +105,18 @@ def select_step(
     if not hold_ok.any() or not add_ok.any():
         return _fail("no grasp clear of the table and the parts", k, holding_arm, counts, seconds, t0)
 
-    # pick-up IK, once per grasp (the start poses do not depend on the assembly pose)
+    # pick-up, once per grasp (the start poses do not depend on the assembly pose): IK at the
+    # grasp and at the stand-off above it, the stand-off clear of the table and the parts
     t = time.perf_counter()
-    add_idx = np.flatnonzero(add_ok)
-    pick_add = solve_ik(
-        robot, adder, task.T_world_start(step.part, h) @ G2.T_part_tcp[add_idx], rng=rng, config=SCREEN_IK
+    add_idx, q_pick_add, q_pre_add = _pick_configs(
+        task, robot, model, adder, step.part, np.flatnonzero(add_ok), G2, rng
     )
-    add_idx = add_idx[pick_add.success]
-    q_pick_add = pick_add.q[pick_add.success]
     hold_idx = rng.permutation(np.flatnonzero(hold_ok))  # seeded: backtracking sees varied grasps
-    q_pick_hold = np.zeros((len(hold_idx), robot.dof))
+    q_pick_hold = q_pre_hold = np.zeros((len(hold_idx), robot.dof))
     if k == 1:
-        pick_hold = solve_ik(
-            robot,
-            holding_arm,
-            task.T_world_start(base, h) @ G1.T_part_tcp[hold_idx],
-            rng=rng,
-            config=SCREEN_IK,
+        hold_idx, q_pick_hold, q_pre_hold = _pick_configs(
+            task, robot, model, holding_arm, base, hold_idx, G1, rng
         )
-        hold_idx, q_pick_hold = hold_idx[pick_hold.success], pick_hold.q[pick_hold.success]
     seconds["ik"] += time.perf_counter() - t
     if not len(add_idx) or not len(hold_idx):
         return _fail("no grasp reachable at the start poses", k, holding_arm, counts, seconds, t0)
@@ -126,6 +125,16 @@ def select_step(
     if max_poses is not None:
         poses = poses[:max_poses]
     table = [Obstacle.table(robot.config.table)]
+    on_table = [
+        Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts if p.name not in placed
+    ]
+    # the scenes, built once: the carried parts' poses are given per configuration below
+    held_loads = [Attachment(holding_arm, task.part(n).part, np.eye(4)) for n in placed]
+    alone = FastChecker(robot, model, table, held_loads)
+    both = FastChecker(
+        robot, model, table, [*held_loads, Attachment(adder, task.part(step.part).part, np.eye(4))]
+    )
+    fetching = FastChecker(robot, model, table + on_table, held_loads)
     T_asm_add = task.T_asm_part(step.part)
     offset = np.eye(4)
     offset[:3, 3] = step.removal * step.insert_distance  # pre-insertion, in the assembly frame
@@ -145,6 +154,13 @@ def select_step(
         )
         seconds["ik"] += time.perf_counter() - t
         h_ok = np.flatnonzero(hold.success)
+        if len(h_ok):  # the holding arm gets there first, the other arm still at home
+            t = time.perf_counter()
+            T_held = np.stack(
+                [invert(G1.T_part_tcp[hold_idx[h_ok]]) @ task.T_asm_part(n) for n in placed], axis=1
+            )
+            h_ok = h_ok[alone.valid(hold.q[h_ok], T_held)]
+            seconds["cd"] += time.perf_counter() - t
         a_ok = np.flatnonzero(
             ins.success & pre.success & (np.abs(pre.q - ins.q).max(axis=1) < 0.5)
         )  # no flip on the way in
@@ -162,9 +178,12 @@ def select_step(
             [invert(G1.T_part_tcp[g1]) @ task.T_asm_part(n) for n in placed] + [invert(G2.T_part_tcp[g2])],
             axis=1,
         )
-        loads = [Attachment(holding_arm, task.part(n).part, T_load[0, m]) for m, n in enumerate(placed)]
-        loads.append(Attachment(adder, task.part(step.part).part, T_load[0, -1]))
-        ok = np.flatnonzero(FastChecker(robot, model, table, loads).valid(q, T_load))
+        ok = both.valid(q, T_load)
+        # ... and the other arm's stand-off above its part, with the holding arm in place
+        q_off = hold.q[i].copy()
+        q_off[:, robot.arm_columns[adder]] = q_pre_add[j][:, robot.arm_columns[adder]]
+        ok &= fetching.valid(q_off, T_load[:, :-1])
+        ok = np.flatnonzero(ok)
         seconds["cd"] += time.perf_counter() - t
         if not len(ok):
             continue
@@ -185,12 +204,55 @@ def select_step(
             q[f],
             q_ins,
             q_pick_add[j[f]],
+            q_pre_hold[i[f]] if k == 1 else np.zeros(0),
+            q_pre_add[j[f]],
             counts,
             seconds,
         )
     return _fail(
         f"no assembly pose of {len(poses)} works for both hands", k, holding_arm, counts, seconds, t0
     )
+
+
+def pre_grasp(T_grasp: Array) -> Array:
+    """The stand-off before a grasp: back along the approach and up, clear of the table."""
+    T = T_grasp.copy()
+    T[:3, 3] += -T_grasp[:3, 0] * APPROACH + np.array([0.0, 0.0, RISE])
+    return T
+
+
+def _pick_configs(
+    task: Task,
+    robot: Robot,
+    model: SphereModel,
+    arm: str,
+    name: str,
+    idx: np.ndarray,
+    grasps,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, Array, Array]:
+    """The grasps of part ``name`` (indices ``idx``) the arm can pick from its start pose, with
+    the configurations at the grasp and at the stand-off, which must be valid in the scene at
+    the start."""
+    h = robot.config.table.height
+    T_grasp = task.T_world_start(name, h) @ grasps.T_part_tcp[idx]
+    pick = solve_ik(robot, arm, T_grasp, rng=rng, config=SCREEN_IK)
+    idx, q_pick, T_grasp = idx[pick.success], pick.q[pick.success], T_grasp[pick.success]
+    pre = solve_ik(
+        robot,
+        arm,
+        np.array([pre_grasp(T) for T in T_grasp]).reshape(-1, 4, 4),
+        rng=rng,
+        seed=q_pick,
+        config=SCREEN_IK,
+    )
+    scene = [Obstacle.table(robot.config.table)] + [
+        Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts if p.name != name
+    ]
+    ok = pre.success.copy()
+    if ok.any():
+        ok[ok] = FastChecker(robot, model, scene).valid(pre.q[ok])
+    return idx[ok], q_pick[ok], pre.q[ok]
 
 
 def _fail(reason: str, k: int, side: str, counts: dict, seconds: dict, t0: float) -> StepChoice:
@@ -206,21 +268,34 @@ def select_all(
     *,
     rng: np.random.Generator,
     arms: tuple[str, ...] = ("left", "right"),
-    max_backtracks: int = 30,
+    max_backtracks: int = 10,
+    exclude: frozenset[tuple[str, int]] = frozenset(),
+    max_poses: int | None = None,
 ) -> list[StepChoice]:
     """Choices for every step: each holding arm in turn; when a later step has no choice, back
-    to step 1 with that holding grasp excluded. Returns the steps' choices (all solved), or the
-    failed attempt's choices ending with the failure."""
+    to step 1 with that holding grasp excluded (as are the (arm, grasp) pairs in ``exclude``).
+    Returns the steps' choices (all solved), or the failed attempt's choices ending with the
+    failure."""
     last: list[StepChoice] = []
     for arm in arms if task.holding_arm is None else (task.holding_arm,):
-        excluded: set[int] = set()
+        excluded = {g for side, g in exclude if side == arm}
         for _ in range(max_backtracks):
-            first = select_step(task, robot, ga, model, 1, arm, rng=rng, exclude_hold=frozenset(excluded))
+            first = select_step(
+                task, robot, ga, model, 1, arm, rng=rng, exclude_hold=frozenset(excluded), max_poses=max_poses
+            )
             chosen = [first]
             while chosen[-1].status == "solved" and len(chosen) < len(task.steps):
                 chosen.append(
                     select_step(
-                        task, robot, ga, model, len(chosen) + 1, arm, rng=rng, hold_grasp=first.hold_grasp
+                        task,
+                        robot,
+                        ga,
+                        model,
+                        len(chosen) + 1,
+                        arm,
+                        rng=rng,
+                        hold_grasp=first.hold_grasp,
+                        max_poses=max_poses,
                     )
                 )
             last = chosen

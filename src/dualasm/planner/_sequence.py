@@ -1,0 +1,197 @@
+"""From step choices to motion: for each step, the holding arm fetches the base (step 1) or
+moves the sub-assembly under the gravity constraint (later steps) and the other arm fetches
+the next part, inserts it, releases it and goes home. Segments follow one another, one arm
+moving at a time."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..collision import Attachment, FastChecker, Obstacle, SphereModel
+from ..geometry._se3 import Array, invert
+from ..gravity import HeldGravity
+from ..motion import ArmCheck, RrtConfig, linear_move, rrt_connect, shortcut
+from ..robot import Robot
+from ..task import Task
+from ._select import StepChoice
+
+#: How far the hand lifts a part off the table [m].
+LIFT = 0.05
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    name: str
+    step: int
+    kind: str
+    q: Array = field(repr=False)
+    """``(m, dof)`` waypoints (planned joint vector)."""
+    attached: dict = field(repr=False)
+    """Per arm: part name -> ``T_tcp_part``, as the segment starts (and stays)."""
+    gravity: dict | None = None
+
+
+class PlanFailure(Exception):
+    """A motion that could not be planned (an expected failure: the planner reports it)."""
+
+
+class Sequencer:
+    def __init__(
+        self,
+        task: Task,
+        robot: Robot,
+        model: SphereModel,
+        rng: np.random.Generator,
+        rrt: RrtConfig | None = None,
+    ):
+        self.task, self.robot, self.model, self.rng = task, robot, model, rng
+        self.rrt = rrt or RrtConfig()
+        self.q = robot.home.copy()
+        self.attached: dict[str, dict[str, Array]] = {"left": {}, "right": {}}
+        h = robot.config.table.height
+        self.on_table = {p.name: task.T_world_start(p.name, h) for p in task.parts}
+        self.segments: list[Segment] = []
+        self.seconds = {"rrt": 0.0, "linear": 0.0}
+
+    # -- scene -----------------------------------------------------------------------------
+    def _checker(self, exclude: tuple[str, ...] = (), skip_loads: tuple[str, ...] = ()) -> FastChecker:
+        """The scene for a motion: the table and the parts lying on it (but those in
+        ``exclude``; ``"table"`` names the table), the parts the hands carry (but ``skip_loads``)."""
+        obstacles = [] if "table" in exclude else [Obstacle.table(self.robot.config.table)]
+        obstacles += [
+            Obstacle.part(self.task.part(n).part, T, n) for n, T in self.on_table.items() if n not in exclude
+        ]
+        loads = [
+            Attachment(side, self.task.part(n).part, T)
+            for side, parts in self.attached.items()
+            for n, T in parts.items()
+            if n not in skip_loads
+        ]
+        return FastChecker(self.robot, self.model, obstacles, loads)
+
+    def _record(self, name: str, step: int, kind: str, path: Array, gravity: dict | None = None) -> None:
+        attached = {s: {n: T.copy() for n, T in parts.items()} for s, parts in self.attached.items()}
+        self.segments.append(Segment(name, step, kind, path, attached, gravity))
+        self.q = path[-1].copy()
+
+    # -- motions ---------------------------------------------------------------------------
+    def transit(
+        self,
+        arm: str,
+        q_goal: Array,
+        step: int,
+        kind: str,
+        gravity: HeldGravity | None = None,
+        exclude: tuple[str, ...] = (),
+    ) -> None:
+        t = time.perf_counter()
+        check = ArmCheck(self._checker(exclude), arm, self.q, gravity)
+        cols = self.robot.arm_columns[arm]
+        r = rrt_connect(
+            self.q[cols],
+            q_goal[cols],
+            check=check,
+            sample=check.sample,
+            rng=self.rng,
+            config=self.rrt,
+            project=gravity.project if gravity is not None else None,
+        )
+        if not r.solved:
+            raise PlanFailure(f"step {step}: {arm} arm {kind}: {r.reason}")
+        path = shortcut(r.path, check=check, rng=self.rng, resolution=self.rrt.resolution)
+        self.seconds["rrt"] += time.perf_counter() - t
+        info = None
+        if gravity is not None:
+            info = {
+                "frame_part": self.task.base.name,
+                "removal": gravity.removals.tolist(),
+                "threshold_deg": np.degrees(np.arccos(gravity.cos)).tolist(),
+            }
+        self._record(f"step{step}/{arm}/{kind}", step, kind, check.full(path), info)
+
+    def line(
+        self,
+        arm: str,
+        T_goal: Array,
+        step: int,
+        kind: str,
+        exclude: tuple[str, ...] = (),
+        skip_loads: tuple[str, ...] = (),
+    ) -> None:
+        t = time.perf_counter()
+        check = ArmCheck(self._checker(exclude, skip_loads), arm, self.q)
+        r = linear_move(self.robot, arm, self.q, T_goal, rng=self.rng, check=check)
+        self.seconds["linear"] += time.perf_counter() - t
+        if not r.solved:
+            raise PlanFailure(f"step {step}: {arm} arm {kind}: {r.reason}")
+        self._record(f"step{step}/{arm}/{kind}", step, kind, check.full(r.path))
+
+    def still(self, arm: str, step: int, kind: str) -> None:
+        """Grasp or release: the hand closes or opens, the joints stay."""
+        self._record(f"step{step}/{arm}/{kind}", step, kind, np.stack([self.q, self.q]))
+
+    def tcp(self, arm: str) -> Array:
+        return self.robot.tcp(self.q, arm)[0]
+
+    # -- a hand fetches a part ---------------------------------------------------------------
+    def fetch(self, arm: str, name: str, T_part_tcp: Array, q_standoff: Array, step: int) -> None:
+        """Transit to the stand-off, approach, grasp, lift."""
+        T_grasp = self.on_table[name] @ T_part_tcp
+        self.transit(arm, q_standoff, step, "transit")
+        # near the table the hand's spheres are too coarse: the hand's clearance of the table and
+        # the part here was checked with its boxes (grasp synthesis); the arm is checked as usual
+        self.line(arm, T_grasp, step, "approach", exclude=(name, "table"))
+        self.still(arm, step, "grasp")
+        self.attached[arm][name] = invert(T_part_tcp)
+        del self.on_table[name]
+        T_lift = self.tcp(arm)
+        T_lift[2, 3] += LIFT
+        self.line(arm, T_lift, step, "lift", exclude=("table",), skip_loads=(name,))
+
+
+def build_segments(
+    task: Task,
+    robot: Robot,
+    model: SphereModel,
+    choices: list[StepChoice],
+    grasps: dict,
+    rng: np.random.Generator,
+    rrt: RrtConfig | None = None,
+) -> Sequencer:
+    """Segments for solved step choices; raises :class:`PlanFailure` with a reason when a
+    motion cannot be planned. ``grasps`` maps part names to the flipped-extended grasp sets."""
+    seq = Sequencer(task, robot, model, rng, rrt)
+    base = task.base.name
+    holder = choices[0].holding_arm
+    adder = "right" if holder == "left" else "left"
+    for c in choices:
+        step = task.steps[c.step - 1]
+        if c.step == 1:
+            seq.fetch(holder, base, grasps[base].T_part_tcp[c.hold_grasp], c.q_pre_hold, 1)
+            seq.transit(holder, c.q_assembly, 1, "transfer")
+        else:
+            placed = task.steps[: c.step - 1]
+            gravity = HeldGravity(
+                robot,
+                holder,
+                seq.attached[holder][base],
+                np.array([s.removal for s in placed]),
+                np.array([s.threshold_deg for s in placed]),
+                q_base=seq.q,
+            )
+            seq.transit(holder, c.q_assembly, c.step, "transfer", gravity=gravity)
+        seq.fetch(adder, step.part, grasps[step.part].T_part_tcp[c.add_grasp], c.q_pre_add, c.step)
+        seq.transit(adder, c.q_assembly, c.step, "transfer")
+        T_ins = robot.tcp(c.q_insert, adder)[0]
+        seq.line(adder, T_ins, c.step, "insert", skip_loads=(step.part,))  # the one contact allowed
+        seq.still(adder, c.step, "release")
+        T_world_part = seq.tcp(adder) @ seq.attached[adder].pop(step.part)
+        seq.attached[holder][step.part] = invert(seq.tcp(holder)) @ T_world_part
+        T_back = seq.tcp(adder)
+        T_back[:3, 3] += c.T_world_asm[:3, :3] @ step.removal * step.insert_distance
+        seq.line(adder, T_back, c.step, "retreat", skip_loads=(step.part,))
+        seq.transit(adder, robot.home, c.step, "transit")
+    return seq
