@@ -49,8 +49,12 @@ class FastChecker:
         obstacles: Sequence[Obstacle] = (),
         attached: Sequence[Attachment] = (),
         margin: float = 0.0,
+        skip_links: Sequence[int] = (),
     ):
+        """``skip_links``: robot links left out of every check (a hand checked by its own boxes
+        near contact, say)."""
         self.robot, self.model, self.margin = robot, model, float(margin) + CONTACT
+        self.skip = {int(k) for k in skip_links}
         n_links = len(robot.links)
         # a carried part is a virtual link n_links + i, posed at its hand's flange
         self.loads, self.obstacles = list(attached), list(obstacles)
@@ -84,6 +88,7 @@ class FastChecker:
         self.sphere_pairs, self.one_way, self.two_way = self._pairs(
             {int(k): g for g, k in enumerate(keys)}, n_links
         )
+        self.group_world = ~np.isin(self.group_link, sorted(self.skip))
         self._world(obstacles)
 
     def _pairs(self, group_of: dict[int, int], n_links: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -96,7 +101,7 @@ class FastChecker:
         spheres, one_way, two_way = [], [], []
 
         def add(a: int, b: int) -> None:
-            if a not in group_of or b not in group_of:
+            if a not in group_of or b not in group_of or a in self.skip or b in self.skip:
                 return
             if has_pieces[a] and has_pieces[b]:
                 two_way.append((group_of[a], a, group_of[b], b))
@@ -180,6 +185,7 @@ class FastChecker:
             self.world_start,
             self.world_centre,
             self.world_radius,
+            self.group_world,
             self.margin,
             out,
         )
@@ -320,6 +326,7 @@ def _free_kernel(
     world_start,
     world_centre,
     world_radius,
+    group_world,
     margin,
     out,
 ):
@@ -408,6 +415,8 @@ def _free_kernel(
                 free = False
                 break
         for g in range(G if free else 0):  # the world: pieces at rest, an identity "link"
+            if not group_world[g]:
+                continue
             if not _clear_of_link(
                 identity,
                 W,

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..collision import FastChecker
+from ..collision import FastChecker, hands_free
+from ..collision._hand import OPEN_MARGIN
 from ..geometry._se3 import Array
 from ..gravity import HeldGravity
 
@@ -15,8 +16,18 @@ class ArmCheck:
 
     causes = ("limits", "collision", "gravity")
 
-    def __init__(self, checker: FastChecker, side: str, q_base: Array, gravity: HeldGravity | None = None):
-        self.checker, self.gravity = checker, gravity
+    def __init__(
+        self,
+        checker: FastChecker,
+        side: str,
+        q_base: Array,
+        gravity: HeldGravity | None = None,
+        hand: tuple | None = None,
+    ):
+        """``hand = (gripper, ConvexSet)``: also check the moving hand's palm and open fingers,
+        as boxes, against those convex pieces (world frame); for motions near contact, where
+        the hand's links are left out of ``checker`` (its spheres are too coarse there)."""
+        self.checker, self.gravity, self.hand, self.side = checker, gravity, hand, side
         robot = checker.robot
         self.columns = robot.arm_columns[side]
         self.q_base = np.asarray(q_base, dtype=float)
@@ -37,7 +48,14 @@ class ArmCheck:
             codes[todo[bad]] = 3
             todo = todo[~bad]
         if len(todo):
-            codes[todo[~self.checker.collision_free(self.full(qa[todo]))]] = 2
+            bad = ~self.checker.collision_free(self.full(qa[todo]))
+            codes[todo[bad]] = 2
+            todo = todo[~bad]
+        if self.hand is not None and len(todo):
+            gripper, pieces = self.hand
+            T = self.checker.robot.tcp(self.full(qa[todo]), self.side)
+            free = hands_free(gripper, T, np.full(len(T), gripper.stroke - 2 * OPEN_MARGIN), pieces)[0]
+            codes[todo[~free]] = 2
         return codes
 
     def sample(self, rng: np.random.Generator) -> Array:

@@ -77,6 +77,10 @@ class Sequencer:
         self.segments.append(Segment(name, step, kind, path, attached, gravity))
         self.q = path[-1].copy()
 
+    def _skip_hand(self, arm: str, skip_loads: tuple[str, ...], hand_links: list[int]) -> FastChecker:
+        base = self._checker((), skip_loads)
+        return FastChecker(self.robot, self.model, base.obstacles, base.loads, skip_links=hand_links)
+
     # -- motions ---------------------------------------------------------------------------
     def transit(
         self,
@@ -141,15 +145,13 @@ class Sequencer:
         """Transit to the stand-off, approach, grasp, lift."""
         T_grasp = self.on_table[name] @ T_part_tcp
         self.transit(arm, q_standoff, step, "transit")
-        # near the table the hand's spheres are too coarse: the hand's clearance of the table and
-        # the part here was checked with its boxes (grasp synthesis); the arm is checked as usual
-        self.line(arm, T_grasp, step, "approach", exclude=(name, "table"))
+        self.line(arm, T_grasp, step, "approach")
         self.still(arm, step, "grasp")
         self.attached[arm][name] = invert(T_part_tcp)
         del self.on_table[name]
         T_lift = self.tcp(arm)
         T_lift[2, 3] += LIFT
-        self.line(arm, T_lift, step, "lift", exclude=("table",), skip_loads=(name,))
+        self.line(arm, T_lift, step, "lift", skip_loads=(name,))
 
 
 def build_segments(
