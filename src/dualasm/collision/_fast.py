@@ -139,6 +139,9 @@ class FastChecker:
             centres.append(c)
             radii.append(np.linalg.norm(piece.vertices - c, axis=1).max())
         self.world_planes = np.concatenate(planes) if planes else np.zeros((0, 4))
+        vlist = [np.asarray(piece.vertices, dtype=float) for o in obstacles for piece in o.pieces]
+        self.world_vertices = np.concatenate(vlist) if vlist else np.zeros((0, 3))
+        self.world_vstart = np.concatenate([[0], np.cumsum([len(v) for v in vlist])]).astype(np.int64)
         self.world_start = np.array(start, dtype=np.int64)
         self.world_centre = np.array(centres).reshape(-1, 3)
         self.world_radius = np.array(radii)
@@ -161,7 +164,7 @@ class FastChecker:
                     len(Ts), -1, 4, 4
                 )
             Ts = np.concatenate([Ts, Ts[:, self._flange] @ T_flange_load], axis=1)
-        planes, start, centre, radius, order = self._pieces
+        planes, start, centre, radius, order, verts, vstart = self._pieces
         out = np.empty(len(Ts), dtype=np.bool_)
         _free_kernel(
             Ts,
@@ -186,6 +189,10 @@ class FastChecker:
             self.world_centre,
             self.world_radius,
             self.group_world,
+            verts,
+            vstart,
+            self.world_vertices,
+            self.world_vstart,
             self.margin,
             out,
         )
@@ -230,7 +237,10 @@ def _piece_table(model: SphereModel, load_link: list[int], load_pieces: list, n_
     link = np.concatenate([p.link, np.asarray(load_link, dtype=np.int64)])
     order = np.argsort(link, kind="stable")
     piece_range = np.searchsorted(link[order], np.arange(n_links + 1)).astype(np.int64)
-    return (np.concatenate(planes), start, centre, radius, order), piece_range
+    verts = np.concatenate([p.vertices] + [np.asarray(m.vertices, dtype=float) for m in load_pieces])
+    vcounts = np.concatenate([np.diff(p.vstart), [len(m.vertices) for m in load_pieces]]).astype(np.int64)
+    vstart = np.concatenate([[0], np.cumsum(vcounts)]).astype(np.int64)
+    return (np.concatenate(planes), start, centre, radius, order, verts, vstart), piece_range
 
 
 def _bounding_spheres(centre: Array, radius: Array, start: np.ndarray) -> tuple[Array, Array]:
@@ -303,6 +313,72 @@ def _clear_of_link(
     return True
 
 
+@numba.njit(cache=True)
+def _pieces_clear_world(
+    T,
+    lo,
+    hi,
+    order,
+    planes,
+    start,
+    centre,
+    radius,
+    verts,
+    vstart,
+    wplanes,
+    wstart,  # pragma: no cover
+    wcentre,
+    wradius,
+    wverts,
+    wvstart,
+    margin,
+):
+    """Do a link's convex pieces (at pose T) clear every world piece? Separating axes over both
+    pieces' face normals, by at least ``margin``; none found counts as touching."""
+    PC = np.empty((1, 3))
+    for kk in range(lo, hi):
+        k = order[kk]
+        _to_world(T, centre[k], PC, 0)
+        nv = vstart[k + 1] - vstart[k]
+        V = np.empty((nv, 3))
+        for i in range(nv):
+            _to_world(T, verts[vstart[k] + i], V, i)
+        for w in range(wcentre.shape[0]):
+            if _apart(PC, 0, wcentre, w, radius[k] + wradius[w] + margin):
+                continue
+            separated = False
+            for h in range(wstart[w], wstart[w + 1]):  # the world piece's faces
+                lo_d = np.inf
+                for i in range(nv):
+                    d = (
+                        wplanes[h, 0] * V[i, 0]
+                        + wplanes[h, 1] * V[i, 1]
+                        + wplanes[h, 2] * V[i, 2]
+                        - wplanes[h, 3]
+                    )
+                    lo_d = min(lo_d, d)
+                if lo_d > margin:
+                    separated = True
+                    break
+            if not separated:  # the link piece's faces, in the link frame
+                for h in range(start[k], start[k + 1]):
+                    lo_d = np.inf
+                    for v in range(wvstart[w], wvstart[w + 1]):
+                        dx, dy, dz = wverts[v, 0] - T[0, 3], wverts[v, 1] - T[1, 3], wverts[v, 2] - T[2, 3]
+                        x = T[0, 0] * dx + T[1, 0] * dy + T[2, 0] * dz
+                        y = T[0, 1] * dx + T[1, 1] * dy + T[2, 1] * dz
+                        z = T[0, 2] * dx + T[1, 2] * dy + T[2, 2] * dz
+                        lo_d = min(
+                            lo_d, planes[h, 0] * x + planes[h, 1] * y + planes[h, 2] * z - planes[h, 3]
+                        )
+                    if lo_d > margin:
+                        separated = True
+                        break
+            if not separated:
+                return False
+    return True
+
+
 @numba.njit(parallel=True, cache=True)
 def _free_kernel(
     Ts,
@@ -327,6 +403,10 @@ def _free_kernel(
     world_centre,
     world_radius,
     group_world,
+    verts,
+    vstart,
+    world_verts,
+    world_vstart,
     margin,
     out,
 ):
@@ -434,6 +514,26 @@ def _free_kernel(
                 world_radius,
                 margin,
             ):
-                free = False
-                break
+                L = group_link[g]  # the spheres touch: the link's own convex pieces may still clear
+                if piece_range[L + 1] == piece_range[L] or not _pieces_clear_world(
+                    Ts[b, L],
+                    piece_range[L],
+                    piece_range[L + 1],
+                    order,
+                    planes,
+                    start,
+                    piece_centre,
+                    piece_radius,
+                    verts,
+                    vstart,
+                    world_planes,
+                    world_start,
+                    world_centre,
+                    world_radius,
+                    world_verts,
+                    world_vstart,
+                    margin,
+                ):
+                    free = False
+                    break
         out[b] = free

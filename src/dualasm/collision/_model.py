@@ -127,6 +127,9 @@ class LinkPieces:
     radius: Array = field(repr=False)
     volume: Array = field(repr=False)
     """``(n_links,)`` total piece volume per link [m^3] (0: the link has no convex piece)."""
+    vertices: Array = field(repr=False)
+    """``(V, 3)`` piece vertices, link frame; piece k owns ``vstart[k]:vstart[k + 1]``."""
+    vstart: np.ndarray = field(repr=False)
 
     @classmethod
     def from_shapes(cls, robot: Robot) -> LinkPieces:
@@ -144,6 +147,8 @@ class LinkPieces:
             [np.linalg.norm(m.vertices - c, axis=1).max() for m, c in zip(meshes, centre, strict=True)]
         )
         start = np.concatenate([[0], np.cumsum([len(p) for p in planes])]).astype(np.int64)
+        vertices = np.concatenate([m.vertices for m in meshes]) if meshes else np.zeros((0, 3))
+        vstart = np.concatenate([[0], np.cumsum([len(m.vertices) for m in meshes])]).astype(np.int64)
         return cls(
             np.array(links, dtype=np.int64),
             np.concatenate(planes) if planes else np.zeros((0, 4)),
@@ -151,6 +156,8 @@ class LinkPieces:
             centre,
             radius,
             volume,
+            np.asarray(vertices, dtype=float),
+            vstart,
         )
 
 

@@ -10,7 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..collision import Attachment, FastChecker, Obstacle, SphereModel
+from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, SphereModel
+from ..collision._fast import hand_links as _hand_links
 from ..geometry._se3 import Array, invert
 from ..gravity import HeldGravity
 from ..motion import ArmCheck, RrtConfig, linear_move, rrt_connect, shortcut
@@ -116,17 +117,26 @@ class Sequencer:
             }
         self._record(f"step{step}/{arm}/{kind}", step, kind, check.full(path), info)
 
-    def line(
-        self,
-        arm: str,
-        T_goal: Array,
-        step: int,
-        kind: str,
-        exclude: tuple[str, ...] = (),
-        skip_loads: tuple[str, ...] = (),
-    ) -> None:
+    def _hand_scene(self, arm: str, skip_loads: tuple[str, ...]) -> ConvexSet:
+        """Everything the moving hand can touch, as convex pieces in the world: the table, the
+        parts on it and the parts the other hand carries (where they are now)."""
+        pieces = list(Obstacle.table(self.robot.config.table).pieces)
+        for n, T in self.on_table.items():
+            pieces += Obstacle.part(self.task.part(n).part, T).pieces
+        other = "right" if arm == "left" else "left"
+        T_tcp = self.tcp(other)
+        for n, T in self.attached[other].items():
+            if n not in skip_loads:
+                pieces += Obstacle.part(self.task.part(n).part, T_tcp @ T).pieces
+        return ConvexSet(pieces)
+
+    def line(self, arm: str, T_goal: Array, step: int, kind: str, skip_loads: tuple[str, ...] = ()) -> None:
+        """A straight move near contact: the moving hand (palm, open fingers) is checked as
+        boxes against the pieces it can touch, the rest of the robot by the fast checker."""
         t = time.perf_counter()
-        check = ArmCheck(self._checker(exclude, skip_loads), arm, self.q)
+        checker = self._skip_hand(arm, skip_loads, sorted(_hand_links(self.robot, arm)))
+        hand = (self.robot.arm(arm).gripper, self._hand_scene(arm, skip_loads))
+        check = ArmCheck(checker, arm, self.q, hand=hand)
         r = linear_move(self.robot, arm, self.q, T_goal, rng=self.rng, check=check)
         self.seconds["linear"] += time.perf_counter() - t
         if not r.solved:
