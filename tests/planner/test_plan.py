@@ -4,8 +4,8 @@ from dualasm.planner import PlanConfig, plan_task
 from dualasm.task import load_task
 
 
-def test_peg_is_planned_end_to_end(nextage):
-    plan = plan_task(load_task("peg"), nextage, seed=0)
+def test_rings_is_planned_end_to_end(nextage):
+    plan = plan_task(load_task("rings"), nextage, seed=0)
     assert plan.status == "solved", plan.reason
     kinds = [s.segment.kind for s in plan.segments]
     assert kinds[:5] == ["transit", "approach", "grasp", "lift", "transfer"]
@@ -18,18 +18,21 @@ def test_peg_is_planned_end_to_end(nextage):
     assert np.abs(np.diff(q, axis=0)).max() <= PlanConfig().max_joint_step + 1e-9
     assert np.all(np.diff(t) >= 0)
     assert np.all(q >= nextage.lower - 1e-9) and np.all(q <= nextage.upper + 1e-9)
-    # the inserted peg ends up held by the holding hand at its assembled pose relative to the slot
+    # both rings end up held by the holding hand at their assembled poses relative to the base
     last = plan.segments[-1].segment
     holder = plan.choices[0].holding_arm
     T_tcp = last.attached[holder]
-    T_slot_peg = np.linalg.inv(T_tcp["slot"]) @ T_tcp["peg"]
-    assert np.allclose(T_slot_peg, plan.task.T_asm_part("peg"), atol=2e-3)
+    for ring in ("ring1", "ring2"):
+        T_base_ring = np.linalg.inv(T_tcp["base"]) @ T_tcp[ring]
+        assert np.allclose(T_base_ring, plan.task.T_asm_part(ring), atol=2e-3)
+    # step 2 moves the base with ring1 on it under the gravity constraint
+    assert any(s.segment.gravity is not None for s in plan.segments if s.segment.step == 2)
     assert plan.stats["process_s"]["rrt"] > 0
 
 
 def test_same_seed_same_plan(nextage):
-    a = plan_task(load_task("peg"), nextage, seed=3)
-    b = plan_task(load_task("peg"), nextage, seed=3)
+    a = plan_task(load_task("rings"), nextage, seed=1)
+    b = plan_task(load_task("rings"), nextage, seed=1)
     assert a.status == b.status == "solved"
     assert all(np.array_equal(x.q, y.q) for x, y in zip(a.segments, b.segments, strict=True))
 
@@ -38,3 +41,16 @@ def test_an_unplannable_task_ends_with_a_reason(nextage, write_task):
     path = write_task(("removal = [0.0, 0.0, 1.0]", "removal = [0.0, 0.0, 1.0]\nthreshold_deg = 180.0"))
     plan = plan_task(load_task(path), nextage, seed=0)
     assert plan.status == "failed" and plan.reason and not plan.segments
+
+
+def test_every_waypoint_keeps_placed_rings_seated(nextage):
+    plan = plan_task(load_task("rings"), nextage, seed=0)
+    holder = plan.choices[0].holding_arm
+    ring1 = plan.task.steps[0]
+    for s in plan.segments:
+        if s.segment.step < 2 or "ring1" not in s.segment.attached[holder]:
+            continue
+        # ring1 is on the base: at every waypoint its removal direction points above the horizon
+        T_base = nextage.tcp(s.q, holder) @ s.segment.attached[holder]["base"]
+        up = (T_base[:, :3, :3] @ ring1.removal)[:, 2]
+        assert np.all(up > 0.0), s.segment.name

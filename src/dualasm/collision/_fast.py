@@ -314,67 +314,70 @@ def _clear_of_link(
 
 
 @numba.njit(cache=True)
-def _pieces_clear_world(
-    T,
-    lo,
-    hi,
-    order,
+def _piece_in_world(T, k, planes, start, verts, vstart):  # pragma: no cover
+    """Vertices ``(v, 3)`` and planes ``(h, 4)`` of piece k at pose T, in the world."""
+    nv, nh = vstart[k + 1] - vstart[k], start[k + 1] - start[k]
+    V, P = np.empty((nv, 3)), np.empty((nh, 4))
+    for i in range(nv):
+        _to_world(T, verts[vstart[k] + i], V, i)
+    for i in range(nh):
+        h = start[k] + i
+        for r in range(3):
+            P[i, r] = T[r, 0] * planes[h, 0] + T[r, 1] * planes[h, 1] + T[r, 2] * planes[h, 2]
+        P[i, 3] = planes[h, 3] + P[i, 0] * T[0, 3] + P[i, 1] * T[1, 3] + P[i, 2] * T[2, 3]
+    return V, P
+
+
+@numba.njit(cache=True)
+def _separated(P, V, margin):  # pragma: no cover
+    """Does one of the planes P leave every vertex V beyond ``margin``?"""
+    for h in range(P.shape[0]):
+        lo = np.inf
+        for i in range(V.shape[0]):
+            lo = min(lo, P[h, 0] * V[i, 0] + P[h, 1] * V[i, 1] + P[h, 2] * V[i, 2] - P[h, 3])
+        if lo > margin:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _pieces_apart(
+    Ta,
+    a_lo,
+    a_hi,
+    a_order,
+    Tb,
+    b_lo,
+    b_hi,
+    b_order,
     planes,
     start,
     centre,
     radius,
-    verts,
+    verts,  # pragma: no cover
     vstart,
-    wplanes,
-    wstart,  # pragma: no cover
-    wcentre,
-    wradius,
-    wverts,
-    wvstart,
+    b_planes,
+    b_start,
+    b_centre,
+    b_radius,
+    b_verts,
+    b_vstart,
     margin,
 ):
-    """Do a link's convex pieces (at pose T) clear every world piece? Separating axes over both
-    pieces' face normals, by at least ``margin``; none found counts as touching."""
-    PC = np.empty((1, 3))
-    for kk in range(lo, hi):
-        k = order[kk]
-        _to_world(T, centre[k], PC, 0)
-        nv = vstart[k + 1] - vstart[k]
-        V = np.empty((nv, 3))
-        for i in range(nv):
-            _to_world(T, verts[vstart[k] + i], V, i)
-        for w in range(wcentre.shape[0]):
-            if _apart(PC, 0, wcentre, w, radius[k] + wradius[w] + margin):
+    """Are all convex pieces of set a (at Ta) clear of all of set b (at Tb)? Separating axes over
+    both pieces' face normals, by more than ``margin``; none found counts as touching."""
+    CA, CB = np.empty((1, 3)), np.empty((1, 3))
+    for ia in range(a_lo, a_hi):
+        ka = a_order[ia]
+        _to_world(Ta, centre[ka], CA, 0)
+        Va, Pa = _piece_in_world(Ta, ka, planes, start, verts, vstart)
+        for ib in range(b_lo, b_hi):
+            kb = b_order[ib]
+            _to_world(Tb, b_centre[kb], CB, 0)
+            if _apart(CA, 0, CB, 0, radius[ka] + b_radius[kb] + margin):
                 continue
-            separated = False
-            for h in range(wstart[w], wstart[w + 1]):  # the world piece's faces
-                lo_d = np.inf
-                for i in range(nv):
-                    d = (
-                        wplanes[h, 0] * V[i, 0]
-                        + wplanes[h, 1] * V[i, 1]
-                        + wplanes[h, 2] * V[i, 2]
-                        - wplanes[h, 3]
-                    )
-                    lo_d = min(lo_d, d)
-                if lo_d > margin:
-                    separated = True
-                    break
-            if not separated:  # the link piece's faces, in the link frame
-                for h in range(start[k], start[k + 1]):
-                    lo_d = np.inf
-                    for v in range(wvstart[w], wvstart[w + 1]):
-                        dx, dy, dz = wverts[v, 0] - T[0, 3], wverts[v, 1] - T[1, 3], wverts[v, 2] - T[2, 3]
-                        x = T[0, 0] * dx + T[1, 0] * dy + T[2, 0] * dz
-                        y = T[0, 1] * dx + T[1, 1] * dy + T[2, 1] * dz
-                        z = T[0, 2] * dx + T[1, 2] * dy + T[2, 2] * dz
-                        lo_d = min(
-                            lo_d, planes[h, 0] * x + planes[h, 1] * y + planes[h, 2] * z - planes[h, 3]
-                        )
-                    if lo_d > margin:
-                        separated = True
-                        break
-            if not separated:
+            Vb, Pb = _piece_in_world(Tb, kb, b_planes, b_start, b_verts, b_vstart)
+            if not (_separated(Pb, Va, margin) or _separated(Pa, Vb, margin)):
                 return False
     return True
 
@@ -491,7 +494,29 @@ def _free_kernel(
                 piece_centre,
                 piece_radius,
                 margin,
-            ):
+            ) and not _pieces_apart(
+                Ts[b, La],
+                piece_range[La],
+                piece_range[La + 1],
+                order,
+                Ts[b, Lb],
+                piece_range[Lb],
+                piece_range[Lb + 1],
+                order,
+                planes,
+                start,
+                piece_centre,
+                piece_radius,
+                verts,
+                vstart,
+                planes,
+                start,
+                piece_centre,
+                piece_radius,
+                verts,
+                vstart,
+                margin,
+            ):  # neither side's spheres clear the other's pieces: the pieces against each other
                 free = False
                 break
         for g in range(G if free else 0):  # the world: pieces at rest, an identity "link"
@@ -515,11 +540,15 @@ def _free_kernel(
                 margin,
             ):
                 L = group_link[g]  # the spheres touch: the link's own convex pieces may still clear
-                if piece_range[L + 1] == piece_range[L] or not _pieces_clear_world(
+                if piece_range[L + 1] == piece_range[L] or not _pieces_apart(
                     Ts[b, L],
                     piece_range[L],
                     piece_range[L + 1],
                     order,
+                    identity,
+                    0,
+                    world_centre.shape[0],
+                    world_order,
                     planes,
                     start,
                     piece_centre,
