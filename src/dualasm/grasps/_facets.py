@@ -78,6 +78,29 @@ class Facets:
         return pts[self.margin(f, pts) >= edge_margin]
 
 
+def sample_facets(
+    facets: Facets,
+    spacing: float,
+    edge_margin: float,
+    cap: int,
+    rng: np.random.Generator,
+    near: Array | None = None,
+    max_distance: float = np.inf,
+) -> tuple[Array, np.ndarray]:
+    """Grid points ``(n, 3)`` on every facet and the facet of each ``(n,)``: at most ``cap`` per
+    facet (a seeded choice), optionally only those within ``max_distance`` of ``near``."""
+    points, which = [], []
+    for f in range(len(facets)):  # tens of facets, each sampled with numpy
+        pts = facets.sample(f, spacing, edge_margin)
+        if near is not None:
+            pts = pts[np.linalg.norm(pts - near, axis=1) <= max_distance]
+        if len(pts) > cap:
+            pts = pts[np.sort(rng.choice(len(pts), cap, replace=False))]
+        points.append(pts)
+        which.append(np.full(len(pts), f))
+    return np.concatenate(points), np.concatenate(which)
+
+
 def _cross2(u: Array, v: Array, w: Array) -> Array:
     """z of (v - u) x (w - u) for triangle edges ``u, v (t, 2)`` and points ``w (n, 2)`` -> ``(n, t)``."""
     return (v[None, :, 0] - u[None, :, 0]) * (w[:, None, 1] - u[None, :, 1]) - (

@@ -9,7 +9,7 @@ import numpy as np
 from ..geometry import frames_along
 from ..geometry._se3 import make_pose
 from ..parts import Part
-from ._facets import Facets
+from ._facets import Facets, sample_facets
 from ._synthesis import GraspSet
 
 
@@ -32,16 +32,16 @@ def suction_grasps(part: Part, config: SuctionConfig = SuctionConfig()) -> Grasp
     facet, width 0, both contacts the cup centre."""
     facets = Facets.of(part.mesh)
     rng = np.random.default_rng(config.seed)
-    points, normals, which = [], [], []
-    for f in range(len(facets)):  # tens of facets, each sampled with numpy
-        pts = facets.sample(f, config.spacing, config.cup_radius)
-        pts = pts[np.linalg.norm(pts - part.com, axis=1) <= config.max_com_distance]
-        if len(pts) > config.max_per_facet:
-            pts = pts[np.sort(rng.choice(len(pts), config.max_per_facet, replace=False))]
-        points.append(pts)
-        normals.append(np.broadcast_to(facets.normal[f], pts.shape))
-        which.append(np.full(len(pts), f))
-    p, n, f = np.concatenate(points), np.concatenate(normals), np.concatenate(which)
+    p, f = sample_facets(
+        facets,
+        config.spacing,
+        config.cup_radius,
+        config.max_per_facet,
+        rng,
+        part.com,
+        config.max_com_distance,
+    )
+    n = facets.normal[f]
     base = frames_along(-n)  # z along the approach
     theta = 2 * np.pi * np.arange(config.spins) / config.spins
     u, v = base[:, :, 0], base[:, :, 1]

@@ -15,7 +15,7 @@ from ..geometry import frames_along
 from ..geometry._se3 import Array, make_pose
 from ..parts import Part
 from ..robot import GripperConfig
-from ._facets import Facets
+from ._facets import Facets, sample_facets
 
 log = logging.getLogger(__name__)
 
@@ -85,15 +85,7 @@ def parallel_grasps(part: Part, gripper: GripperConfig, config: GraspConfig = Gr
     """All parallel-jaw grasps of ``part`` for ``gripper`` (see :class:`GraspConfig`)."""
     facets = Facets.of(part.mesh)
     rng = np.random.default_rng(config.seed)
-    points, facet_of = [], []
-    for f in range(len(facets)):  # per facet: tens of facets, each sampled with numpy
-        pts = facets.sample(f, config.spacing, config.edge_margin)
-        if len(pts) > config.max_per_facet:
-            pts = pts[np.sort(rng.choice(len(pts), config.max_per_facet, replace=False))]
-        points.append(pts)
-        facet_of.append(np.full(len(pts), f))
-    p = np.concatenate(points)
-    fp = np.concatenate(facet_of)
+    p, fp = sample_facets(facets, config.spacing, config.edge_margin, config.max_per_facet, rng)
     n = facets.normal[fp]
     q, fq, ok = _opposite(part, facets, p, n, config)
     p, fp, n, q, fq = p[ok], fp[ok], n[ok], q[ok], fq[ok]
