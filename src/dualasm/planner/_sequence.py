@@ -58,29 +58,23 @@ class Sequencer:
         self.seconds = {"rrt": 0.0, "linear": 0.0}
 
     # -- scene -----------------------------------------------------------------------------
-    def _checker(self, exclude: tuple[str, ...] = (), skip_loads: tuple[str, ...] = ()) -> FastChecker:
-        """The scene for a motion: the table and the parts lying on it (but those in
-        ``exclude``; ``"table"`` names the table), the parts the hands carry (but ``skip_loads``)."""
-        obstacles = [] if "table" in exclude else [Obstacle.table(self.robot.config.table)]
-        obstacles += [
-            Obstacle.part(self.task.part(n).part, T, n) for n, T in self.on_table.items() if n not in exclude
-        ]
+    def _checker(self, skip_loads: tuple[str, ...] = (), skip_links: tuple[int, ...] = ()) -> FastChecker:
+        """The scene for a motion: the table, the parts lying on it and the parts the hands carry
+        (but ``skip_loads``); ``skip_links`` are left out of the check."""
+        obstacles = [Obstacle.table(self.robot.config.table)]
+        obstacles += [Obstacle.part(self.task.part(n).part, T, n) for n, T in self.on_table.items()]
         loads = [
             Attachment(side, self.task.part(n).part, T)
             for side, parts in self.attached.items()
             for n, T in parts.items()
             if n not in skip_loads
         ]
-        return FastChecker(self.robot, self.model, obstacles, loads)
+        return FastChecker(self.robot, self.model, obstacles, loads, skip_links=skip_links)
 
     def _record(self, name: str, step: int, kind: str, path: Array, gravity: dict | None = None) -> None:
         attached = {s: {n: T.copy() for n, T in parts.items()} for s, parts in self.attached.items()}
         self.segments.append(Segment(name, step, kind, path, attached, gravity))
         self.q = path[-1].copy()
-
-    def _skip_hand(self, arm: str, skip_loads: tuple[str, ...], hand_links: list[int]) -> FastChecker:
-        base = self._checker((), skip_loads)
-        return FastChecker(self.robot, self.model, base.obstacles, base.loads, skip_links=hand_links)
 
     # -- motions ---------------------------------------------------------------------------
     def transit(
@@ -90,10 +84,9 @@ class Sequencer:
         step: int,
         kind: str,
         gravity: HeldGravity | None = None,
-        exclude: tuple[str, ...] = (),
     ) -> None:
         t = time.perf_counter()
-        check = ArmCheck(self._checker(exclude), arm, self.q, gravity)
+        check = ArmCheck(self._checker(), arm, self.q, gravity)
         cols = self.robot.arm_columns[arm]
         r = rrt_connect(
             self.q[cols],
@@ -134,7 +127,7 @@ class Sequencer:
         """A straight move near contact: the moving hand (palm, open fingers) is checked as
         boxes against the pieces it can touch, the rest of the robot by the fast checker."""
         t = time.perf_counter()
-        checker = self._skip_hand(arm, skip_loads, sorted(_hand_links(self.robot, arm)))
+        checker = self._checker(skip_loads, tuple(sorted(_hand_links(self.robot, arm))))
         hand = (self.robot.arm(arm).gripper, self._hand_scene(arm, skip_loads))
         check = ArmCheck(checker, arm, self.q, hand=hand)
         r = linear_move(self.robot, arm, self.q, T_goal, rng=self.rng, check=check)
