@@ -49,7 +49,7 @@ def held_queries(task_name: str, n: int, seed: int, *, gravity: bool = True, sid
         for p in task.parts
         if p.name not in (base.name, first.part)
     ]
-    checker = FastChecker(robot, SphereModel.for_robot(robot), obstacles, _merge(attached))
+    checker = FastChecker(robot, SphereModel.for_robot(robot), obstacles, attached)
     held = (
         HeldGravity(robot, side, T_tcp_asm, first.removal[None], [first.threshold_deg]) if gravity else None
     )
@@ -58,27 +58,6 @@ def held_queries(task_name: str, n: int, seed: int, *, gravity: bool = True, sid
     states = _feasible_states(check, constraint, 2 * n, rng)
     label = f"{task_name} {first.threshold_deg:.0f} deg" + ("" if gravity else " (no gravity)")
     return Queries(check, held, states[:n], states[n:], label)
-
-
-def _merge(attached: list[Attachment]) -> list[Attachment]:
-    """One carried load per hand: the parts' meshes joined in the first part's frame."""
-    import trimesh
-
-    from ..parts import Part
-
-    first = attached[0]
-    meshes = [a.part.mesh.copy().apply_transform(invert(first.T_tcp_part) @ a.T_tcp_part) for a in attached]
-    pieces = [
-        p.copy().apply_transform(invert(first.T_tcp_part) @ a.T_tcp_part)
-        for a in attached
-        for p in a.part.pieces
-    ]
-    load = (
-        Part.from_trimesh("load", trimesh.util.concatenate(meshes), pieces, mass=1.0)
-        if len(attached) > 1
-        else first.part
-    )
-    return [Attachment(first.side, load, first.T_tcp_part)]
 
 
 def _feasible_states(check: ArmCheck, gravity: HeldGravity, n: int, rng: np.random.Generator) -> np.ndarray:

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import trimesh
 
 from ..collision import ConvexSet, Obstacle, hands_free
 from ..collision._model import cache_dir
@@ -71,9 +72,7 @@ class GASpace:
     def free_at_start(self, name: str, table_height: float) -> np.ndarray:
         """``(g,) bool``: grasps of part ``name`` at its start pose that clear the table and the
         other parts at theirs."""
-        from ..robot import TableConfig
-
-        table = Obstacle.table(TableConfig(table_height, np.array([0.45, 0.0]), np.array([2.0, 2.0]), 0.05))
+        table = table_slab(table_height)
         others = [
             Obstacle.part(p.part, self.task.T_world_start(p.name, table_height))
             for p in self.task.parts
@@ -101,16 +100,18 @@ class GASpace:
     def free_of_table(self, name: str, T_world_asm: Array, table_height: float) -> np.ndarray:
         """``(n, g) bool``: grasps of part ``name`` at its assembled pose in each assembly pose
         that clear the table."""
-        from ..robot import TableConfig
-
-        table = ConvexSet(
-            Obstacle.table(
-                TableConfig(table_height, np.array([0.45, 0.0]), np.array([2.0, 2.0]), 0.05)
-            ).pieces
-        )
+        table = ConvexSet(table_slab(table_height).pieces)
         g = self.grasps[name]
         T = np.asarray(T_world_asm) @ self.task.T_asm_part(name)
         return hands_free(self.gripper, g.T_part_tcp, g.width, table, T_world_frame=T)
+
+
+def table_slab(height: float) -> Obstacle:
+    """The table as a hand sees it near a part: a wide slab whose top is z = ``height``."""
+    slab = trimesh.creation.box(
+        (2.0, 2.0, 0.05), trimesh.transformations.translation_matrix((0.45, 0.0, height - 0.025))
+    )
+    return Obstacle("table", (slab,))
 
 
 def cache_key(task: Task, gripper: GripperConfig, config: GraspConfig) -> str:
