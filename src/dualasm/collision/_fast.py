@@ -1,9 +1,10 @@
 """The fast checker, conservative by construction: a configuration it calls free is free for
 the exact geometry (given its margin). Links and carried parts are covered by spheres; links
-with convex geometry (boxes, cylinders) are also kept as convex pieces, and obstacles are
-convex pieces. A pair is checked as spheres against the larger side's convex pieces where
-there are some (tight), else sphere against sphere. Every configuration of a batch is
-checked in one compiled call, with a bounding-sphere broad phase per link."""
+with convex geometry (boxes, cylinders) and carried parts are also kept as convex pieces, and
+obstacles are convex pieces. A pair is free when one side's spheres clear the other's pieces,
+or else when their pieces are separated by a face normal; pairs without pieces are checked
+sphere against sphere. Every configuration of a batch is checked in one compiled call, with a
+bounding-sphere broad phase per link."""
 
 from __future__ import annotations
 
@@ -16,9 +17,10 @@ import numpy as np
 from ..geometry._se3 import Array
 from ..geometry.tolerances import CONTACT
 from ..robot import Robot
+from ._hand import ConvexSet
 from ._model import SphereModel
 from ._spheres import cover_with_spheres
-from ._world import Attachment, Obstacle, halfspaces
+from ._world import Attachment, Obstacle
 
 
 def hand_links(robot: Robot, side: str) -> set[int]:
@@ -130,21 +132,7 @@ class FastChecker:
         )
 
     def _world(self, obstacles: Sequence[Obstacle]) -> None:
-        planes, start, centres, radii = [], [0], [], []
-        for piece in (p for o in obstacles for p in o.pieces):
-            h = halfspaces(piece)
-            planes.append(h)
-            start.append(start[-1] + len(h))
-            c = piece.bounds.mean(axis=0)
-            centres.append(c)
-            radii.append(np.linalg.norm(piece.vertices - c, axis=1).max())
-        self.world_planes = np.concatenate(planes) if planes else np.zeros((0, 4))
-        vlist = [np.asarray(piece.vertices, dtype=float) for o in obstacles for piece in o.pieces]
-        self.world_vertices = np.concatenate(vlist) if vlist else np.zeros((0, 3))
-        self.world_vstart = np.concatenate([[0], np.cumsum([len(v) for v in vlist])]).astype(np.int64)
-        self.world_start = np.array(start, dtype=np.int64)
-        self.world_centre = np.array(centres).reshape(-1, 3)
-        self.world_radius = np.array(radii)
+        self.world = ConvexSet([piece for o in obstacles for piece in o.pieces])
 
     def in_limits(self, q: Array) -> np.ndarray:
         q = np.atleast_2d(q)
@@ -165,6 +153,7 @@ class FastChecker:
                 )
             Ts = np.concatenate([Ts, Ts[:, self._flange] @ T_flange_load], axis=1)
         planes, start, centre, radius, order, verts, vstart = self._pieces
+        w = self.world
         out = np.empty(len(Ts), dtype=np.bool_)
         _free_kernel(
             Ts,
@@ -184,15 +173,15 @@ class FastChecker:
             start,
             centre,
             radius,
-            self.world_planes,
-            self.world_start,
-            self.world_centre,
-            self.world_radius,
+            w.planes,
+            w.plane_start,
+            w.centre,
+            w.radius,
             self.group_world,
             verts,
             vstart,
-            self.world_vertices,
-            self.world_vstart,
+            w.vertices,
+            w.vertex_start,
             self.margin,
             out,
         )
@@ -226,21 +215,17 @@ def _load_spheres(mesh) -> tuple[Array, Array]:
 
 def _piece_table(model: SphereModel, load_link: list[int], load_pieces: list, n_links: int):
     """The robot's link pieces plus the carried parts' pieces (virtual links), sorted by link."""
-    p = model.pieces
-    planes = [p.planes] + [halfspaces(m) for m in load_pieces]
-    counts = np.concatenate([np.diff(p.start), [len(h) for h in planes[1:]]]).astype(np.int64)
-    start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-    centre = np.vstack([p.centre.reshape(-1, 3)] + [m.bounds.mean(axis=0)[None] for m in load_pieces])
-    radius = np.concatenate(
-        [p.radius, [np.linalg.norm(m.vertices - m.bounds.mean(axis=0), axis=1).max() for m in load_pieces]]
-    )
+    p, loads = model.pieces, ConvexSet(load_pieces)
+    planes = np.concatenate([p.planes, loads.planes])
+    start = np.concatenate([p.start, p.start[-1] + loads.plane_start[1:]])
+    centre = np.vstack([p.centre.reshape(-1, 3), loads.centre])
+    radius = np.concatenate([p.radius, loads.radius])
+    verts = np.concatenate([p.vertices, loads.vertices])
+    vstart = np.concatenate([p.vstart, p.vstart[-1] + loads.vertex_start[1:]])
     link = np.concatenate([p.link, np.asarray(load_link, dtype=np.int64)])
     order = np.argsort(link, kind="stable")
     piece_range = np.searchsorted(link[order], np.arange(n_links + 1)).astype(np.int64)
-    verts = np.concatenate([p.vertices] + [np.asarray(m.vertices, dtype=float) for m in load_pieces])
-    vcounts = np.concatenate([np.diff(p.vstart), [len(m.vertices) for m in load_pieces]]).astype(np.int64)
-    vstart = np.concatenate([[0], np.cumsum(vcounts)]).astype(np.int64)
-    return (np.concatenate(planes), start, centre, radius, order, verts, vstart), piece_range
+    return (planes, start, centre, radius, order, verts, vstart), piece_range
 
 
 def _bounding_spheres(centre: Array, radius: Array, start: np.ndarray) -> tuple[Array, Array]:

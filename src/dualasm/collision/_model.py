@@ -18,8 +18,8 @@ import trimesh
 from ..geometry._se3 import Array, transform_points
 from ..robot import Robot
 from ._geometry import link_shapes
+from ._hand import ConvexSet
 from ._spheres import cover_cylinder, cover_with_spheres
-from ._world import halfspaces
 
 log = logging.getLogger(__name__)
 MODEL_VERSION = 3
@@ -141,23 +141,16 @@ class LinkPieces:
                 meshes.append(piece.apply_transform(shape.T_link_shape))
         volume = np.zeros(len(robot.links))
         np.add.at(volume, np.array(links, dtype=np.int64), [m.volume for m in meshes])
-        planes = [halfspaces(m) for m in meshes]
-        centre = np.array([m.bounds.mean(axis=0) for m in meshes]).reshape(-1, 3)
-        radius = np.array(
-            [np.linalg.norm(m.vertices - c, axis=1).max() for m, c in zip(meshes, centre, strict=True)]
-        )
-        start = np.concatenate([[0], np.cumsum([len(p) for p in planes])]).astype(np.int64)
-        vertices = np.concatenate([m.vertices for m in meshes]) if meshes else np.zeros((0, 3))
-        vstart = np.concatenate([[0], np.cumsum([len(m.vertices) for m in meshes])]).astype(np.int64)
+        packed = ConvexSet(meshes)
         return cls(
             np.array(links, dtype=np.int64),
-            np.concatenate(planes) if planes else np.zeros((0, 4)),
-            start,
-            centre,
-            radius,
+            packed.planes,
+            packed.plane_start,
+            packed.centre,
+            packed.radius,
             volume,
-            np.asarray(vertices, dtype=float),
-            vstart,
+            packed.vertices,
+            packed.vertex_start,
         )
 
 

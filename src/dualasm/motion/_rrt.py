@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..collision import interpolate
 from ..geometry._se3 import Array
 
 #: A state check: configurations ``(n, d)`` -> ``(n,)`` codes, 0 = valid, k > 0 = failed the
@@ -84,9 +85,7 @@ class _Tree:
 
 def edge_states(qa: Array, qb: Array, resolution: float) -> Array:
     """States after ``qa`` up to ``qb`` inclusive, successive ones at most ``resolution`` apart."""
-    steps = max(1, int(np.ceil(np.max(np.abs(qb - qa)) / resolution)))
-    t = np.arange(1, steps + 1)[:, None] / steps
-    return qa + t * (qb - qa)
+    return interpolate(qa, qb, resolution)[1:]
 
 
 class _Planner:

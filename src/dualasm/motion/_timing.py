@@ -9,16 +9,13 @@ import itertools
 import numpy as np
 
 from ..geometry._se3 import Array
+from ._rrt import edge_states
 
 
 def densify(path: Array, max_step: float) -> Array:
     """Insert states so successive waypoints differ by at most ``max_step`` in every joint."""
     path = np.asarray(path, dtype=float)
-    out = [path[:1]]
-    for a, b in itertools.pairwise(path):
-        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / max_step)))
-        out.append(a + (np.arange(1, n + 1)[:, None] / n) * (b - a))
-    return np.vstack(out)
+    return np.vstack([path[:1]] + [edge_states(a, b, max_step) for a, b in itertools.pairwise(path)])
 
 
 def time_path(path: Array, velocity: Array, acceleration: float, max_step: float) -> tuple[Array, Array]:
