@@ -49,7 +49,9 @@ class ConvexSet:
         self.plane_start = np.concatenate([[0], np.cumsum([len(p) for p in planes])]).astype(np.int64)
         self.vertices = np.concatenate(verts) if verts else np.zeros((0, 3))
         self.vertex_start = np.concatenate([[0], np.cumsum([len(v) for v in verts])]).astype(np.int64)
-        self.centre = np.array([v.mean(axis=0) for v in verts]).reshape(-1, 3)
+        self.centre = np.array([(v.min(axis=0) + v.max(axis=0)) / 2 for v in verts]).reshape(
+            -1, 3
+        )  # box centre
         self.radius = np.array(
             [np.linalg.norm(v - c, axis=1).max() for v, c in zip(verts, self.centre, strict=True)]
         )
