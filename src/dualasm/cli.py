@@ -187,6 +187,205 @@ def write_grasps(path: str, grasps: dict) -> None:
         raise DualasmError(f"--out {path}: expected a .json or .npz file name")
 
 
+def plan_config(args: argparse.Namespace):
+    """The planner's settings from the ``plan`` (and ``bench plan``) flags."""
+    from .geometry import DIRECTION_SETS
+    from .motion import PLANNERS, RrtConfig
+    from .planner import PlanConfig
+    from .space import SpaceConfig
+
+    if args.orientations not in DIRECTION_SETS:
+        from .errors import did_you_mean
+
+        raise DualasmError(
+            f"--orientations {args.orientations!r} is not an orientation set; "
+            f"{did_you_mean(args.orientations, DIRECTION_SETS)}"
+        )
+    if args.planner != "dualasm" and args.planner not in PLANNERS:
+        from .errors import did_you_mean
+
+        raise DualasmError(
+            f"--planner {args.planner!r}: expected dualasm or an OMPL planner "
+            f"({', '.join(PLANNERS)}); {did_you_mean(args.planner, ('dualasm', *PLANNERS))}"
+        )
+    for flag in ("positions", "spins"):
+        if getattr(args, flag) < 1:
+            raise DualasmError(f"--{flag} {getattr(args, flag)}: expected an integer >= 1")
+    if args.time_limit <= 0:
+        raise DualasmError(f"--time-limit {args.time_limit}: expected seconds > 0")
+    return PlanConfig(
+        space=SpaceConfig(positions=args.positions, orientations=args.orientations, spins=args.spins),
+        grasps=grasp_config(args),
+        order=args.order,
+        gravity=not args.no_gravity,
+        planner=args.planner,
+        time_limit=args.time_limit,
+        rrt=RrtConfig(time_limit=min(RrtConfig().time_limit, args.time_limit)),
+    )
+
+
+def load_planned_task(args: argparse.Namespace):
+    """The task of ``args.task``, with every step's threshold replaced by ``--threshold-deg``."""
+    import dataclasses
+
+    from .task import load_task
+
+    task = load_task(args.task)
+    if args.threshold_deg is not None:
+        if not 0.0 <= args.threshold_deg <= 180.0:
+            raise DualasmError(f"--threshold-deg {args.threshold_deg}: expected degrees in [0, 180]")
+        steps = tuple(dataclasses.replace(s, threshold_deg=args.threshold_deg) for s in task.steps)
+        task = dataclasses.replace(task, steps=steps, threshold_deg=args.threshold_deg)
+    return task
+
+
+def add_plan_flags(p: argparse.ArgumentParser) -> None:
+    from .space import SpaceConfig
+
+    space = SpaceConfig()
+    p.add_argument("--order", type=int, choices=(1, 2), default=2, help="grasp selection order (default: 2)")
+    p.add_argument(
+        "--orientations",
+        default=space.orientations,
+        metavar="NAME",
+        help=f"orientation set of the assembly poses: tetrahedron, cube, octahedron, icosahedron, "
+        f"dodecahedron, icosphere1..3 (default: {space.orientations})",
+    )
+    p.add_argument(
+        "--spins", type=int, default=space.spins, help=f"turns about each direction (default: {space.spins})"
+    )
+    p.add_argument(
+        "--positions",
+        type=int,
+        default=space.positions,
+        help=f"assembly positions in front of the robot (default: {space.positions})",
+    )
+    p.add_argument(
+        "--threshold-deg",
+        type=float,
+        default=None,
+        help="gravity threshold of every step [deg] (default: the task's)",
+    )
+    p.add_argument(
+        "--no-gravity",
+        action="store_true",
+        help="plan without the gravity constraint (to show what it prevents)",
+    )
+    p.add_argument(
+        "--planner",
+        default="dualasm",
+        metavar="NAME",
+        help="motion planner: dualasm (RRT-Connect with gravity projection) or OMPL's RRTConnect, RRT, "
+        "BiTRRT, KPIECE1, PRM (default: dualasm)",
+    )
+    p.add_argument(
+        "--time-limit", type=float, default=60.0, help="wall time for the whole search [s] (default: 60)"
+    )
+    add_grasp_flags(p)
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from .plan import write_bundle
+    from .planner import plan_task
+    from .robot import Robot
+
+    console = Console(stderr=True)
+    task = load_planned_task(args)
+    config = plan_config(args)
+    robot = Robot.load(task.robot)
+    with console.status(f"planning {task.name} (seed {args.seed})") as status:
+        plan = plan_task(
+            task,
+            robot,
+            seed=args.seed,
+            config=config,
+            progress=lambda text: status.update(f"planning {task.name} (seed {args.seed}): {text}"),
+        )
+        status.update(f"writing the bundle to {args.out}")
+        path = write_bundle(plan, args.out)
+    print_plan_summary(Console(), plan, path)
+    return 0 if plan.status == "solved" else 1
+
+
+def print_plan_summary(console, plan, path) -> None:
+    from rich.table import Table
+
+    task = plan.task
+    steps = Table("step", "adds", "holding arm", "assembling arm", "assembly pose", "grasps (hold, add)")
+    for c in plan.choices:
+        if c.status == "solved":
+            arm = "right" if c.holding_arm == "left" else "left"
+            steps.add_row(
+                str(c.step),
+                task.steps[c.step - 1].part,
+                c.holding_arm,
+                arm,
+                str(c.pose),
+                f"{c.hold_grasp}, {c.add_grasp}",
+            )
+    stats = plan.stats
+    times = Table("process [s]", "step 1", "later steps", "total", title="time per process")
+    for k, v in stats["process_s"].items():
+        times.add_row(
+            k,
+            f"{stats['process_s_first_step'][k]:.3f}",
+            f"{stats['process_s_later_steps'][k]:.3f}",
+            f"{v:.3f}",
+        )
+    times.add_row("wall", "", "", f"{stats['wall_s']:.3f}")
+    if plan.choices:
+        console.print(steps)
+    console.print(times)
+    counts = stats["counts"]
+    grasps = ", ".join(f"{n} {g}" for n, g in counts["grasps"].items())
+    console.print(
+        f"grasps: {grasps}; assembly poses {counts['assembly_poses']} "
+        f"(after the gravity filter, per step: {counts['assembly_poses_per_step']}); "
+        f"poses tried {counts['poses_tried']}, pairs tried {counts['pairs_tried']}, "
+        f"rounds {counts['attempts']}"
+    )
+    if plan.status == "solved":
+        motion = plan.segments[-1].t[-1]
+        console.print(
+            f"[green]solved[/] {task.name} seed {plan.seed}: {len(plan.segments)} segments, "
+            f"{motion:.1f} s of motion; bundle {path}"
+        )
+    else:
+        console.print(f"[red]failed[/] {task.name} seed {plan.seed}: {plan.reason}; bundle {path}")
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import Progress
+    from rich.table import Table
+
+    from .plan import check_bundle, read_bundle
+    from .plan._check import CHECKS
+
+    console = Console()
+    bundle = read_bundle(args.bundle)
+    total = sum(len(s.q) for s in bundle.segments)
+    with Progress(console=Console(stderr=True), transient=True) as progress:
+        bar = progress.add_task("checking waypoints", total=total)
+        report = check_bundle(
+            bundle, collisions=not args.no_collisions, progress=lambda n: progress.advance(bar, n)
+        )
+    table = Table(
+        "check", "items", "result", title=f"{args.bundle}: {bundle.data['task']} seed {bundle.data['seed']}"
+    )
+    for check in CHECKS:
+        bad = report.failed(check)
+        n = report.checked.get(check, "-" if check != "status" else 1)
+        table.add_row(check, str(n), "[red]failed[/]" if bad else ("[green]ok[/]" if n != "-" else "skipped"))
+    console.print(table)
+    for f in report.findings:
+        console.print(f"[red]{f.check}[/] at {f.where}: {f.message}")
+    console.print("[green]the bundle passes every check[/]" if report.ok else "[red]the bundle fails[/]")
+    return 0 if report.ok else 1
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_bench
 
@@ -232,6 +431,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-cache", action="store_true", help="synthesise again and do not write the cache")
     add_grasp_flags(p)
     p.set_defaults(func=_cmd_grasps)
+
+    p = sub.add_parser(
+        "plan",
+        help="plan a task end to end and write its plan bundle",
+        description="Plan the whole assembly (grasps, assembly poses, IK, motions under the gravity "
+        "constraint) and write the bundle (plan.json, task.toml, robot/, parts/) to --out. A failed "
+        "plan is written too, with its reason; the exit status is then 1.",
+    )
+    p.add_argument("task", metavar="TASK_OR_FILE", help="built-in task name or path to a task .toml")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for the plan bundle (created)")
+    p.add_argument("--seed", type=int, default=0, help="seed of every random choice (default: 0)")
+    add_plan_flags(p)
+    p.set_defaults(func=_cmd_plan)
+
+    p = sub.add_parser(
+        "check",
+        help="re-check a plan bundle with the exact checker",
+        description="Check every waypoint of a bundle on its own: joint limits, joint steps at most "
+        "max_joint_step [rad], collisions by coal on the URDF and the part meshes (contact only "
+        "between an inserted part and the sub-assembly during its insertion), the gravity "
+        "threshold of every seated part, no part jumping between hands, and the final relative "
+        "poses (0.1 mm, 0.001 rad). Exit status 1 when a check fails.",
+    )
+    p.add_argument("bundle", metavar="DIR", help="a folder written by `dualasm plan`")
+    p.add_argument("--no-collisions", action="store_true", help="skip the (slowest) collision check")
+    p.set_defaults(func=_cmd_check)
 
     from .bench import add_bench_parser
 

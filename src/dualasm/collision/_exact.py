@@ -30,7 +30,8 @@ def _coal_shape(shape: LinkShape):
 def _bvh(mesh):
     model = coal.BVHModelOBBRSS()
     model.beginModel(len(mesh.faces), len(mesh.vertices))
-    model.addSubModel(np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32))
+    model.addVertices(np.asarray(mesh.vertices, dtype=float))
+    model.addTriangles(np.asarray(mesh.faces, dtype=np.int64))
     model.endModel()
     return model
 
@@ -47,7 +48,10 @@ def _transform(T: Array) -> coal.Transform3s:
 
 
 class ExactChecker:
-    """Collision queries with coal, over the same link pairs as the fast checker."""
+    """Collision queries with coal, over the same link pairs as the fast checker.
+
+    With ``surfaces=True`` the parts are their meshes (coal BVH) rather than their convex
+    pieces: exact for imported parts, whose pieces only approximate them."""
 
     def __init__(
         self,
@@ -55,6 +59,8 @@ class ExactChecker:
         model: SphereModel,
         obstacles: Sequence[Obstacle] = (),
         attached: Sequence[Attachment] = (),
+        *,
+        surfaces: bool = False,
     ):
         self.robot = robot
         self.shapes = [
@@ -62,23 +68,41 @@ class ExactChecker:
             for s in link_shapes(robot.config.urdf)
         ]
         self.link_pairs = model.link_pairs()
-        self.world = [(_convex(p), _transform(np.eye(4))) for o in obstacles for p in o.pieces]
+        identity = _transform(np.eye(4))
+        self.world = []
+        for o in obstacles:
+            if surfaces and o.mesh is not None:
+                self.world.append((o.name, _bvh(o.mesh), identity))
+            else:
+                self.world += [(o.name, _convex(p), identity) for p in o.pieces]
         self.attached = []
         for a in attached:
             T = robot.arm(a.side).T_flange_tcp @ a.T_tcp_part
-            for piece in a.part.pieces:
-                self.attached.append((a.side, robot.flange_index[a.side], T, _convex(piece)))
+            shapes = [_bvh(a.part.mesh)] if surfaces else [_convex(p) for p in a.part.pieces]
+            self.attached += [(a.side, a.label, robot.flange_index[a.side], T, g) for g in shapes]
         self._hands = {side: hand_links(robot, side) for side in ARMS}
+        names = robot.links
+        self._names = [names[i] for i in range(len(names))]
+        for side in ARMS:
+            for i in self._hands[side]:
+                self._names[i] = f"{side} hand"
 
     def collision_free(self, q: Array) -> np.ndarray:
         """``(n,) bool`` by coal, one configuration at a time."""
         Ts = self.robot.fk(q)
-        return np.array([self._free(T) for T in Ts])
+        return np.array([self.first_contact(T) is None for T in Ts])
 
-    def _free(self, Ts: Array) -> bool:
+    def first_contact(
+        self, Ts: Array, allow: frozenset[frozenset[str]] = frozenset()
+    ) -> tuple[str, str] | None:
+        """The first pair in contact at link poses ``Ts (n_links, 4, 4)``, by name (a link, ``"left
+        hand"``/``"right hand"`` for a hand's links, an obstacle or a carried part), or ``None``.
+        Pairs in ``allow`` (sets of two names) may touch. A hand never collides with what it carries."""
         request, result = coal.CollisionRequest(), coal.CollisionResult()
 
-        def hit(g1, t1, g2, t2) -> bool:
+        def hit(na, g1, t1, nb, g2, t2) -> bool:
+            if frozenset((na, nb)) in allow:
+                return False
             result.clear()
             return coal.collide(g1, t1, g2, t2, request, result) > 0
 
@@ -87,26 +111,27 @@ class ExactChecker:
         for link, t, g in placed:
             by_link.setdefault(link, []).append((t, g))
         for a, b in self.link_pairs:
+            na, nb = self._names[a], self._names[b]
             for ta, ga in by_link.get(a, []):
                 for tb, gb in by_link.get(b, []):
-                    if hit(ga, ta, gb, tb):
-                        return False
-        for _, t, g in placed:
-            for gw, tw in self.world:
-                if hit(g, t, gw, tw):
-                    return False
-        carried = [(side, _transform(Ts[flange] @ T), g) for side, flange, T, g in self.attached]
-        for side, t, g in carried:
-            for gw, tw in self.world:
-                if hit(g, t, gw, tw):
-                    return False
+                    if hit(na, ga, ta, nb, gb, tb):
+                        return na, nb
+        for link, t, g in placed:
+            for name, gw, tw in self.world:
+                if hit(self._names[link], g, t, name, gw, tw):
+                    return self._names[link], name
+        carried = [(side, n, _transform(Ts[flange] @ T), g) for side, n, flange, T, g in self.attached]
+        for side, n, t, g in carried:
+            for name, gw, tw in self.world:
+                if hit(n, g, t, name, gw, tw):
+                    return n, name
             for link, tl, gl in placed:
-                if link not in self._hands[side] and hit(g, t, gl, tl):
-                    return False
-            for other, t2, g2 in carried:
-                if other != side and side == ARMS[0] and hit(g, t, g2, t2):
-                    return False
-        return True
+                if link not in self._hands[side] and hit(n, g, t, self._names[link], gl, tl):
+                    return n, self._names[link]
+            for other, n2, t2, g2 in carried:
+                if other != side and side == ARMS[0] and hit(n, g, t, n2, g2, t2):
+                    return n, n2
+        return None
 
 
 def exact_hands_free(gripper, T_world_tcp: Array, width: Array, pieces) -> np.ndarray:

@@ -33,6 +33,11 @@ def hand_links(robot: Robot, side: str) -> set[int]:
     return out
 
 
+def gripper_links(robot: Robot, side: str) -> set[int]:
+    """The links below the flange (palm, fingers)."""
+    return hand_links(robot, side) - {robot.flange_index[side]}
+
+
 def interpolate(qa: Array, qb: Array, resolution: float) -> Array:
     """States from ``qa`` to ``qb`` inclusive, successive ones at most ``resolution`` apart."""
     qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
@@ -53,8 +58,9 @@ class FastChecker:
         margin: float = 0.0,
         skip_links: Sequence[int] = (),
     ):
-        """``skip_links``: robot links left out of every check (a hand checked by its own boxes
-        near contact, say)."""
+        """``skip_links``: robot links left out of the checks against the world and the carried
+        parts, though still checked against the robot's other links (a gripper checked by its
+        own boxes near contact, say)."""
         self.robot, self.model, self.margin = robot, model, float(margin) + CONTACT
         self.skip = {int(k) for k in skip_links}
         n_links = len(robot.links)
@@ -103,7 +109,7 @@ class FastChecker:
         spheres, one_way, two_way = [], [], []
 
         def add(a: int, b: int) -> None:
-            if a not in group_of or b not in group_of or a in self.skip or b in self.skip:
+            if a not in group_of or b not in group_of:
                 return
             if has_pieces[a] and has_pieces[b]:
                 two_way.append((group_of[a], a, group_of[b], b))
@@ -120,7 +126,7 @@ class FastChecker:
         for i, load in enumerate(self.loads):
             own = hand_links(self.robot, load.side)
             for other in robot_links:
-                if other not in own:
+                if other not in own and other not in self.skip:
                     add(n_links + i, other)
             for j in range(i + 1, len(self.loads)):
                 if self.loads[j].side != load.side:

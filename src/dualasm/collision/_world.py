@@ -19,6 +19,8 @@ class Obstacle:
 
     name: str
     pieces: tuple[trimesh.Trimesh, ...] = field(repr=False)
+    mesh: trimesh.Trimesh | None = field(default=None, repr=False)
+    """The part's own surface in the world frame, where the obstacle is a part."""
 
     @classmethod
     def table(cls, table: TableConfig) -> Obstacle:
@@ -32,7 +34,11 @@ class Obstacle:
 
     @classmethod
     def part(cls, part: Part, T_world_part: Array, name: str | None = None) -> Obstacle:
-        return cls(name or part.name, tuple(p.copy().apply_transform(T_world_part) for p in part.pieces))
+        return cls(
+            name or part.name,
+            tuple(p.copy().apply_transform(T_world_part) for p in part.pieces),
+            part.mesh.copy().apply_transform(T_world_part),
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,6 +48,12 @@ class Attachment:
     side: str
     part: Part
     T_tcp_part: Array = field(repr=False)
+    name: str | None = None
+    """Defaults to the part's name."""
+
+    @property
+    def label(self) -> str:
+        return self.name or self.part.name
 
 
 def halfspaces(piece: trimesh.Trimesh) -> Array:

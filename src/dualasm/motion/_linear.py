@@ -4,12 +4,18 @@ by IK seeded from the previous one, so the joints move continuously."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from ..geometry._se3 import Array, make_pose
 from ..robot import ArmChain, IkConfig, Robot, solve_ik
 from ._rrt import Check, PathResult, RrtStats
+
+#: The end of a precise straight move (a part seated): position [m], orientation [rad].
+FINAL_POS_TOL = 1e-5
+FINAL_ROT_TOL = 1e-4
 
 
 def cartesian_line(T_start: Array, T_goal: Array, step: float = 0.005, rot_step: float = 0.05) -> Array:
@@ -36,19 +42,24 @@ def linear_move(
     step: float = 0.005,
     max_joint_jump: float = 0.1,
     ik: IkConfig | None = None,
+    precise_end: bool = False,
 ) -> PathResult:
     """Move ``side``'s TCP from its pose at ``q_start`` (planned configuration) straight to
     ``T_goal``. Fails with a reason when a waypoint has no IK solution, when the joints would
     jump by more than ``max_joint_jump`` [rad] between waypoints, or when ``check`` (given)
-    rejects a waypoint. The path holds the arm's joints only."""
+    rejects a waypoint. With ``precise_end`` the last waypoint is solved to
+    ``FINAL_POS_TOL``/``FINAL_ROT_TOL``, tighter than the others (where a part is seated). The
+    path holds the arm's joints only."""
     chain = ArmChain.from_robot(robot, side)
     ik = ik or IkConfig(restarts=0, max_iter=50)
     q_start = np.asarray(q_start, dtype=float)
     poses = cartesian_line(robot.tcp(q_start, side)[0], np.asarray(T_goal, dtype=float), step)
     q = q_start.copy()
     out = [q_start[chain.columns]]
+    final = replace(ik, pos_tol=FINAL_POS_TOL, rot_tol=FINAL_ROT_TOL, max_iter=max(ik.max_iter, 100))
     for k, T in enumerate(poses[1:], start=1):  # sequential by nature: each waypoint seeds the next
-        res = solve_ik(robot, side, T[None], rng=rng, seed=q, config=ik, chain=chain)
+        config = final if precise_end and k == len(poses) - 1 else ik
+        res = solve_ik(robot, side, T[None], rng=rng, seed=q, config=config, chain=chain)
         if not res.success[0]:
             return _failed(f"no IK at waypoint {k} of {len(poses) - 1}", chain.dof)
         qa = res.q[0, chain.columns]

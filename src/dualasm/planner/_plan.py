@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..collision import SphereModel
+from ..grasps import GraspConfig
 from ..motion import RrtConfig, time_path
 from ..robot import Robot
 from ..space import GASpace, SpaceConfig
 from ..task import Task
-from ._select import StepChoice, select_all
+from ._select import Exclusions, StepChoice, select_all
 from ._sequence import PlanFailure, Segment, build_segments
 
 
@@ -24,8 +26,17 @@ class PlanConfig:
     """Joint acceleration limit for timing [rad/s^2]."""
     rrt: RrtConfig = field(default_factory=RrtConfig)
     space: SpaceConfig = field(default_factory=SpaceConfig)
-    attempts: int = 3
-    """Holding grasps tried when motions fail."""
+    grasps: GraspConfig = field(default_factory=GraspConfig)
+    order: int = 2
+    """Selection order (1: a holding grasp at a time; 2: every feasible pair at once)."""
+    gravity: bool = True
+    """False plans without the gravity constraint (to show what it prevents)."""
+    planner: str = "dualasm"
+    """``"dualasm"`` (our RRT-Connect) or an OMPL planner (``RRTConnect``, ``RRT``, ...)."""
+    time_limit: float = 60.0
+    """Wall time for the whole search [s]; past it the plan fails with that reason."""
+    attempts: int = 8
+    """Rounds of choice and motion: a motion that fails excludes what it was planned for."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,57 +59,121 @@ class Plan:
     stats: dict
 
 
-def plan_task(task: Task, robot: Robot, *, seed: int = 0, config: PlanConfig | None = None) -> Plan:
-    """Plan ``task`` on ``robot``; a plan that fails still comes back, with ``status`` and ``reason``."""
+def plan_task(
+    task: Task,
+    robot: Robot,
+    *,
+    seed: int = 0,
+    config: PlanConfig | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Plan:
+    """Plan ``task`` on ``robot``; a plan that fails still comes back, with ``status`` and
+    ``reason``. ``progress(text)`` hears what the planner is doing."""
     config = config or PlanConfig()
+    say = progress or (lambda _text: None)
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
-    process = {"grasps": 0.0, "cd": 0.0, "ik": 0.0, "rrt": 0.0, "linear": 0.0, "timing": 0.0}
+    deadline = t0 + config.time_limit
+    first = {"grasps": 0.0, "cd": 0.0, "ik": 0.0, "rrt": 0.0, "linear": 0.0}
+    rest = dict(first)
+    say("grasps and assembly poses (G-A space)")
     t = time.perf_counter()
-    ga = GASpace.build(task, robot.arm("left").gripper, space_config=config.space)
+    ga = GASpace.build(task, robot.arm("left").gripper, config.grasps, space_config=config.space)
     model = SphereModel.for_robot(robot)
-    process["grasps"] = time.perf_counter() - t
+    first["grasps"] = time.perf_counter() - t
     counts = {
         "grasps": {n: len(g) for n, g in ga.grasps.items()},
         "assembly_poses": len(ga.assembly),
+        "assembly_poses_per_step": [
+            len(ga.assembly.for_step(task, s.index)) if config.gravity else len(ga.assembly)
+            for s in task.steps
+        ],
         "poses_tried": 0,
         "pairs_tried": 0,
         "attempts": 0,
     }
     grasps = {n: g.with_flips() for n, g in ga.grasps.items()}
-    excluded: set[tuple[str, int]] = set()
+    exclude = Exclusions()
     choices: list[StepChoice] = []
     seq, reason = None, "no attempt"
-    for _ in range(config.attempts):  # a motion that fails sends the search to another holding grasp
+    for attempt in range(config.attempts):
         counts["attempts"] += 1
-        choices = select_all(task, robot, ga, model, rng=rng, exclude=frozenset(excluded))
+        say(f"choosing poses, grasps and IK (round {attempt + 1})")
+        choices = select_all(
+            task,
+            robot,
+            ga,
+            model,
+            rng=rng,
+            exclude=exclude,
+            order=config.order,
+            gravity=config.gravity,
+            deadline=deadline,
+        )
         for c in choices:
-            process["cd"] += c.seconds.get("cd", 0.0)
-            process["ik"] += c.seconds.get("ik", 0.0)
+            per = first if c.step == 1 else rest
+            per["cd"] += c.seconds.get("cd", 0.0)
+            per["ik"] += c.seconds.get("ik", 0.0)
             counts["poses_tried"] += c.counts.get("poses_tried", 0)
             counts["pairs_tried"] += c.counts.get("pairs_tried", 0)
         if not choices or choices[-1].status != "solved":
             reason = choices[-1].reason if choices else "no step"
             break
+        say(f"planning the motions (round {attempt + 1})")
         try:
-            seq = build_segments(task, robot, model, choices, grasps, rng, config.rrt)
+            seq = build_segments(
+                task,
+                robot,
+                model,
+                choices,
+                grasps,
+                rng,
+                config.rrt,
+                gravity=config.gravity,
+                planner=config.planner,
+                deadline=deadline,
+            )
             break
         except PlanFailure as exc:
             reason = str(exc)
-            excluded.add((choices[0].holding_arm, choices[0].hold_grasp))
+            exclude = _exclude_after(exc, choices, exclude)
+            if time.perf_counter() > deadline:
+                reason += f" (time limit of {config.time_limit:g} s reached)"
+                break
+    else:
+        reason += f" (after {config.attempts} rounds)"
 
     def done(status: str, reason: str, timed: list[TimedSegment]) -> Plan:
-        stats = {"wall_s": time.perf_counter() - t0, "process_s": process, "counts": counts}
+        process = {k: first[k] + rest[k] for k in first}
+        stats = {
+            "wall_s": time.perf_counter() - t0,
+            "process_s": process,
+            "process_s_first_step": first,
+            "process_s_later_steps": rest,
+            "counts": counts,
+        }
         return Plan(task, robot, seed, status, reason, choices, timed, config, stats)
 
     if seq is None:
         return done("failed", reason, [])
-    process["rrt"], process["linear"] = seq.seconds["rrt"], seq.seconds["linear"]
-    t = time.perf_counter()
+    for step, per in seq.seconds.items():
+        for k, v in per.items():
+            (first if step == 1 else rest)[k] += v
+    say("timing the path")
     timed, t_end = [], 0.0
     for s in seq.segments:
         ts, qs = time_path(s.q, robot.velocity, config.acceleration, config.max_joint_step)
         timed.append(TimedSegment(s, ts + t_end, qs))
         t_end = float(timed[-1].t[-1])
-    process["timing"] = time.perf_counter() - t
     return done("solved", "", timed)
+
+
+def _exclude_after(exc: PlanFailure, choices: list[StepChoice], exclude: Exclusions) -> Exclusions:
+    """What a failed motion rules out: the holding grasp when the base could not be fetched,
+    the assembling grasp when its part could not be, else the step's pose and grasp pair."""
+    c = choices[exc.step - 1]
+    if exc.step == 1 and exc.arm == c.holding_arm:
+        return exclude.adding(hold=[(c.holding_arm, c.hold_grasp)])
+    if exc.kind in ("transit", "approach", "lift") and exc.arm != c.holding_arm:
+        return exclude.adding(add=[(c.holding_arm, c.step, c.add_grasp)])
+    return exclude.adding(pairs=[(c.holding_arm, c.step, c.pose, c.hold_grasp, c.add_grasp)])

@@ -6,12 +6,14 @@ at a pose first, then the pairs."""
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..collision import Attachment, FastChecker, Obstacle, SphereModel
+from ..collision._fast import gripper_links
 from ..geometry._se3 import Array, invert
 from ..robot import IkConfig, Robot, solve_ik
 from ..space import GASpace
@@ -51,6 +53,20 @@ class StepChoice:
     seconds: dict = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class Exclusions:
+    """What the search must not try again: holding grasps ``(arm, grasp)``, assembling grasps
+    ``(arm, step, grasp)`` and pairs ``(arm, step, pose, hold grasp, add grasp)`` (``arm``: the
+    holding arm)."""
+
+    hold: frozenset = frozenset()
+    add: frozenset = frozenset()
+    pairs: frozenset = frozenset()
+
+    def adding(self, hold=(), add=(), pairs=()) -> Exclusions:
+        return Exclusions(self.hold | set(hold), self.add | set(add), self.pairs | set(pairs))
+
+
 def _other(side: str) -> str:
     return "right" if side == "left" else "left"
 
@@ -66,12 +82,22 @@ def select_step(
     rng: np.random.Generator,
     hold_grasp: int | None = None,
     max_poses: int | None = None,
-    exclude_hold: frozenset[int] = frozenset(),
+    exclude: Exclusions | None = None,
+    order: int = 2,
+    gravity: bool = True,
+    deadline: float = math.inf,
 ) -> StepChoice:
     """Choose pose, grasps and configurations for step ``k`` (1-based) with ``holding_arm``
-    holding the base; from step 2 on the holding grasp is given (``hold_grasp``); at step 1
-    the grasps in ``exclude_hold`` are not tried (backtracking). Grasp indices count the
-    grasp set followed by its flipped copy (``GraspSet.with_flips``)."""
+    holding the base; from step 2 on the holding grasp is given (``hold_grasp``). What
+    ``exclude`` names is not tried (backtracking, motions that failed). Grasp indices count the
+    grasp set followed by its flipped copy (``GraspSet.with_flips``).
+
+    ``order`` 2 checks every feasible pair at a pose in one batch; order 1 takes the holding
+    grasps one at a time and checks each against every feasible assembling grasp. Both find
+    the same pair (the first holding grasp that has a partner, with its first partner); they
+    differ in the work done. Without ``gravity`` the assembly poses are not filtered by it.
+    Past ``deadline`` (``time.perf_counter()``) the search gives up with that reason."""
+    exclude = exclude or Exclusions()
     t0 = time.perf_counter()
     seconds = {"cd": 0.0, "ik": 0.0}
     step = task.steps[k - 1]
@@ -88,12 +114,13 @@ def select_step(
     hold_ok = np.tile(ga.free_in_assembly(base, names), 2)
     if k == 1:
         hold_ok &= np.tile(ga.free_at_start(base, h), 2)
-        hold_ok[list(exclude_hold)] = False
+        hold_ok[[g for arm, g in exclude.hold if arm == holding_arm]] = False
     else:
         only = np.zeros_like(hold_ok)
         only[hold_grasp] = hold_ok[hold_grasp]
         hold_ok = only
     add_ok = np.tile(ga.free_at_start(step.part, h) & ga.free_in_assembly(step.part, [*placed, step.part]), 2)
+    add_ok[[g for arm, kk, g in exclude.add if arm == holding_arm and kk == k]] = False
     seconds["cd"] += time.perf_counter() - t
     G1, G2 = ga.grasps[base].with_flips(), ga.grasps[step.part].with_flips()
     counts = {
@@ -117,13 +144,26 @@ def select_step(
         hold_idx, q_pick_hold, q_pre_hold = _pick_configs(
             task, robot, model, holding_arm, base, hold_idx, G1, rng
         )
+        if len(task.steps) > 1 and len(hold_idx):
+            rank = _rank_holds(task, robot, ga, holding_arm, hold_idx, G1, rng, gravity)
+            hold_idx, q_pick_hold, q_pre_hold = hold_idx[rank], q_pick_hold[rank], q_pre_hold[rank]
     seconds["ik"] += time.perf_counter() - t
     if not len(add_idx) or not len(hold_idx):
         return _fail("no grasp reachable at the start poses", k, holding_arm, counts, seconds, t0)
 
-    poses = ga.assembly.for_step(task, k)
+    poses = ga.assembly.for_step(task, k) if gravity else np.arange(len(ga.assembly))
     if max_poses is not None:
         poses = poses[:max_poses]
+    if not len(poses):
+        return _fail(
+            "no assembly pose keeps the placed parts seated (their gravity thresholds exclude every "
+            f"orientation of the {len(ga.assembly)} poses)",
+            k,
+            holding_arm,
+            counts,
+            seconds,
+            t0,
+        )
     table = [Obstacle.table(robot.config.table)]
     on_table = [
         Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts if p.name not in placed
@@ -135,10 +175,16 @@ def select_step(
         robot, model, table, [*held_loads, Attachment(adder, task.part(step.part).part, np.eye(4))]
     )
     fetching = FastChecker(robot, model, table + on_table, held_loads)
+    # at the insertion the added part touches its mate and the gripper is near it (both checked
+    # as boxes in the G-A space): there the arms are checked against each other and the rest
+    inserting = FastChecker(robot, model, table, held_loads, skip_links=sorted(gripper_links(robot, adder)))
     T_asm_add = task.T_asm_part(step.part)
     offset = np.eye(4)
     offset[:3, 3] = step.removal * step.insert_distance  # pre-insertion, in the assembly frame
+    bad_pairs = {(pp, g1, g2) for arm, kk, pp, g1, g2 in exclude.pairs if arm == holding_arm and kk == k}
     for p in poses:
+        if time.perf_counter() > deadline:
+            return _fail("out of time choosing the assembly pose", k, holding_arm, counts, seconds, t0)
         counts["poses_tried"] += 1
         T_asm = ga.assembly.T_world_asm[p]
         t = time.perf_counter()
@@ -166,30 +212,41 @@ def select_step(
         )  # no flip on the way in
         if not len(h_ok) or not len(a_ok):
             continue
-        # pairs (order 2): every feasible grasp of both hands, then all pairs in one check of
-        # both arms together, each carrying its load, clear of each other and of the table
+        # pairs: both arms together, each carrying its load, clear of each other and of the
+        # table, at the pre-insertion, at the insertion and with the other arm at its stand-off
         t = time.perf_counter()
         i, j = (a.ravel() for a in np.meshgrid(h_ok, a_ok, indexing="ij"))
-        counts["pairs_tried"] += len(i)
+        if bad_pairs:
+            keep = [
+                (int(p), int(a), int(b)) not in bad_pairs
+                for a, b in zip(hold_idx[i], add_idx[j], strict=True)
+            ]
+            i, j = i[np.array(keep, dtype=bool)], j[np.array(keep, dtype=bool)]
+        g1, g2 = hold_idx[i], add_idx[j]
         q = hold.q[i].copy()
         q[:, robot.arm_columns[adder]] = pre.q[j][:, robot.arm_columns[adder]]
-        g1, g2 = hold_idx[i], add_idx[j]
+        q_ins = q.copy()
+        q_ins[:, robot.arm_columns[adder]] = ins.q[j][:, robot.arm_columns[adder]]
+        q_off = hold.q[i].copy()
+        q_off[:, robot.arm_columns[adder]] = q_pre_add[j][:, robot.arm_columns[adder]]
         T_load = np.stack(
             [invert(G1.T_part_tcp[g1]) @ task.T_asm_part(n) for n in placed] + [invert(G2.T_part_tcp[g2])],
             axis=1,
         )
-        ok = both.valid(q, T_load)
-        # ... and the other arm's stand-off above its part, with the holding arm in place
-        q_off = hold.q[i].copy()
-        q_off[:, robot.arm_columns[adder]] = q_pre_add[j][:, robot.arm_columns[adder]]
-        ok &= fetching.valid(q_off, T_load[:, :-1])
-        ok = np.flatnonzero(ok)
+
+        checks = (both, fetching, inserting)
+        if order == 2:  # every feasible pair at once
+            ok = _pairs_ok(np.arange(len(i)), (q, q_off, q_ins), T_load, checks, counts)
+        else:  # a holding grasp at a time, against every assembling grasp
+            ok = np.zeros(0, dtype=np.int64)
+            for h in np.unique(i):
+                ok = _pairs_ok(np.flatnonzero(i == h), (q, q_off, q_ins), T_load, checks, counts)
+                if len(ok):
+                    break
         seconds["cd"] += time.perf_counter() - t
         if not len(ok):
             continue
         f = ok[0]
-        q_ins = q[f].copy()
-        q_ins[robot.arm_columns[adder]] = ins.q[j[f], robot.arm_columns[adder]]
         seconds["total"] = time.perf_counter() - t0
         return StepChoice(
             "solved",
@@ -202,7 +259,7 @@ def select_step(
             int(g2[f]),
             q_pick_hold[i[f]] if k == 1 else np.zeros(0),
             q[f],
-            q_ins,
+            q_ins[f],
             q_pick_add[j[f]],
             q_pre_hold[i[f]] if k == 1 else np.zeros(0),
             q_pre_add[j[f]],
@@ -212,6 +269,49 @@ def select_step(
     return _fail(
         f"no assembly pose of {len(poses)} works for both hands", k, holding_arm, counts, seconds, t0
     )
+
+
+#: Poses per later step on which the holding grasps are ranked.
+RANK_POSES = 16
+
+
+def _rank_holds(
+    task: Task,
+    robot: Robot,
+    ga: GASpace,
+    arm: str,
+    idx: np.ndarray,
+    grasps,
+    rng: np.random.Generator,
+    gravity: bool,
+) -> np.ndarray:
+    """An order of the holding grasps ``idx``, best first: the holding hand keeps its grasp for
+    every step, so prefer the grasps the arm can take to the most later steps (IK at a seeded
+    sample of each step's allowed poses), then to the most of those poses; a stable sort keeps
+    the seeded order among equals."""
+    reach = []
+    for k in range(2, len(task.steps) + 1):
+        poses = ga.assembly.for_step(task, k) if gravity else np.arange(len(ga.assembly))
+        if not len(poses):
+            return np.arange(len(idx))
+        poses = rng.choice(poses, min(RANK_POSES, len(poses)), replace=False)
+        T = ga.assembly.T_world_asm[poses][:, None] @ grasps.T_part_tcp[idx][None]
+        ok = solve_ik(robot, arm, T.reshape(-1, 4, 4), rng=rng, config=SCREEN_IK).success
+        reach.append(ok.reshape(len(poses), len(idx)).sum(axis=0))
+    reach = np.array(reach)
+    steps, poses = (reach > 0).sum(axis=0), reach.sum(axis=0)
+    return np.lexsort((-poses, -steps))
+
+
+def _pairs_ok(rows: np.ndarray, qs: tuple, T_load: Array, checks: tuple, counts: dict) -> np.ndarray:
+    """The rows (pairs) valid at the pre-insertion (both arms carrying), with the other arm at
+    its stand-off, and at the insertion."""
+    (q, q_off, q_ins), (both, fetching, inserting) = qs, checks
+    counts["pairs_tried"] += len(rows)
+    ok = both.valid(q[rows], T_load[rows])
+    ok[ok] = fetching.valid(q_off[rows[ok]], T_load[rows[ok], :-1])
+    ok[ok] = inserting.valid(q_ins[rows[ok]], T_load[rows[ok], :-1])
+    return rows[ok]
 
 
 def pre_grasp(T_grasp: Array) -> Array:
@@ -252,12 +352,18 @@ def _pick_configs(
     ok = pre.success.copy()
     if ok.any():
         ok[ok] = FastChecker(robot, model, scene).valid(pre.q[ok])
+    if ok.any():  # at the grasp the arm (but the gripper, checked as boxes) clears everything too
+        grasped = Obstacle.part(task.part(name).part, task.T_world_start(name, h))
+        reach = FastChecker(robot, model, [*scene, grasped], skip_links=sorted(gripper_links(robot, arm)))
+        ok[ok] = reach.valid(q_pick[ok])
     return idx[ok], q_pick[ok], pre.q[ok]
 
 
 def _fail(reason: str, k: int, side: str, counts: dict, seconds: dict, t0: float) -> StepChoice:
     seconds["total"] = time.perf_counter() - t0
-    return StepChoice("failed", reason, k, side, counts=counts, seconds=seconds)
+    return StepChoice(
+        "failed", f"step {k} ({side} arm holding): {reason}", k, side, counts=counts, seconds=seconds
+    )
 
 
 def select_all(
@@ -269,39 +375,45 @@ def select_all(
     rng: np.random.Generator,
     arms: tuple[str, ...] = ("left", "right"),
     max_backtracks: int = 10,
-    exclude: frozenset[tuple[str, int]] = frozenset(),
+    exclude: Exclusions | None = None,
     max_poses: int | None = None,
+    order: int = 2,
+    gravity: bool = True,
+    deadline: float = math.inf,
 ) -> list[StepChoice]:
     """Choices for every step: each holding arm in turn; when a later step has no choice, back
-    to step 1 with that holding grasp excluded (as are the (arm, grasp) pairs in ``exclude``).
-    Returns the steps' choices (all solved), or the failed attempt's choices ending with the
-    failure."""
+    to step 1 with that holding grasp excluded (as is all that ``exclude`` names). Returns the
+    steps' choices (all solved), or the choices of the failed attempt that got furthest,
+    ending with its failure."""
+    exclude = exclude or Exclusions()
     last: list[StepChoice] = []
+    options = {"max_poses": max_poses, "order": order, "gravity": gravity, "deadline": deadline}
     for arm in arms if task.holding_arm is None else (task.holding_arm,):
-        excluded = {g for side, g in exclude if side == arm}
+        excluded = exclude
         for _ in range(max_backtracks):
-            first = select_step(
-                task, robot, ga, model, 1, arm, rng=rng, exclude_hold=frozenset(excluded), max_poses=max_poses
-            )
+            first = select_step(task, robot, ga, model, 1, arm, rng=rng, exclude=excluded, **options)
             chosen = [first]
             while chosen[-1].status == "solved" and len(chosen) < len(task.steps):
+                k = len(chosen) + 1
                 chosen.append(
                     select_step(
                         task,
                         robot,
                         ga,
                         model,
-                        len(chosen) + 1,
+                        k,
                         arm,
                         rng=rng,
                         hold_grasp=first.hold_grasp,
-                        max_poses=max_poses,
+                        exclude=excluded,
+                        **options,
                     )
                 )
-            last = chosen
-            if chosen[-1].status == "solved":
+            if len(chosen) >= len(last):  # report the attempt that got furthest
+                last = chosen
+            if chosen[-1].status == "solved" or time.perf_counter() > deadline:
                 return chosen
             if first.status != "solved":
                 break  # no holding grasp left for this arm
-            excluded.add(first.hold_grasp)
+            excluded = excluded.adding(hold=[(arm, first.hold_grasp)])
     return last

@@ -5,16 +5,17 @@ moving at a time."""
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, SphereModel
-from ..collision._fast import hand_links as _hand_links
+from ..collision._fast import gripper_links
 from ..geometry._se3 import Array, invert
 from ..gravity import HeldGravity
-from ..motion import ArmCheck, RrtConfig, linear_move, rrt_connect, shortcut
+from ..motion import ArmCheck, RrtConfig, linear_move, ompl_plan, rrt_connect, shortcut
 from ..robot import Robot
 from ..task import Task
 from ._select import StepChoice
@@ -38,6 +39,10 @@ class Segment:
 class PlanFailure(Exception):
     """A motion that could not be planned (an expected failure: the planner reports it)."""
 
+    def __init__(self, message: str, step: int, arm: str, kind: str):
+        super().__init__(message)
+        self.step, self.arm, self.kind = step, arm, kind
+
 
 class Sequencer:
     def __init__(
@@ -47,15 +52,30 @@ class Sequencer:
         model: SphereModel,
         rng: np.random.Generator,
         rrt: RrtConfig | None = None,
+        *,
+        planner: str = "dualasm",
+        deadline: float = math.inf,
     ):
+        """``planner``: ``"dualasm"`` (our RRT-Connect) or an OMPL planner's name (see
+        :data:`dualasm.motion.PLANNERS`); no motion is planned past ``deadline``
+        (``time.perf_counter()``)."""
         self.task, self.robot, self.model, self.rng = task, robot, model, rng
         self.rrt = rrt or RrtConfig()
+        self.planner, self.deadline = planner, deadline
         self.q = robot.home.copy()
         self.attached: dict[str, dict[str, Array]] = {"left": {}, "right": {}}
         h = robot.config.table.height
         self.on_table = {p.name: task.T_world_start(p.name, h) for p in task.parts}
         self.segments: list[Segment] = []
-        self.seconds = {"rrt": 0.0, "linear": 0.0}
+        self.seconds: dict[int, dict[str, float]] = {}
+        """Per step: seconds in ``rrt`` (planning and smoothing) and ``linear`` (straight moves)."""
+
+    def _spent(self, step: int, kind: str, t: float) -> None:
+        per = self.seconds.setdefault(step, {"rrt": 0.0, "linear": 0.0})
+        per[kind] += time.perf_counter() - t
+
+    def _fail(self, step: int, arm: str, kind: str, reason: str) -> PlanFailure:
+        return PlanFailure(f"step {step}: {arm} arm {kind}: {reason}", step, arm, kind)
 
     # -- scene -----------------------------------------------------------------------------
     def _checker(self, skip_loads: tuple[str, ...] = (), skip_links: tuple[int, ...] = ()) -> FastChecker:
@@ -86,21 +106,38 @@ class Sequencer:
         gravity: HeldGravity | None = None,
     ) -> None:
         t = time.perf_counter()
+        remaining = self.deadline - t
+        if remaining <= 0:
+            raise self._fail(step, arm, kind, "out of time")
         check = ArmCheck(self._checker(), arm, self.q, gravity)
         cols = self.robot.arm_columns[arm]
-        r = rrt_connect(
-            self.q[cols],
-            q_goal[cols],
-            check=check,
-            sample=check.sample,
-            rng=self.rng,
-            config=self.rrt,
-            project=gravity.project if gravity is not None else None,
-        )
+        config = replace(self.rrt, time_limit=min(self.rrt.time_limit, remaining))
+        if self.planner == "dualasm":
+            r = rrt_connect(
+                self.q[cols],
+                q_goal[cols],
+                check=check,
+                sample=check.sample,
+                rng=self.rng,
+                config=config,
+                project=gravity.project if gravity is not None else None,
+            )
+        else:
+            r = ompl_plan(
+                self.q[cols],
+                q_goal[cols],
+                check=check,
+                lower=check.lower,
+                upper=check.upper,
+                seed=int(self.rng.integers(2**31)),
+                config=config,
+                planner=self.planner,
+            )
         if not r.solved:
-            raise PlanFailure(f"step {step}: {arm} arm {kind}: {r.reason}")
+            self._spent(step, "rrt", t)
+            raise self._fail(step, arm, kind, r.reason)
         path = shortcut(r.path, check=check, rng=self.rng, resolution=self.rrt.resolution)
-        self.seconds["rrt"] += time.perf_counter() - t
+        self._spent(step, "rrt", t)
         info = None
         if gravity is not None:
             info = {
@@ -123,17 +160,26 @@ class Sequencer:
                 pieces += Obstacle.part(self.task.part(n).part, T_tcp @ T).pieces
         return ConvexSet(pieces)
 
-    def line(self, arm: str, T_goal: Array, step: int, kind: str, skip_loads: tuple[str, ...] = ()) -> None:
-        """A straight move near contact: the moving hand (palm, open fingers) is checked as
-        boxes against the pieces it can touch, the rest of the robot by the fast checker."""
+    def line(
+        self,
+        arm: str,
+        T_goal: Array,
+        step: int,
+        kind: str,
+        skip_loads: tuple[str, ...] = (),
+        precise: bool = False,
+    ) -> None:
+        """A straight move near contact: the moving gripper (palm, open fingers) is checked as
+        boxes against the pieces it can touch, and against the robot by the fast checker, as is
+        the rest of the robot against everything."""
         t = time.perf_counter()
-        checker = self._checker(skip_loads, tuple(sorted(_hand_links(self.robot, arm))))
+        checker = self._checker(skip_loads, tuple(sorted(gripper_links(self.robot, arm))))
         hand = (self.robot.arm(arm).gripper, self._hand_scene(arm, skip_loads))
         check = ArmCheck(checker, arm, self.q, hand=hand)
-        r = linear_move(self.robot, arm, self.q, T_goal, rng=self.rng, check=check)
-        self.seconds["linear"] += time.perf_counter() - t
+        r = linear_move(self.robot, arm, self.q, T_goal, rng=self.rng, check=check, precise_end=precise)
+        self._spent(step, "linear", t)
         if not r.solved:
-            raise PlanFailure(f"step {step}: {arm} arm {kind}: {r.reason}")
+            raise self._fail(step, arm, kind, r.reason)
         self._record(f"step{step}/{arm}/{kind}", step, kind, check.full(r.path))
 
     def still(self, arm: str, step: int, kind: str) -> None:
@@ -150,8 +196,7 @@ class Sequencer:
         self.transit(arm, q_standoff, step, "transit")
         self.line(arm, T_grasp, step, "approach")
         self.still(arm, step, "grasp")
-        self.attached[arm][name] = invert(T_part_tcp)
-        del self.on_table[name]
+        self.attached[arm][name] = invert(self.tcp(arm)) @ self.on_table.pop(name)  # no jump
         T_lift = self.tcp(arm)
         T_lift[2, 3] += LIFT
         self.line(arm, T_lift, step, "lift", skip_loads=(name,))
@@ -165,10 +210,15 @@ def build_segments(
     grasps: dict,
     rng: np.random.Generator,
     rrt: RrtConfig | None = None,
+    *,
+    gravity: bool = True,
+    planner: str = "dualasm",
+    deadline: float = math.inf,
 ) -> Sequencer:
     """Segments for solved step choices; raises :class:`PlanFailure` with a reason when a
-    motion cannot be planned. ``grasps`` maps part names to the flipped-extended grasp sets."""
-    seq = Sequencer(task, robot, model, rng, rrt)
+    motion cannot be planned. ``grasps`` maps part names to the flipped-extended grasp sets.
+    Without ``gravity`` the holding arm moves the sub-assembly unconstrained."""
+    seq = Sequencer(task, robot, model, rng, rrt, planner=planner, deadline=deadline)
     base = task.base.name
     holder = choices[0].holding_arm
     adder = "right" if holder == "left" else "left"
@@ -179,7 +229,7 @@ def build_segments(
             seq.transit(holder, c.q_assembly, 1, "transfer")
         else:
             placed = task.steps[: c.step - 1]
-            gravity = HeldGravity(
+            held = HeldGravity(
                 robot,
                 holder,
                 seq.attached[holder][base],
@@ -187,11 +237,13 @@ def build_segments(
                 np.array([s.threshold_deg for s in placed]),
                 q_base=seq.q,
             )
-            seq.transit(holder, c.q_assembly, c.step, "transfer", gravity=gravity)
+            seq.transit(holder, c.q_assembly, c.step, "transfer", gravity=held if gravity else None)
         seq.fetch(adder, step.part, grasps[step.part].T_part_tcp[c.add_grasp], c.q_pre_add, c.step)
         seq.transit(adder, c.q_assembly, c.step, "transfer")
-        T_ins = robot.tcp(c.q_insert, adder)[0]
-        seq.line(adder, T_ins, c.step, "insert", skip_loads=(step.part,))  # the one contact allowed
+        # the part seated at its assembled pose on the sub-assembly as the holding hand holds it
+        T_seat = seq.tcp(holder) @ seq.attached[holder][base] @ task.T_asm_part(step.part)
+        T_ins = T_seat @ invert(seq.attached[adder][step.part])
+        seq.line(adder, T_ins, c.step, "insert", skip_loads=(step.part,), precise=True)  # contact allowed
         seq.still(adder, c.step, "release")
         T_world_part = seq.tcp(adder) @ seq.attached[adder].pop(step.part)
         seq.attached[holder][step.part] = invert(seq.tcp(holder)) @ T_world_part

@@ -82,13 +82,19 @@ def parse_task(data: dict, path: Path) -> Task:
     return Task(
         name=top.get("name", str, path.stem),
         description=top.get("description", str, ""),
-        robot=top.get("robot", str, "nextage"),
+        robot=_robot_path(top.get("robot", str, "nextage"), path.parent),
         parts=tuple(parts),
         steps=tuple(steps),
         threshold_deg=threshold,
         holding_arm=holding,
         source=path,
     )
+
+
+def _robot_path(value: str, folder: Path) -> str:
+    """A robot config path is relative to the task file; a built-in robot is a bare name."""
+    candidate = folder / value
+    return str(candidate.resolve()) if value.endswith(".toml") and candidate.is_file() else value
 
 
 def _parse_parts(top: Reader, folder: Path) -> list[TaskPart]:

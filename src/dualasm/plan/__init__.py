@@ -1,0 +1,13 @@
+"""The plan bundle (DESIGN §7): write, read, validate against the schema, re-check on its own."""
+
+from ._bundle import Bundle as Bundle
+from ._bundle import BundleSegment as BundleSegment
+from ._bundle import plan_json as plan_json
+from ._bundle import read_bundle as read_bundle
+from ._bundle import write_bundle as write_bundle
+from ._check import CheckReport as CheckReport
+from ._check import Finding as Finding
+from ._check import check_bundle as check_bundle
+from ._schema import FORMAT as FORMAT
+from ._schema import SCHEMA as SCHEMA
+from ._schema import validate as validate

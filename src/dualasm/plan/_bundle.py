@@ -1,0 +1,256 @@
+"""The plan bundle (DESIGN §7): a self-contained folder with ``plan.json``, the task as planned
+(``task.toml``, meshes under ``parts/``) and the robot (``robot/``). Written from a planner
+:class:`~dualasm.planner.Plan`, read back into a :class:`Bundle`."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import tomli_w
+
+from ..errors import DualasmError
+from ..geometry import matrix_to_rpy
+from ..geometry._se3 import Array
+from ..planner import Plan
+from ..robot import ARMS, Robot
+from ..task import Task, load_task
+from ._schema import FORMAT, validate
+
+
+@dataclass(frozen=True, eq=False)
+class BundleSegment:
+    name: str
+    step: int
+    kind: str
+    t: np.ndarray = field(repr=False)
+    """``(m,)`` seconds from the start of the plan."""
+    q: np.ndarray = field(repr=False)
+    """``(m, dof)`` joint vectors in the order of ``robot.joints``."""
+    attached: dict[str, dict[str, Array]] = field(repr=False)
+    """Per arm: part name -> ``T_tcp_part``."""
+    gravity: dict | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Bundle:
+    folder: Path
+    data: dict = field(repr=False)
+    """``plan.json`` as read (validated against the schema)."""
+    task: Task
+    robot: Robot
+    segments: list[BundleSegment] = field(repr=False)
+
+    @property
+    def status(self) -> str:
+        return self.data["status"]
+
+    @property
+    def max_joint_step(self) -> float:
+        return float(self.data["max_joint_step"])
+
+
+def write_bundle(plan: Plan, folder: str | Path) -> Path:
+    """Write ``plan`` as a bundle into ``folder`` (created; files of an earlier bundle replaced)
+    and return the path of ``plan.json``."""
+    folder = Path(folder)
+    try:
+        (folder / "parts").mkdir(parents=True, exist_ok=True)
+        (folder / "robot").mkdir(exist_ok=True)
+    except OSError as exc:
+        raise DualasmError(f"--out {folder}: cannot create the bundle folder ({exc})") from None
+    task, robot = plan.task, plan.robot
+    urdf, config = _write_robot(robot, folder / "robot")
+    for p in task.parts:
+        p.part.mesh.export(folder / "parts" / f"{p.name}.stl")
+    (folder / "task.toml").write_text(_task_toml(task, config))
+    data = plan_json(plan, urdf, config)
+    out = folder / "plan.json"
+    out.write_text(json.dumps(data, indent=1))
+    return out
+
+
+def plan_json(plan: Plan, urdf: str = "robot/robot.urdf", config: str = "robot/robot.toml") -> dict:
+    """``plan.json`` as a dictionary (``urdf``, ``config``: the robot's files in the bundle)."""
+    task, robot = plan.task, plan.robot
+    h = robot.config.table.height
+    parts = {
+        p.name: {
+            "mesh": f"parts/{p.name}.stl",
+            "mass": p.part.mass,
+            "com": np.asarray(p.part.com).tolist(),
+            "T_world_start": task.T_world_start(p.name, h).tolist(),
+            "T_asm_part": task.T_asm_part(p.name).tolist(),
+        }
+        for p in task.parts
+    }
+    names = [p.name for p in task.parts]
+    steps = []
+    for c in plan.choices:
+        if c.status != "solved":
+            continue
+        s = task.steps[c.step - 1]
+        steps.append(
+            {
+                "index": s.index,
+                "added": s.part,
+                "held": names[: names.index(s.part)],
+                "holding_arm": c.holding_arm,
+                "assembling_arm": "right" if c.holding_arm == "left" else "left",
+                "T_world_asm": c.T_world_asm.tolist(),
+                "removal": [s.removal.tolist()],
+                "threshold_deg": s.threshold_deg,
+            }
+        )
+    segments = []
+    for ts in plan.segments:
+        s = ts.segment
+        attached = {
+            side: (
+                {
+                    "parts": list(s.attached[side]),
+                    "T_tcp_part": {n: T.tolist() for n, T in s.attached[side].items()},
+                }
+                if s.attached[side]
+                else None
+            )
+            for side in ARMS
+        }
+        segments.append(
+            {
+                "name": s.name,
+                "step": s.step,
+                "kind": s.kind,
+                "t": ts.t.tolist(),
+                "q": ts.q.tolist(),
+                "attached": attached,
+                "gravity": s.gravity,
+            }
+        )
+    return {
+        "format": FORMAT,
+        "task": task.name,
+        "seed": plan.seed,
+        "status": plan.status,
+        "reason": plan.reason,
+        "robot": {
+            "urdf": urdf,
+            "config": config,
+            "joints": list(robot.joint_names),
+            "flange": {side: robot.arm(side).flange for side in ARMS},
+            "T_flange_tcp": {side: robot.arm(side).T_flange_tcp.tolist() for side in ARMS},
+        },
+        "table_height": h,
+        "max_joint_step": plan.config.max_joint_step,
+        "parts": parts,
+        "steps": steps,
+        "segments": segments,
+        "stats": _jsonable(plan.stats),
+    }
+
+
+def read_bundle(folder: str | Path) -> Bundle:
+    """Read and validate a bundle: ``plan.json`` against the schema, the task and robot it names."""
+    folder = Path(folder)
+    path = folder / "plan.json"
+    if not path.is_file():
+        raise DualasmError(f"{folder}: no plan.json here (expected a folder written by `dualasm plan`)")
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise DualasmError(f"{path}: not valid JSON ({exc})") from None
+    validate(data, path)
+    for key in ("urdf", "config"):
+        if not (folder / data["robot"][key]).is_file():
+            raise DualasmError(f"{path}: robot.{key}: {data['robot'][key]} is not in the bundle")
+    task = load_task(folder / "task.toml")
+    robot = Robot.load(folder / data["robot"]["config"])
+    if list(robot.joint_names) != data["robot"]["joints"]:
+        raise DualasmError(
+            f"{path}: robot.joints {data['robot']['joints']} differ from the robot's "
+            f"{list(robot.joint_names)}"
+        )
+    if set(data["parts"]) != {p.name for p in task.parts}:
+        raise DualasmError(f"{path}: parts {sorted(data['parts'])} differ from task.toml's")
+    segments = [
+        BundleSegment(
+            s["name"],
+            s["step"],
+            s["kind"],
+            np.asarray(s["t"], dtype=float),
+            np.asarray(s["q"], dtype=float).reshape(-1, robot.dof),
+            {
+                side: {
+                    n: np.asarray(T)
+                    for n, T in (s["attached"][side] or {"T_tcp_part": {}})["T_tcp_part"].items()
+                }
+                for side in ARMS
+            },
+            s.get("gravity"),
+        )
+        for s in data["segments"]
+    ]
+    return Bundle(folder, data, task, robot, segments)
+
+
+def _write_robot(robot: Robot, folder: Path) -> tuple[str, str]:
+    """Copy the URDF (and the mesh files it names by relative path) and the robot config, its
+    ``urdf`` key pointing at the copy; return both paths relative to the bundle."""
+    src = Path(robot.config.urdf)
+    shutil.copyfile(src, folder / src.name)
+    for name in re.findall(r'filename="([^"]+)"', src.read_text()):
+        if "://" in name or Path(name).is_absolute():
+            continue
+        target = folder / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(src.parent / name, target)
+    if robot.config.source is None:
+        raise DualasmError(f"robot {robot.config.name}: no config file to write into the bundle")
+    config = tomllib.loads(Path(robot.config.source).read_text())
+    config["urdf"] = src.name
+    name = f"{Path(robot.config.source).stem}.toml"
+    (folder / name).write_text(tomli_w.dumps(config))
+    return f"robot/{src.name}", f"robot/{name}"
+
+
+def _task_toml(task: Task, config: str) -> str:
+    def pose(T: Array) -> dict:
+        return {"xyz": T[:3, 3].tolist(), "rpy_deg": np.degrees(matrix_to_rpy(T[:3, :3])).tolist()}
+
+    data: dict = {"name": task.name, "description": task.description, "robot": config}
+    if task.holding_arm is not None:
+        data["holding_arm"] = task.holding_arm
+    data["gravity"] = {"threshold_deg": task.threshold_deg}
+    data["parts"] = [
+        {"name": p.name, "mesh": f"parts/{p.name}.stl", "mass": p.part.mass, "start": pose(p.T_table_start)}
+        for p in task.parts
+    ]
+    data["steps"] = [
+        {
+            "part": s.part,
+            "pose": pose(s.T_asm_part),
+            "removal": s.removal.tolist(),
+            "insert_distance": s.insert_distance,
+            "threshold_deg": s.threshold_deg,
+        }
+        for s in task.steps
+    ]
+    head = f"# {task.name} as planned: every part's mesh is under parts/ (written by dualasm)\n"
+    return head + tomli_w.dumps(data)
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value

@@ -1,0 +1,198 @@
+"""Re-checking a plan bundle on its own, with the exact checker: joint limits, joint-step
+continuity, collisions (contact allowed only where the plan makes it: an inserted part with the
+sub-assembly while it is inserted, a part with the table as it is lifted, a hand with the part
+it has just released), the gravity constraint at every waypoint, no part jumping when it
+changes hands, and the final relative poses of all parts."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..collision import Attachment, ExactChecker, Obstacle, SphereModel
+from ..geometry import rotation_angle
+from ..geometry._se3 import Array, invert
+from ..gravity import removal_angles
+from ..robot import ARMS
+from ._bundle import Bundle
+
+#: Joint vectors within this of a limit or of ``max_joint_step`` pass [rad].
+JOINT_ATOL = 1e-9
+#: A part's pose may differ by this much where it changes hands, and from its assembled pose at
+#: the end: position [m], orientation [rad].
+POSE_POS_TOL = 1e-4
+POSE_ROT_TOL = 1e-3
+
+CHECKS = ("status", "limits", "continuity", "time", "hand-over", "collision", "gravity", "final poses")
+
+
+@dataclass(frozen=True)
+class Finding:
+    check: str
+    where: str
+    message: str
+
+
+@dataclass
+class CheckReport:
+    waypoints: int = 0
+    findings: list[Finding] = field(default_factory=list)
+    checked: dict[str, int] = field(default_factory=dict)
+    """Per check, how many items (waypoints, hand-overs, parts) it looked at."""
+
+    @property
+    def ok(self) -> bool:
+        return not self.findings
+
+    def failed(self, check: str) -> list[Finding]:
+        return [f for f in self.findings if f.check == check]
+
+
+def check_bundle(
+    bundle: Bundle,
+    *,
+    collisions: bool = True,
+    progress: Callable[[int], None] | None = None,
+    max_findings: int = 20,
+) -> CheckReport:
+    """Check every waypoint of ``bundle``; ``progress(n)`` is called after each segment with its
+    number of waypoints. A check stops reporting after ``max_findings`` findings."""
+    report = CheckReport()
+    robot, task = bundle.robot, bundle.task
+
+    def find(check: str, where: str, message: str) -> None:
+        if len(report.failed(check)) < max_findings:
+            report.findings.append(Finding(check, where, message))
+
+    def count(check: str, n: int = 1) -> None:
+        report.checked[check] = report.checked.get(check, 0) + n
+
+    if bundle.status != "solved":
+        find("status", "plan.json", f"the plan failed: {bundle.data.get('reason', 'no reason given')}")
+    h = float(bundle.data["table_height"])
+    world = {p.name: task.T_world_start(p.name, h) for p in task.parts}
+    for name, entry in bundle.data["parts"].items():
+        if _pose_error(np.asarray(entry["T_world_start"]), world[name]) is not None:
+            find("hand-over", f"parts.{name}", "T_world_start differs from task.toml's start pose")
+    steps = {s["index"]: s for s in bundle.data["steps"]}
+    model = SphereModel.for_robot(robot) if collisions else None
+    base = task.base.name
+    removal = {s.part: (s.removal, s.threshold_deg) for s in task.steps}
+    previous_q, previous_t = None, -np.inf
+    for seg in bundle.segments:
+        where = seg.name
+        q, t = seg.q, seg.t
+        report.waypoints += len(q)
+        # limits, continuity, time
+        count("limits", len(q))
+        bad = np.flatnonzero(np.any((q < robot.lower - JOINT_ATOL) | (q > robot.upper + JOINT_ATOL), axis=1))
+        if len(bad):
+            i = int(bad[0])
+            j = int(np.argmax(np.maximum(robot.lower - q[i], q[i] - robot.upper)))
+            find("limits", f"{where}[{i}]", f"{robot.joint_names[j]} = {q[i, j]:.4f} rad outside its limits")
+        chain = q if previous_q is None else np.vstack([previous_q[None], q])
+        steps_q = np.abs(np.diff(chain, axis=0)).max(axis=1) if len(chain) > 1 else np.zeros(0)
+        count("continuity", len(steps_q))
+        bad = np.flatnonzero(steps_q > bundle.max_joint_step + JOINT_ATOL)
+        if len(bad):
+            i = int(bad[0]) - (previous_q is not None)
+            find(
+                "continuity",
+                f"{where}[{i}]" if i >= 0 else f"{where} start",
+                f"joints move {steps_q[bad[0]]:.4f} rad in one step (max_joint_step {bundle.max_joint_step})",
+            )
+        times = np.concatenate([[previous_t], t])
+        count("time", len(t))
+        if np.any(np.diff(times) < 0):
+            find("time", where, "t decreases")
+        # where every part is: carried parts by forward kinematics, the others where they were left
+        Ts = robot.fk(q)
+        carried = {}
+        for side in ARMS:
+            T_tcp = Ts[:, robot.flange_index[side]] @ robot.arm(side).T_flange_tcp
+            for name, T in seg.attached[side].items():
+                carried[name] = (side, T_tcp @ T)
+        for name, (side, T_world) in carried.items():
+            count("hand-over")
+            err = _pose_error(T_world[0], world[name])
+            if err is not None:
+                find("hand-over", f"{where}[0]", f"{name} jumps by {err} as the segment starts ({side} hand)")
+        # gravity: every part seated on the base while the base is carried
+        holder = carried.get(base, (None,))[0]
+        seated = [n for n, (side, _) in carried.items() if side == holder and n != base] if holder else []
+        if seated:
+            R = carried[base][1][:, :3, :3]
+            dirs = np.array([removal[n][0] for n in seated])
+            limits = np.array([removal[n][1] for n in seated])
+            angles = removal_angles(R, dirs)
+            count("gravity", len(q))
+            bad = np.argwhere(angles <= limits[None])
+            if len(bad):
+                i, k = (int(v) for v in bad[0])
+                find(
+                    "gravity",
+                    f"{where}[{i}]",
+                    f"{seated[k]}: removal at {angles[i, k]:.1f} deg from gravity, threshold {limits[k]:.1f}",
+                )
+        if collisions:
+            _check_collisions(bundle, seg, model, world, steps, find, count)
+        if progress is not None:
+            progress(len(q))
+        for name, (_, T_world) in carried.items():
+            world[name] = T_world[-1]
+        previous_q, previous_t = q[-1], t[-1]
+    # the product at the end, relative to the base
+    for p in task.parts[1:]:
+        count("final poses")
+        err = _pose_error(invert(world[base]) @ world[p.name], task.T_asm_part(p.name))
+        if err is not None and bundle.status == "solved":
+            find("final poses", p.name, f"off its assembled pose by {err}")
+    return report
+
+
+def _check_collisions(bundle, seg, model, world, steps, find, count) -> None:
+    robot, task = bundle.robot, bundle.task
+    carried = {n for side in ARMS for n in seg.attached[side]}
+    obstacles = [Obstacle.table(robot.config.table)] + [
+        Obstacle.part(task.part(n).part, T, n) for n, T in world.items() if n not in carried
+    ]
+    loads = [
+        Attachment(side, task.part(n).part, T, n) for side in ARMS for n, T in seg.attached[side].items()
+    ]
+    exact = ExactChecker(robot, model, obstacles, loads, surfaces=True)
+    allow = _allowed(seg, steps, task)
+    Ts = robot.fk(seg.q)
+    count("collision", len(seg.q))
+    for i, T in enumerate(Ts):
+        hit = exact.first_contact(T, allow)
+        if hit is not None:
+            find("collision", f"{seg.name}[{i}]", f"{hit[0]} touches {hit[1]}")
+            return
+
+
+def _allowed(seg, steps: dict, task) -> frozenset[frozenset[str]]:
+    """The contacts a segment may make: while a part is inserted, with every part of the
+    sub-assembly; while a part is lifted, with the table; as a hand lets go and backs off, its
+    fingers with the part it released."""
+    step = steps.get(seg.step)
+    if step is None:
+        return frozenset()
+    added, adder, holder = step["added"], step["assembling_arm"], step["holding_arm"]
+    if seg.kind == "insert":
+        return frozenset(frozenset((added, n)) for n in seg.attached[holder])
+    if seg.kind == "lift":
+        return frozenset(frozenset((n, "table")) for side in ARMS for n in seg.attached[side])
+    if seg.kind in ("release", "retreat"):
+        return frozenset({frozenset((added, f"{adder} hand"))})
+    return frozenset()
+
+
+def _pose_error(Ta: Array, Tb: Array) -> str | None:
+    """``None`` when the poses agree within the tolerances, else how far apart they are."""
+    dp = float(np.linalg.norm(Ta[:3, 3] - Tb[:3, 3]))
+    da = float(rotation_angle(Ta[:3, :3], Tb[:3, :3]))
+    if dp <= POSE_POS_TOL and da <= POSE_ROT_TOL:
+        return None
+    return f"{dp * 1e3:.3f} mm, {np.degrees(da):.3f} deg"
