@@ -24,7 +24,7 @@ def test_rings_is_planned_end_to_end(nextage):
     T_tcp = last.attached[holder]
     for ring in ("ring1", "ring2"):
         T_base_ring = np.linalg.inv(T_tcp["base"]) @ T_tcp[ring]
-        assert np.allclose(T_base_ring, plan.task.T_asm_part(ring), atol=2e-3)
+        assert np.allclose(T_base_ring, plan.task.T_asm_part(ring), atol=1e-4)
     # step 2 moves the base with ring1 on it under the gravity constraint
     assert any(s.segment.gravity is not None for s in plan.segments if s.segment.step == 2)
     assert plan.stats["process_s"]["rrt"] > 0

@@ -81,4 +81,4 @@ def test_an_unmeetable_threshold_fails_with_a_reason(nextage, model, write_task)
     task = load_task(path)
     ga = GASpace.build(task, nextage.arm("left").gripper)
     c = select_step(task, nextage, ga, model, 1, "left", rng=np.random.default_rng(0))
-    assert c.status == "failed" and "no assembly pose of 0" in c.reason
+    assert c.status == "failed" and "no assembly pose keeps the placed parts seated" in c.reason

@@ -99,6 +99,14 @@ def plan_task(
     for attempt in range(config.attempts):
         counts["attempts"] += 1
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
+
+        def spent(c: StepChoice) -> None:
+            per = first if c.step == 1 else rest
+            per["cd"] += c.seconds.get("cd", 0.0)
+            per["ik"] += c.seconds.get("ik", 0.0)
+            counts["poses_tried"] += c.counts.get("poses_tried", 0)
+            counts["pairs_tried"] += c.counts.get("pairs_tried", 0)
+
         choices = select_all(
             task,
             robot,
@@ -109,13 +117,8 @@ def plan_task(
             order=config.order,
             gravity=config.gravity,
             deadline=deadline,
+            spent=spent,
         )
-        for c in choices:
-            per = first if c.step == 1 else rest
-            per["cd"] += c.seconds.get("cd", 0.0)
-            per["ik"] += c.seconds.get("ik", 0.0)
-            counts["poses_tried"] += c.counts.get("poses_tried", 0)
-            counts["pairs_tried"] += c.counts.get("pairs_tried", 0)
         if not choices or choices[-1].status != "solved":
             reason = choices[-1].reason if choices else "no step"
             break

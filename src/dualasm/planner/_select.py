@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -380,18 +381,22 @@ def select_all(
     order: int = 2,
     gravity: bool = True,
     deadline: float = math.inf,
+    spent: Callable[[StepChoice], None] | None = None,
 ) -> list[StepChoice]:
     """Choices for every step: each holding arm in turn; when a later step has no choice, back
     to step 1 with that holding grasp excluded (as is all that ``exclude`` names). Returns the
     steps' choices (all solved), or the choices of the failed attempt that got furthest,
-    ending with its failure."""
+    ending with its failure. ``spent(choice)`` sees every step choice made, kept or not (for
+    timing and counts)."""
     exclude = exclude or Exclusions()
+    spent = spent or (lambda _choice: None)
     last: list[StepChoice] = []
     options = {"max_poses": max_poses, "order": order, "gravity": gravity, "deadline": deadline}
     for arm in arms if task.holding_arm is None else (task.holding_arm,):
         excluded = exclude
         for _ in range(max_backtracks):
             first = select_step(task, robot, ga, model, 1, arm, rng=rng, exclude=excluded, **options)
+            spent(first)
             chosen = [first]
             while chosen[-1].status == "solved" and len(chosen) < len(task.steps):
                 k = len(chosen) + 1
@@ -409,7 +414,8 @@ def select_all(
                         **options,
                     )
                 )
-            if len(chosen) >= len(last):  # report the attempt that got furthest
+                spent(chosen[-1])
+            if len(chosen) > len(last):  # report the attempt that got furthest (the first on a tie)
                 last = chosen
             if chosen[-1].status == "solved" or time.perf_counter() > deadline:
                 return chosen

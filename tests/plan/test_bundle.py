@@ -1,0 +1,157 @@
+import dataclasses
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from dualasm.cli import main
+from dualasm.errors import DualasmError
+from dualasm.plan import check_bundle, plan_json, read_bundle, validate, write_bundle
+from dualasm.planner import plan_task
+from dualasm.task import load_task
+
+
+@pytest.fixture(scope="module")
+def planned(nextage, tmp_path_factory):
+    plan = plan_task(load_task("rings"), nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    folder = tmp_path_factory.mktemp("bundle")
+    write_bundle(plan, folder)
+    return plan, folder
+
+
+@pytest.fixture(scope="module")
+def bundle(planned):
+    return read_bundle(planned[1])
+
+
+def test_bundle_holds_everything_and_reads_back(planned, bundle):
+    plan, folder = planned
+    for name in ("plan.json", "task.toml", "robot/nextage.urdf", "robot/nextage.toml"):
+        assert (folder / name).is_file(), name
+    assert sorted(p.name for p in (folder / "parts").iterdir()) == ["base.stl", "ring1.stl", "ring2.stl"]
+    # the task as planned: meshes from the bundle, same masses, start and assembled poses
+    for p in plan.task.parts:
+        q = bundle.task.part(p.name)
+        assert q.mesh_file == (folder / "parts" / f"{p.name}.stl").resolve()
+        assert q.part.mass == pytest.approx(p.part.mass)
+        assert np.allclose(q.T_table_start, p.T_table_start, atol=1e-9)
+        assert np.allclose(bundle.task.T_asm_part(p.name), plan.task.T_asm_part(p.name), atol=1e-9)
+    assert bundle.robot.joint_names == plan.robot.joint_names
+    assert len(bundle.segments) == len(plan.segments)
+    for a, b in zip(bundle.segments, plan.segments, strict=True):
+        assert a.kind == b.segment.kind and np.array_equal(a.q, b.q) and np.array_equal(a.t, b.t)
+    data = bundle.data
+    assert data["format"] == "dualasm.plan/1" and data["status"] == "solved"
+    assert [s["added"] for s in data["steps"]] == ["ring1", "ring2"]
+
+
+def test_a_planned_bundle_passes_every_check(bundle):
+    report = check_bundle(bundle)
+    assert report.ok, report.findings
+    waypoints = sum(len(s.q) for s in bundle.segments)
+    assert report.checked["collision"] == report.checked["limits"] == waypoints
+    assert report.checked["gravity"] > 0 and report.checked["final poses"] == 2
+
+
+def test_schema_errors_name_the_key(planned, tmp_path):
+    data = plan_json(planned[0])
+    validate(data, tmp_path / "plan.json")
+    broken = {k: v for k, v in data.items() if k != "segments"}
+    with pytest.raises(DualasmError, match="'segments' is a required property"):
+        validate(broken, tmp_path / "plan.json")
+    short = json.loads(json.dumps(data))
+    short["segments"][3]["q"][0] = short["segments"][3]["q"][0][:-1]
+    with pytest.raises(DualasmError, match=r"segments\[3\].*robot.joints"):
+        validate(short, tmp_path / "plan.json")
+    wrong = json.loads(json.dumps(data))
+    wrong["segments"][0]["kind"] = "teleport"
+    with pytest.raises(DualasmError, match=r"segments\[0\]\.kind"):
+        validate(wrong, tmp_path / "plan.json")
+
+
+def test_reading_a_folder_without_a_plan_says_so(tmp_path):
+    with pytest.raises(DualasmError, match=r"no plan\.json"):
+        read_bundle(tmp_path)
+
+
+def _with_segment(bundle, i, **changes):
+    segments = list(bundle.segments)
+    segments[i] = dataclasses.replace(segments[i], **changes)
+    return dataclasses.replace(bundle, segments=segments)
+
+
+def test_check_catches_a_joint_jump_and_a_joint_past_its_limit(bundle):
+    i = next(k for k, s in enumerate(bundle.segments) if s.kind == "transit" and len(s.q) > 4)
+    q = bundle.segments[i].q.copy()
+    q[2, 3] += 0.05
+    report = check_bundle(_with_segment(bundle, i, q=q), collisions=False)
+    assert [f.check for f in report.findings] == ["continuity"]
+    q = bundle.segments[i].q.copy()
+    q[2:, 3] = bundle.robot.upper[3] + 0.01
+    checks = {f.check for f in check_bundle(_with_segment(bundle, i, q=q), collisions=False).findings}
+    assert "limits" in checks
+
+
+def test_check_catches_a_part_that_jumps_and_ends_off_its_seat(bundle):
+    last = len(bundle.segments) - 1
+    attached = {side: dict(parts) for side, parts in bundle.segments[last].attached.items()}
+    side = next(s for s, parts in attached.items() if "ring2" in parts)
+    moved = attached[side]["ring2"].copy()
+    moved[:3, 3] += 0.002
+    attached[side]["ring2"] = moved
+    report = check_bundle(_with_segment(bundle, last, attached=attached), collisions=False)
+    assert {f.check for f in report.findings} == {"hand-over", "final poses"}
+
+
+def test_check_catches_a_stricter_gravity_threshold(bundle):
+    # ring1 turned more than 1 deg from straight up somewhere while it rides on the base
+    steps = tuple(
+        dataclasses.replace(s, threshold_deg=179.0) if s.part == "ring1" else s for s in bundle.task.steps
+    )
+    strict = dataclasses.replace(bundle, task=dataclasses.replace(bundle.task, steps=steps))
+    report = check_bundle(strict, collisions=False)
+    assert {f.check for f in report.findings} == {"gravity"}
+    assert "ring1" in report.findings[0].message
+
+
+def test_check_catches_a_collision(bundle):
+    # a table raised by 5 cm cuts through the parts' start poses and the grasps
+    raised = dataclasses.replace(bundle.robot.config.table, height=bundle.robot.config.table.height + 0.05)
+    robot = dataclasses.replace(bundle.robot, config=dataclasses.replace(bundle.robot.config, table=raised))
+    report = check_bundle(dataclasses.replace(bundle, robot=robot))
+    assert "collision" in {f.check for f in report.findings}
+
+
+def test_cli_plan_then_check(tmp_path, capsys):
+    out = tmp_path / "rings"
+    assert main(["plan", "rings", "--seed", "1", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "solved rings seed 1" in printed and "time per process" in printed
+    assert main(["check", str(out)]) == 0
+    assert "passes every check" in capsys.readouterr().out
+    # a copy whose task demands more than the plan gives fails the check, exit 1
+    shutil.copytree(out, tmp_path / "strict")
+    toml = (tmp_path / "strict" / "task.toml").read_text()
+    (tmp_path / "strict" / "task.toml").write_text(
+        toml.replace("threshold_deg = 90.0", "threshold_deg = 179.0")
+    )
+    assert main(["check", str(tmp_path / "strict"), "--no-collisions"]) == 1
+    assert "gravity" in capsys.readouterr().out
+
+
+def test_cli_failed_plan_still_writes_its_bundle(tmp_path, capsys):
+    out = tmp_path / "impossible"
+    assert main(["plan", "rings", "--threshold-deg", "180", "--out", str(out)]) == 1
+    assert "failed rings seed 0" in capsys.readouterr().out
+    data = json.loads((out / "plan.json").read_text())
+    assert data["status"] == "failed" and "gravity thresholds" in data["reason"] and data["segments"] == []
+    assert main(["check", str(out)]) == 1
+
+
+def test_cli_plan_rejects_bad_flags(tmp_path, capsys):
+    assert main(["plan", "rings", "--orientations", "icosphere9", "--out", str(tmp_path)]) == 2
+    assert "icosphere" in capsys.readouterr().err
+    assert main(["plan", "rings", "--planner", "RRTstar", "--out", str(tmp_path)]) == 2
+    assert main(["plan", "rings", "--threshold-deg", "200", "--out", str(tmp_path)]) == 2
