@@ -173,18 +173,21 @@ def _check_collisions(bundle, seg, model, world, steps, find, count) -> None:
 
 
 def _allowed(seg, steps: dict, task) -> frozenset[frozenset[str]]:
-    """The contacts a segment may make: while a part is inserted, with every part of the
-    sub-assembly; while a part is lifted, with the table; as a hand lets go and backs off, its
-    fingers with the part it released."""
+    """The contacts a segment may make: while a part is inserted and released, with every part
+    of the sub-assembly; while a part is lifted off or set down on the table (``regrasp``), with the
+    table; as a hand lets go and backs off, its fingers with the part it released."""
+    if seg.kind in ("lift", "regrasp"):
+        return frozenset(frozenset((n, "table")) for side in ARMS for n in seg.attached[side])
     step = steps.get(seg.step)
     if step is None:
         return frozenset()
     added, adder, holder = step["added"], step["assembling_arm"], step["holding_arm"]
+    seated = frozenset(frozenset((added, n)) for n in seg.attached[holder] if n != added)
     if seg.kind == "insert":
-        return frozenset(frozenset((added, n)) for n in seg.attached[holder])
-    if seg.kind == "lift":
-        return frozenset(frozenset((n, "table")) for side in ARMS for n in seg.attached[side])
-    if seg.kind in ("release", "retreat"):
+        return seated
+    if seg.kind == "release":  # still in the hand, already on its seat
+        return seated | {frozenset((added, f"{adder} hand"))}
+    if seg.kind == "retreat":
         return frozenset({frozenset((added, f"{adder} hand"))})
     return frozenset()
 

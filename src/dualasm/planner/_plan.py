@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -14,8 +15,9 @@ from ..motion import RrtConfig, time_path
 from ..robot import Robot
 from ..space import GASpace, SpaceConfig
 from ..task import Task
+from ._regrasp import plan_regrasps
 from ._select import Exclusions, StepChoice, select_all
-from ._sequence import PlanFailure, Segment, build_segments
+from ._sequence import LIFT, PlanFailure, Segment, build_segments
 
 
 @dataclass(frozen=True)
@@ -74,7 +76,7 @@ def plan_task(
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
     deadline = t0 + config.time_limit
-    first = {"grasps": 0.0, "cd": 0.0, "ik": 0.0, "rrt": 0.0, "linear": 0.0}
+    first = {"grasps": 0.0, "regrasp": 0.0, "cd": 0.0, "ik": 0.0, "rrt": 0.0, "linear": 0.0}
     rest = dict(first)
     say("grasps and assembly poses (G-A space)")
     t = time.perf_counter()
@@ -93,6 +95,12 @@ def plan_task(
         "attempts": 0,
     }
     grasps = {n: g.with_flips() for n, g in ga.grasps.items()}
+    say("regrasps through stable placements")
+    t = time.perf_counter()
+    planned, hops, stuck = plan_regrasps(task, robot, ga, model, rng, LIFT)
+    ga = dataclasses.replace(ga, task=planned)
+    first["regrasp"] = time.perf_counter() - t
+    counts["regrasps"] = [h.part for h in hops]
     exclude = Exclusions()
     choices: list[StepChoice] = []
     seq, reason = None, "no attempt"
@@ -108,7 +116,7 @@ def plan_task(
             counts["pairs_tried"] += c.counts.get("pairs_tried", 0)
 
         choices = select_all(
-            task,
+            planned,
             robot,
             ga,
             model,
@@ -121,6 +129,11 @@ def plan_task(
         )
         if not choices or choices[-1].status != "solved":
             reason = choices[-1].reason if choices else "no step"
+            if stuck:
+                reason += (
+                    f"; {', '.join(stuck)}: no grasp that works in the assembly can be taken at the start "
+                    "pose, and no regrasp through the stable placements reaches one"
+                )
             break
         say(f"planning the motions (round {attempt + 1})")
         try:
@@ -135,10 +148,13 @@ def plan_task(
                 gravity=config.gravity,
                 planner=config.planner,
                 deadline=deadline,
+                hops=tuple(hops),
             )
             break
         except PlanFailure as exc:
             reason = str(exc)
+            if exc.step == 0:
+                break  # a regrasp's motion: nothing the choices of the steps can change
             exclude = _exclude_after(exc, choices, exclude)
             if time.perf_counter() > deadline:
                 reason += f" (time limit of {config.time_limit:g} s reached)"

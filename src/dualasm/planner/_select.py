@@ -136,13 +136,13 @@ def select_step(
     # pick-up, once per grasp (the start poses do not depend on the assembly pose): IK at the
     # grasp and at the stand-off above it, the stand-off clear of the table and the parts
     t = time.perf_counter()
-    add_idx, q_pick_add, q_pre_add = _pick_configs(
+    add_idx, q_pick_add, q_pre_add = pick_configs(
         task, robot, model, adder, step.part, np.flatnonzero(add_ok), G2, rng
     )
     hold_idx = rng.permutation(np.flatnonzero(hold_ok))  # seeded: backtracking sees varied grasps
     q_pick_hold = q_pre_hold = np.zeros((len(hold_idx), robot.dof))
     if k == 1:
-        hold_idx, q_pick_hold, q_pre_hold = _pick_configs(
+        hold_idx, q_pick_hold, q_pre_hold = pick_configs(
             task, robot, model, holding_arm, base, hold_idx, G1, rng
         )
         if len(task.steps) > 1 and len(hold_idx):
@@ -322,7 +322,7 @@ def pre_grasp(T_grasp: Array) -> Array:
     return T
 
 
-def _pick_configs(
+def pick_configs(
     task: Task,
     robot: Robot,
     model: SphereModel,
@@ -331,12 +331,14 @@ def _pick_configs(
     idx: np.ndarray,
     grasps,
     rng: np.random.Generator,
+    T_world_part: Array | None = None,
 ) -> tuple[np.ndarray, Array, Array]:
-    """The grasps of part ``name`` (indices ``idx``) the arm can pick from its start pose, with
-    the configurations at the grasp and at the stand-off, which must be valid in the scene at
-    the start."""
+    """The grasps of part ``name`` (indices ``idx``) the arm can pick from its start pose (or
+    from ``T_world_part``, on the table), with the configurations at the grasp and at the
+    stand-off, which must be valid in the scene at the start."""
     h = robot.config.table.height
-    T_grasp = task.T_world_start(name, h) @ grasps.T_part_tcp[idx]
+    T_part = task.T_world_start(name, h) if T_world_part is None else T_world_part
+    T_grasp = T_part @ grasps.T_part_tcp[idx]
     pick = solve_ik(robot, arm, T_grasp, rng=rng, config=SCREEN_IK)
     idx, q_pick, T_grasp = idx[pick.success], pick.q[pick.success], T_grasp[pick.success]
     pre = solve_ik(
@@ -354,7 +356,7 @@ def _pick_configs(
     if ok.any():
         ok[ok] = FastChecker(robot, model, scene).valid(pre.q[ok])
     if ok.any():  # at the grasp the arm (but the gripper, checked as boxes) clears everything too
-        grasped = Obstacle.part(task.part(name).part, task.T_world_start(name, h))
+        grasped = Obstacle.part(task.part(name).part, T_part)
         reach = FastChecker(robot, model, [*scene, grasped], skip_links=sorted(gripper_links(robot, arm)))
         ok[ok] = reach.valid(q_pick[ok])
     return idx[ok], q_pick[ok], pre.q[ok]

@@ -18,7 +18,8 @@ from ..gravity import HeldGravity
 from ..motion import ArmCheck, RrtConfig, linear_move, ompl_plan, rrt_connect, shortcut
 from ..robot import Robot
 from ..task import Task
-from ._select import StepChoice
+from ._regrasp import Hop
+from ._select import APPROACH, RISE, StepChoice
 
 #: How far the hand lifts a part off the table [m].
 LIFT = 0.05
@@ -145,7 +146,7 @@ class Sequencer:
                 "removal": gravity.removals.tolist(),
                 "threshold_deg": np.degrees(np.arccos(gravity.cos)).tolist(),
             }
-        self._record(f"step{step}/{arm}/{kind}", step, kind, check.full(path), info)
+        self._record(_name(step, arm, kind), step, kind, check.full(path), info)
 
     def _hand_scene(self, arm: str, skip_loads: tuple[str, ...]) -> ConvexSet:
         """Everything the moving hand can touch, as convex pieces in the world: the table, the
@@ -180,14 +181,30 @@ class Sequencer:
         self._spent(step, "linear", t)
         if not r.solved:
             raise self._fail(step, arm, kind, r.reason)
-        self._record(f"step{step}/{arm}/{kind}", step, kind, check.full(r.path))
+        self._record(_name(step, arm, kind), step, kind, check.full(r.path))
 
     def still(self, arm: str, step: int, kind: str) -> None:
         """Grasp or release: the hand closes or opens, the joints stay."""
-        self._record(f"step{step}/{arm}/{kind}", step, kind, np.stack([self.q, self.q]))
+        self._record(_name(step, arm, kind), step, kind, np.stack([self.q, self.q]))
 
     def tcp(self, arm: str) -> Array:
         return self.robot.tcp(self.q, arm)[0]
+
+    # -- a hand sets a part down on another face -------------------------------------------------
+    def regrasp(self, hop: Hop, T_part_tcp: Array) -> None:
+        """Pick the part (transit, approach, grasp, lift), carry it above its new pose, set it
+        down (``regrasp``), release and back off along the approach (steps numbered 0)."""
+        self.fetch(hop.arm, hop.part, T_part_tcp, hop.q_pre_pick, 0)
+        self.transit(hop.arm, hop.q_above, 0, "transfer")
+        T_down = self.tcp(hop.arm)
+        T_down[2, 3] -= LIFT
+        self.line(hop.arm, T_down, 0, "regrasp", skip_loads=(hop.part,))  # it meets the table
+        self.still(hop.arm, 0, "release")
+        self.on_table[hop.part] = self.tcp(hop.arm) @ self.attached[hop.arm].pop(hop.part)
+        T_back = self.tcp(hop.arm)
+        T_back[:3, 3] -= T_back[:3, 0] * APPROACH
+        T_back[2, 3] += RISE
+        self.line(hop.arm, T_back, 0, "retreat")
 
     # -- a hand fetches a part ---------------------------------------------------------------
     def fetch(self, arm: str, name: str, T_part_tcp: Array, q_standoff: Array, step: int) -> None:
@@ -202,6 +219,10 @@ class Sequencer:
         self.line(arm, T_lift, step, "lift", skip_loads=(name,))
 
 
+def _name(step: int, arm: str, kind: str) -> str:
+    return f"{'regrasp' if step == 0 else f'step{step}'}/{arm}/{kind}"
+
+
 def build_segments(
     task: Task,
     robot: Robot,
@@ -214,11 +235,15 @@ def build_segments(
     gravity: bool = True,
     planner: str = "dualasm",
     deadline: float = math.inf,
+    hops: tuple[Hop, ...] = (),
 ) -> Sequencer:
     """Segments for solved step choices; raises :class:`PlanFailure` with a reason when a
     motion cannot be planned. ``grasps`` maps part names to the flipped-extended grasp sets.
-    Without ``gravity`` the holding arm moves the sub-assembly unconstrained."""
+    Without ``gravity`` the holding arm moves the sub-assembly unconstrained. The ``hops``
+    (regrasps) come first."""
     seq = Sequencer(task, robot, model, rng, rrt, planner=planner, deadline=deadline)
+    for hop in hops:
+        seq.regrasp(hop, grasps[hop.part].T_part_tcp[hop.grasp])
     base = task.base.name
     holder = choices[0].holding_arm
     adder = "right" if holder == "left" else "left"

@@ -72,6 +72,11 @@ class GASpace:
     def free_at_start(self, name: str, table_height: float) -> np.ndarray:
         """``(g,) bool``: grasps of part ``name`` at its start pose that clear the table and the
         other parts at theirs."""
+        return self.free_on_table(name, self.task.T_world_start(name, table_height), table_height)
+
+    def free_on_table(self, name: str, T_world_part: Array, table_height: float) -> np.ndarray:
+        """``(g,) bool``: grasps of part ``name`` resting at ``T_world_part`` that clear the table
+        and the other parts at their start poses."""
         table = table_slab(table_height)
         others = [
             Obstacle.part(p.part, self.task.T_world_start(p.name, table_height))
@@ -80,8 +85,7 @@ class GASpace:
         ]
         world = ConvexSet([piece for o in [table, *others] for piece in o.pieces])
         g = self.grasps[name]
-        T = self.task.T_world_start(name, table_height)
-        return hands_free(self.gripper, g.T_part_tcp, g.width, world, T_world_frame=T)[0]
+        return hands_free(self.gripper, g.T_part_tcp, g.width, world, T_world_frame=T_world_part)[0]
 
     def free_in_assembly(self, name: str, present: list[str]) -> np.ndarray:
         """``(g,) bool``: grasps of part ``name`` at its assembled pose that clear the parts
