@@ -11,7 +11,7 @@ NAMES = sorted(builtin_tasks())
 
 
 def test_the_five_builtin_tasks_exist():
-    assert set(NAMES) >= {"rings", "blocks", "peg", "bearing", "wheel"}
+    assert set(NAMES) >= {"rings", "blocks", "peg", "bearing", "wheel", "regrasp"}
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -97,6 +97,18 @@ def add_bench_parser(sub, handler) -> None:
     rr.add_argument("--time-limit", type=float, default=2.0, help="per query [s] (default: 2)")
     rr.add_argument("--seed", type=int, default=0, help="seed of the queries and planners (default: 0)")
     rr.set_defaults(func=handler)
+    pl = which.add_parser(
+        "plan",
+        help="the whole planner on built-in tasks over seeds (targets: rings < 2 s, blocks < 3 s)",
+        description="Plan each task once per seed (after an untimed warm-up): solved plans, "
+        "median and 90th-percentile wall time [s], and the median time per process for the first "
+        "step and the later ones. --check re-checks every solved bundle with the exact checker.",
+    )
+    pl.add_argument("--tasks", default="rings,blocks", help="comma-separated tasks (default: rings,blocks)")
+    pl.add_argument("--seeds", default="0-9", help="seeds, as 0-9 or 0,3,5 (default: 0-9)")
+    pl.add_argument("--check", action="store_true", help="re-check every solved bundle (slower)")
+    pl.add_argument("--time-limit", type=float, default=60.0, help="wall time per plan [s] (default: 60)")
+    pl.set_defaults(func=handler)
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -184,4 +196,38 @@ def run_bench(args: argparse.Namespace) -> int:
                     f"  {'':<26} samples breaking gravity: {r['rejected_raw']:.1%} uniform, "
                     f"{r['rejected_projected']:.1%} after projection"
                 )
+    elif args.bench == "plan":
+        from ..planner import PlanConfig
+        from ._plan import bench_plan
+
+        seeds = _seeds(args.seeds)
+        targets = {"rings": 2.0, "blocks": 3.0}
+        for name in args.tasks.split(","):
+
+            def show(seed, row, name=name):
+                extra = f" check {row['check']}" if "check" in row else ""
+                console.print(
+                    f"  {name} seed {seed}: {row['status']} in {row['wall_s']:.2f} s{extra} {row['reason']}"
+                )
+
+            r = bench_plan(name, seeds, PlanConfig(time_limit=args.time_limit), args.check, show)
+            target = f" (target {targets[name]:g} s)" if name in targets else ""
+            console.print(
+                f"plan {name}: {r['solved']}/{len(seeds)} solved, median {r['median_s']:.2f} s{target}, "
+                f"p90 {r['p90_s']:.2f} s"
+            )
+            for label, per in (("step 1", r["first_median"]), ("later steps", r["later_median"])):
+                console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))
     return 0
+
+
+def _seeds(text: str) -> list[int]:
+    from ..errors import DualasmError
+
+    try:
+        if "-" in text:
+            lo, hi = (int(v) for v in text.split("-"))
+            return list(range(lo, hi + 1))
+        return [int(v) for v in text.split(",")]
+    except ValueError:
+        raise DualasmError(f"--seeds {text!r}: expected a range like 0-9 or a list like 0,3,5") from None

@@ -51,7 +51,8 @@ class ExactChecker:
     """Collision queries with coal, over the same link pairs as the fast checker.
 
     With ``surfaces=True`` the parts are their meshes (coal BVH) rather than their convex
-    pieces: exact for imported parts, whose pieces only approximate them."""
+    pieces: exact for imported parts, whose pieces only approximate them. ``opening``: jaw
+    openings [m] per arm (default: the config's)."""
 
     def __init__(
         self,
@@ -61,8 +62,9 @@ class ExactChecker:
         attached: Sequence[Attachment] = (),
         *,
         surfaces: bool = False,
+        opening: dict[str, float] | None = None,
     ):
-        self.robot = robot
+        self.robot, self.opening = robot, dict(opening or {})
         self.shapes = [
             (robot.tree.link_index(s.link), s.T_link_shape, _coal_shape(s))
             for s in link_shapes(robot.config.urdf)
@@ -89,7 +91,7 @@ class ExactChecker:
 
     def collision_free(self, q: Array) -> np.ndarray:
         """``(n,) bool`` by coal, one configuration at a time."""
-        Ts = self.robot.fk(q)
+        Ts = self.robot.fk(q, self.opening)
         return np.array([self.first_contact(T) is None for T in Ts])
 
     def first_contact(
@@ -134,14 +136,17 @@ class ExactChecker:
         return None
 
 
-def exact_hands_free(gripper, T_world_tcp: Array, width: Array, pieces) -> np.ndarray:
+def exact_hands_free(
+    gripper, T_world_tcp: Array, width: Array, pieces, open_margin: float | None = None
+) -> np.ndarray:
     """The reference of ``hands_free``: the gripper's three boxes against convex pieces, with
     coal, one hand pose at a time -> ``(n,) bool``."""
-    from ._hand import gripper_boxes
+    from ._hand import OPEN_MARGIN, gripper_boxes
 
     convex = [_convex(p) for p in pieces]
     identity = coal.Transform3s()
-    boxes = gripper_boxes(gripper, np.broadcast_to(width, len(T_world_tcp)))
+    margin = OPEN_MARGIN if open_margin is None else open_margin
+    boxes = gripper_boxes(gripper, np.broadcast_to(width, len(T_world_tcp)), margin)
     free = np.ones(len(T_world_tcp), dtype=bool)
     request, result = coal.CollisionRequest(), coal.CollisionResult()
     for i, T in enumerate(T_world_tcp):

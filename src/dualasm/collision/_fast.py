@@ -9,7 +9,7 @@ bounding-sphere broad phase per link."""
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numba
 import numpy as np
@@ -57,10 +57,13 @@ class FastChecker:
         attached: Sequence[Attachment] = (),
         margin: float = 0.0,
         skip_links: Sequence[int] = (),
+        opening: Mapping[str, float] | None = None,
     ):
         """``skip_links``: robot links left out of the checks against the world and the carried
         parts, though still checked against the robot's other links (a gripper checked by its
-        own boxes near contact, say)."""
+        own boxes near contact, say). ``opening``: jaw openings [m] per arm (default: the
+        config's, fully open), also given per call."""
+        self.opening = dict(opening or {})
         self.robot, self.model, self.margin = robot, model, float(margin) + CONTACT
         self.skip = {int(k) for k in skip_links}
         n_links = len(robot.links)
@@ -144,11 +147,14 @@ class FastChecker:
         q = np.atleast_2d(q)
         return np.all((q >= self.robot.lower) & (q <= self.robot.upper), axis=1)
 
-    def collision_free(self, q: Array, T_tcp_load: Array | None = None) -> np.ndarray:
+    def collision_free(
+        self, q: Array, T_tcp_load: Array | None = None, opening: Mapping[str, Array] | None = None
+    ) -> np.ndarray:
         """``(n,) bool`` for configurations ``(n, dof)``: no self, world or carried-part collision.
         ``T_tcp_load (n, n_loads, 4, 4)``, when given, holds each carried part differently in
-        each configuration (one grasp pair per configuration, say)."""
-        Ts = self.robot.fk(q)
+        each configuration (one grasp pair per configuration, say); ``opening`` gives jaw
+        openings [m] per arm, a number or one per configuration, over the checker's own."""
+        Ts = self.robot.fk(q, {**self.opening, **(opening or {})})
         if self.loads:
             if T_tcp_load is None:
                 T_flange_load = self._T_flange_load
@@ -193,12 +199,16 @@ class FastChecker:
         )
         return out
 
-    def valid(self, q: Array, T_tcp_load: Array | None = None) -> np.ndarray:
+    def valid(
+        self, q: Array, T_tcp_load: Array | None = None, opening: Mapping[str, Array] | None = None
+    ) -> np.ndarray:
         """``(n,) bool``: within the joint limits and collision free (see :meth:`collision_free`)."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
         ok = self.in_limits(q)
         if ok.any():
-            ok[ok] = self.collision_free(q[ok], None if T_tcp_load is None else np.asarray(T_tcp_load)[ok])
+            loads = None if T_tcp_load is None else np.asarray(T_tcp_load)[ok]
+            widths = {side: np.broadcast_to(w, len(q))[ok] for side, w in (opening or {}).items()}
+            ok[ok] = self.collision_free(q[ok], loads, widths)
         return ok
 
     def edge_valid(self, qa: Array, qb: Array, resolution: float = 0.02) -> bool:

@@ -43,6 +43,7 @@ class ConvexSet:
     """Convex pieces in one frame, packed for the kernels."""
 
     def __init__(self, pieces: Sequence[trimesh.Trimesh]):
+        self.pieces = list(pieces)
         planes = [halfspaces(p) for p in pieces]
         verts = [np.asarray(p.vertices, dtype=float) for p in pieces]
         self.planes = np.concatenate(planes) if planes else np.zeros((0, 4))

@@ -5,8 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..collision import FastChecker, hands_free
-from ..collision._hand import OPEN_MARGIN
+from ..collision import FastChecker, exact_hands_free, hands_free
 from ..geometry._se3 import Array
 from ..gravity import HeldGravity
 
@@ -24,9 +23,11 @@ class ArmCheck:
         gravity: HeldGravity | None = None,
         hand: tuple | None = None,
     ):
-        """``hand = (gripper, ConvexSet)``: also check the moving hand's palm and open fingers,
-        as boxes, against those convex pieces (world frame); for motions near contact, where
-        the hand's links are left out of ``checker`` (its spheres are too coarse there)."""
+        """``hand = (gripper, ConvexSet, opening)``: also check the moving hand's palm and
+        fingers, as boxes with the jaws ``opening`` [m] apart, against those convex pieces
+        (world frame); for motions near contact, where the hand's links are left out of
+        ``checker`` (its spheres are too coarse there). What the boxes' separating axes call
+        colliding is asked of coal again: near contact they miss edge-edge separations."""
         self.checker, self.gravity, self.hand, self.side = checker, gravity, hand, side
         robot = checker.robot
         self.columns = robot.arm_columns[side]
@@ -52,9 +53,11 @@ class ArmCheck:
             codes[todo[bad]] = 2
             todo = todo[~bad]
         if self.hand is not None and len(todo):
-            gripper, pieces = self.hand
+            gripper, pieces, opening = self.hand
             T = self.checker.robot.tcp(self.full(qa[todo]), self.side)
-            free = hands_free(gripper, T, np.full(len(T), gripper.stroke - 2 * OPEN_MARGIN), pieces)[0]
+            free = hands_free(gripper, T, np.full(len(T), opening), pieces, open_margin=0.0)[0]
+            if not free.all():  # separating axes miss some edge-edge cases near contact: ask coal
+                free[~free] = exact_hands_free(gripper, T[~free], opening, pieces.pieces, open_margin=0.0)
             codes[todo[~free]] = 2
         return codes
 

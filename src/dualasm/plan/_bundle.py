@@ -35,6 +35,8 @@ class BundleSegment:
     attached: dict[str, dict[str, Array]] = field(repr=False)
     """Per arm: part name -> ``T_tcp_part``."""
     gravity: dict | None = None
+    opening: dict[str, float] = field(default_factory=dict)
+    """Per arm, the jaw opening [m] (``gripper`` in plan.json; absent: the robot config's)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,6 +132,7 @@ def plan_json(plan: Plan, urdf: str = "robot/robot.urdf", config: str = "robot/r
                 "q": ts.q.tolist(),
                 "attached": attached,
                 "gravity": s.gravity,
+                "gripper": {side: s.opening[side] for side in ARMS if side in s.opening},
             }
         )
     return {
@@ -192,6 +195,7 @@ def read_bundle(folder: str | Path) -> Bundle:
                 for side in ARMS
             },
             s.get("gravity"),
+            dict(s.get("gripper") or {}),
         )
         for s in data["segments"]
     ]

@@ -108,7 +108,7 @@ def check_bundle(
         if np.any(np.diff(times) < 0):
             find("time", where, "t decreases")
         # where every part is: carried parts by forward kinematics, the others where they were left
-        Ts = robot.fk(q)
+        Ts = robot.fk(q, seg.opening)
         carried = {}
         for side in ARMS:
             T_tcp = Ts[:, robot.flange_index[side]] @ robot.arm(side).T_flange_tcp
@@ -163,7 +163,7 @@ def _check_collisions(bundle, seg, model, world, steps, find, count) -> None:
     ]
     exact = ExactChecker(robot, model, obstacles, loads, surfaces=True)
     allow = _allowed(seg, steps, task)
-    Ts = robot.fk(seg.q)
+    Ts = robot.fk(seg.q, seg.opening)
     count("collision", len(seg.q))
     for i, T in enumerate(Ts):
         hit = exact.first_contact(T, allow)

@@ -130,6 +130,14 @@ SCHEMA = {
                         "required": ["left", "right"],
                         "properties": {"left": _hand, "right": _hand},
                     },
+                    "gripper": {
+                        "type": "object",
+                        "properties": {
+                            "left": {"type": "number", "minimum": 0},
+                            "right": {"type": "number", "minimum": 0},
+                        },
+                        "additionalProperties": False,
+                    },
                     "gravity": {
                         "oneOf": [
                             {"type": "null"},

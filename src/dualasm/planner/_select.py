@@ -15,6 +15,7 @@ import numpy as np
 
 from ..collision import Attachment, FastChecker, Obstacle, SphereModel
 from ..collision._fast import gripper_links
+from ..collision._hand import OPEN_MARGIN
 from ..geometry._se3 import Array, invert
 from ..robot import IkConfig, Robot, solve_ik
 from ..space import GASpace
@@ -22,6 +23,8 @@ from ..task import Task
 
 #: IK while screening candidates: a few restarts, since most candidates are tried only once.
 SCREEN_IK = IkConfig(restarts=4)
+#: Clearance kept at the insertion configuration while choosing it [m].
+INSERT_MARGIN = 0.003
 #: The stand-off before a grasp: back along the approach and up [m].
 APPROACH = 0.05
 RISE = 0.03
@@ -178,7 +181,11 @@ def select_step(
     fetching = FastChecker(robot, model, table + on_table, held_loads)
     # at the insertion the added part touches its mate and the gripper is near it (both checked
     # as boxes in the G-A space): there the arms are checked against each other and the rest
-    inserting = FastChecker(robot, model, table, held_loads, skip_links=sorted(gripper_links(robot, adder)))
+    # (with a margin: the insertion ends where the holder really holds the part, within the
+    # IK tolerance of this configuration)
+    inserting = FastChecker(
+        robot, model, table, held_loads, margin=INSERT_MARGIN, skip_links=sorted(gripper_links(robot, adder))
+    )
     T_asm_add = task.T_asm_part(step.part)
     offset = np.eye(4)
     offset[:3, 3] = step.removal * step.insert_distance  # pre-insertion, in the assembly frame
@@ -206,7 +213,7 @@ def select_step(
             T_held = np.stack(
                 [invert(G1.T_part_tcp[hold_idx[h_ok]]) @ task.T_asm_part(n) for n in placed], axis=1
             )
-            h_ok = h_ok[alone.valid(hold.q[h_ok], T_held)]
+            h_ok = h_ok[alone.valid(hold.q[h_ok], T_held, {holding_arm: G1.width[hold_idx[h_ok]]})]
             seconds["cd"] += time.perf_counter() - t
         a_ok = np.flatnonzero(
             ins.success & pre.success & (np.abs(pre.q - ins.q).max(axis=1) < 0.5)
@@ -236,12 +243,14 @@ def select_step(
         )
 
         checks = (both, fetching, inserting)
+        widths = (G1.width[g1], G2.width[g2])
         if order == 2:  # every feasible pair at once
-            ok = _pairs_ok(np.arange(len(i)), (q, q_off, q_ins), T_load, checks, counts)
+            ok = _pairs_ok(np.arange(len(i)), (q, q_off, q_ins), T_load, widths, checks, counts, holding_arm)
         else:  # a holding grasp at a time, against every assembling grasp
             ok = np.zeros(0, dtype=np.int64)
             for h in np.unique(i):
-                ok = _pairs_ok(np.flatnonzero(i == h), (q, q_off, q_ins), T_load, checks, counts)
+                rows = np.flatnonzero(i == h)
+                ok = _pairs_ok(rows, (q, q_off, q_ins), T_load, widths, checks, counts, holding_arm)
                 if len(ok):
                     break
         seconds["cd"] += time.perf_counter() - t
@@ -304,14 +313,20 @@ def _rank_holds(
     return np.lexsort((-poses, -steps))
 
 
-def _pairs_ok(rows: np.ndarray, qs: tuple, T_load: Array, checks: tuple, counts: dict) -> np.ndarray:
-    """The rows (pairs) valid at the pre-insertion (both arms carrying), with the other arm at
-    its stand-off, and at the insertion."""
-    (q, q_off, q_ins), (both, fetching, inserting) = qs, checks
+def _pairs_ok(
+    rows: np.ndarray, qs: tuple, T_load: Array, widths: tuple, checks: tuple, counts: dict, holder: str
+) -> np.ndarray:
+    """The rows (pairs) valid at the pre-insertion (both arms carrying, the jaws at the grasps'
+    widths), with the other arm at its stand-off (jaws open by the approach margin), and at
+    the insertion."""
+    (q, q_off, q_ins), (w_hold, w_add), (both, fetching, inserting) = qs, widths, checks
+    adder = _other(holder)
     counts["pairs_tried"] += len(rows)
-    ok = both.valid(q[rows], T_load[rows])
-    ok[ok] = fetching.valid(q_off[rows[ok]], T_load[rows[ok], :-1])
-    ok[ok] = inserting.valid(q_ins[rows[ok]], T_load[rows[ok], :-1])
+    ok = both.valid(q[rows], T_load[rows], {holder: w_hold[rows], adder: w_add[rows]})
+    r = rows[ok]
+    ok[ok] = fetching.valid(q_off[r], T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN})
+    r = rows[ok]
+    ok[ok] = inserting.valid(q_ins[r], T_load[r, :-1], {holder: w_hold[r], adder: w_add[r]})
     return rows[ok]
 
 
@@ -353,8 +368,10 @@ def pick_configs(
         Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts if p.name != name
     ]
     ok = pre.success.copy()
-    if ok.any():
-        ok[ok] = FastChecker(robot, model, scene).valid(pre.q[ok])
+    if ok.any():  # the jaws open by the approach margin
+        ok[ok] = FastChecker(robot, model, scene).valid(
+            pre.q[ok], None, {arm: grasps.width[idx[ok]] + 2 * OPEN_MARGIN}
+        )
     if ok.any():  # at the grasp the arm (but the gripper, checked as boxes) clears everything too
         grasped = Obstacle.part(task.part(name).part, T_part)
         reach = FastChecker(robot, model, [*scene, grasped], skip_links=sorted(gripper_links(robot, arm)))

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, SphereModel
 from ..collision._fast import gripper_links
+from ..collision._hand import OPEN_MARGIN
 from ..geometry._se3 import Array, invert
 from ..gravity import HeldGravity
 from ..motion import ArmCheck, RrtConfig, linear_move, ompl_plan, rrt_connect, shortcut
@@ -35,6 +36,8 @@ class Segment:
     attached: dict = field(repr=False)
     """Per arm: part name -> ``T_tcp_part``, as the segment starts (and stays)."""
     gravity: dict | None = None
+    opening: dict = field(default_factory=dict)
+    """Per arm, the jaw opening [m] through the segment."""
 
 
 class PlanFailure(Exception):
@@ -65,6 +68,7 @@ class Sequencer:
         self.planner, self.deadline = planner, deadline
         self.q = robot.home.copy()
         self.attached: dict[str, dict[str, Array]] = {"left": {}, "right": {}}
+        self.opening = {side: robot.arm(side).gripper.stroke for side in ("left", "right")}
         h = robot.config.table.height
         self.on_table = {p.name: task.T_world_start(p.name, h) for p in task.parts}
         self.segments: list[Segment] = []
@@ -90,11 +94,13 @@ class Sequencer:
             for n, T in parts.items()
             if n not in skip_loads
         ]
-        return FastChecker(self.robot, self.model, obstacles, loads, skip_links=skip_links)
+        return FastChecker(
+            self.robot, self.model, obstacles, loads, skip_links=skip_links, opening=self.opening
+        )
 
     def _record(self, name: str, step: int, kind: str, path: Array, gravity: dict | None = None) -> None:
         attached = {s: {n: T.copy() for n, T in parts.items()} for s, parts in self.attached.items()}
-        self.segments.append(Segment(name, step, kind, path, attached, gravity))
+        self.segments.append(Segment(name, step, kind, path, attached, gravity, dict(self.opening)))
         self.q = path[-1].copy()
 
     # -- motions ---------------------------------------------------------------------------
@@ -175,7 +181,7 @@ class Sequencer:
         the rest of the robot against everything."""
         t = time.perf_counter()
         checker = self._checker(skip_loads, tuple(sorted(gripper_links(self.robot, arm))))
-        hand = (self.robot.arm(arm).gripper, self._hand_scene(arm, skip_loads))
+        hand = (self.robot.arm(arm).gripper, self._hand_scene(arm, skip_loads), self.opening[arm])
         check = ArmCheck(checker, arm, self.q, hand=hand)
         r = linear_move(self.robot, arm, self.q, T_goal, rng=self.rng, check=check, precise_end=precise)
         self._spent(step, "linear", t)
@@ -191,29 +197,35 @@ class Sequencer:
         return self.robot.tcp(self.q, arm)[0]
 
     # -- a hand sets a part down on another face -------------------------------------------------
-    def regrasp(self, hop: Hop, T_part_tcp: Array) -> None:
+    def regrasp(self, hop: Hop, T_part_tcp: Array, width: float) -> None:
         """Pick the part (transit, approach, grasp, lift), carry it above its new pose, set it
         down (``regrasp``), release and back off along the approach (steps numbered 0)."""
-        self.fetch(hop.arm, hop.part, T_part_tcp, hop.q_pre_pick, 0)
+        self.fetch(hop.arm, hop.part, T_part_tcp, width, hop.q_pre_pick, 0)
         self.transit(hop.arm, hop.q_above, 0, "transfer")
         T_down = self.tcp(hop.arm)
         T_down[2, 3] -= LIFT
         self.line(hop.arm, T_down, 0, "regrasp", skip_loads=(hop.part,))  # it meets the table
         self.still(hop.arm, 0, "release")
         self.on_table[hop.part] = self.tcp(hop.arm) @ self.attached[hop.arm].pop(hop.part)
+        self.opening[hop.arm] = width + 2 * OPEN_MARGIN
         T_back = self.tcp(hop.arm)
         T_back[:3, 3] -= T_back[:3, 0] * APPROACH
         T_back[2, 3] += RISE
         self.line(hop.arm, T_back, 0, "retreat")
 
     # -- a hand fetches a part ---------------------------------------------------------------
-    def fetch(self, arm: str, name: str, T_part_tcp: Array, q_standoff: Array, step: int) -> None:
-        """Transit to the stand-off, approach, grasp, lift."""
+    def fetch(
+        self, arm: str, name: str, T_part_tcp: Array, width: float, q_standoff: Array, step: int
+    ) -> None:
+        """Transit to the stand-off, approach (jaws ``OPEN_MARGIN`` off the part's ``width``
+        [m] on each side), grasp (the jaws close between this segment and the next), lift."""
         T_grasp = self.on_table[name] @ T_part_tcp
+        self.opening[arm] = width + 2 * OPEN_MARGIN
         self.transit(arm, q_standoff, step, "transit")
         self.line(arm, T_grasp, step, "approach")
         self.still(arm, step, "grasp")
         self.attached[arm][name] = invert(self.tcp(arm)) @ self.on_table.pop(name)  # no jump
+        self.opening[arm] = width
         T_lift = self.tcp(arm)
         T_lift[2, 3] += LIFT
         self.line(arm, T_lift, step, "lift", skip_loads=(name,))
@@ -243,14 +255,15 @@ def build_segments(
     (regrasps) come first."""
     seq = Sequencer(task, robot, model, rng, rrt, planner=planner, deadline=deadline)
     for hop in hops:
-        seq.regrasp(hop, grasps[hop.part].T_part_tcp[hop.grasp])
+        seq.regrasp(hop, grasps[hop.part].T_part_tcp[hop.grasp], float(grasps[hop.part].width[hop.grasp]))
     base = task.base.name
     holder = choices[0].holding_arm
     adder = "right" if holder == "left" else "left"
     for c in choices:
         step = task.steps[c.step - 1]
         if c.step == 1:
-            seq.fetch(holder, base, grasps[base].T_part_tcp[c.hold_grasp], c.q_pre_hold, 1)
+            g = grasps[base]
+            seq.fetch(holder, base, g.T_part_tcp[c.hold_grasp], float(g.width[c.hold_grasp]), c.q_pre_hold, 1)
             seq.transit(holder, c.q_assembly, 1, "transfer")
         else:
             placed = task.steps[: c.step - 1]
@@ -263,7 +276,10 @@ def build_segments(
                 q_base=seq.q,
             )
             seq.transit(holder, c.q_assembly, c.step, "transfer", gravity=held if gravity else None)
-        seq.fetch(adder, step.part, grasps[step.part].T_part_tcp[c.add_grasp], c.q_pre_add, c.step)
+        g = grasps[step.part]
+        seq.fetch(
+            adder, step.part, g.T_part_tcp[c.add_grasp], float(g.width[c.add_grasp]), c.q_pre_add, c.step
+        )
         seq.transit(adder, c.q_assembly, c.step, "transfer")
         # the part seated at its assembled pose on the sub-assembly as the holding hand holds it
         T_seat = seq.tcp(holder) @ seq.attached[holder][base] @ task.T_asm_part(step.part)
@@ -272,6 +288,7 @@ def build_segments(
         seq.still(adder, c.step, "release")
         T_world_part = seq.tcp(adder) @ seq.attached[adder].pop(step.part)
         seq.attached[holder][step.part] = invert(seq.tcp(holder)) @ T_world_part
+        seq.opening[adder] = float(g.width[c.add_grasp]) + 2 * OPEN_MARGIN
         T_back = seq.tcp(adder)
         T_back[:3, 3] += c.T_world_asm[:3, :3] @ step.removal * step.insert_distance
         seq.line(adder, T_back, c.step, "retreat", skip_loads=(step.part,))

@@ -3,6 +3,7 @@ planned joint vector (waist joints, then the left arm, then the right arm)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -93,8 +94,10 @@ class Robot:
     def arm(self, side: str) -> ArmConfig:
         return self.config.arms[side]
 
-    def full_q(self, q: Array) -> Array:
-        """Planned joint vectors ``(n, dof)`` -> the URDF's full joint vectors."""
+    def full_q(self, q: Array, opening: Mapping[str, float] | None = None) -> Array:
+        """Planned joint vectors ``(n, dof)`` -> the URDF's full joint vectors; ``opening`` sets
+        a gripper's jaw opening [m] (each of its joints at half of it) where the URDF models
+        the jaws, instead of the config's fixed values."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
         if q.shape[-1] != self.dof:
             raise DualasmError(
@@ -102,11 +105,15 @@ class Robot:
             )
         full = np.tile(self.full_default, (q.shape[0], 1))
         full[:, self.to_full] = q
+        for side, width in (opening or {}).items():
+            for j in self.arm(side).gripper.joints:
+                full[:, self.tree.joint_index(j)] = width / 2
         return full
 
-    def fk(self, q: Array) -> Array:
-        """World poses of every link ``(n, n_links, 4, 4)`` for planned configurations ``q (n, dof)``."""
-        return self.tree.fk(self.full_q(q))
+    def fk(self, q: Array, opening: Mapping[str, float] | None = None) -> Array:
+        """World poses of every link ``(n, n_links, 4, 4)`` for planned configurations ``q (n, dof)``
+        (jaws as ``opening`` says, see :meth:`full_q`)."""
+        return self.tree.fk(self.full_q(q, opening))
 
     def tcp(self, q: Array, side: str) -> Array:
         """World poses of one arm's tool-centre point ``(n, 4, 4)``."""

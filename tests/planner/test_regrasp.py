@@ -1,0 +1,49 @@
+import numpy as np
+
+from dualasm.collision import SphereModel
+from dualasm.planner import plan_task
+from dualasm.planner._regrasp import plan_regrasps
+from dualasm.space import GASpace
+from dualasm.task import load_task
+
+
+def test_a_part_on_its_head_is_turned_over_first(nextage):
+    task = load_task("regrasp")
+    ga = GASpace.build(task, nextage.arm("left").gripper)
+    model = SphereModel.for_robot(nextage)
+    planned, hops, stuck = plan_regrasps(task, nextage, ga, model, np.random.default_rng(0), 0.05)
+    assert [h.part for h in hops] == ["bolt"] and not stuck
+    # the bolt ends on another face: its head (the part frame's -z side) no longer down
+    T0, T1 = hops[0].T_from, hops[-1].T_to
+    assert T0[2, 2] > 0.99 and T1[2, 2] < 0.0
+    assert np.allclose(planned.part("bolt").T_table_start[:3, :3], T1[:3, :3])
+    # the other parts need no regrasp and keep their start poses
+    for name in ("block", "washer"):
+        assert np.array_equal(planned.part(name).T_table_start, task.part(name).T_table_start)
+
+
+def test_regrasp_task_is_planned_with_the_regrasp_first(nextage):
+    plan = plan_task(load_task("regrasp"), nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    kinds = [s.segment.kind for s in plan.segments]
+    first_step = next(i for i, s in enumerate(plan.segments) if s.segment.step == 1)
+    assert "regrasp" in kinds[:first_step] and all(s.segment.step == 0 for s in plan.segments[:first_step])
+    assert plan.stats["counts"]["regrasps"] == ["bolt"]
+
+
+def test_without_the_regrasp_the_bolt_cannot_be_taken(nextage):
+    # the same task, but the bolt starts the right way up: no regrasp
+    from dataclasses import replace
+
+    task = load_task("regrasp")
+    up = task.part("bolt").T_table_start.copy()
+    flip = np.diag([1.0, -1.0, -1.0])
+    up[:3, :3] = flip
+    up[2, 3] = 0.066  # standing on its shank tip, head up
+    parts = tuple(replace(p, T_table_start=up) if p.name == "bolt" else p for p in task.parts)
+    task = replace(task, parts=parts)
+    ga = GASpace.build(task, nextage.arm("left").gripper)
+    _, hops, _ = plan_regrasps(
+        task, nextage, ga, SphereModel.for_robot(nextage), np.random.default_rng(0), 0.05
+    )
+    assert hops == []
