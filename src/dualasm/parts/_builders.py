@@ -32,6 +32,21 @@ def plate(size: Sequence[float] = (0.08, 0.07, 0.012)) -> Built:
     return block(size)
 
 
+def tray(
+    size: Sequence[float] = (0.16, 0.07, 0.012),
+    handle: Sequence[float] = (0.015, 0.05, 0.05),
+) -> Built:
+    """A plate of ``size`` (x, y, thickness) [m] with an upright handle of ``handle`` (x, y,
+    height above the plate's bottom) [m] against its -x end, for a hand to hold it by."""
+    sx, sy, sz = size
+    hx, hy, hz = handle
+    pieces = [
+        box([-sx / 2, -sy / 2, 0.0], [sx / 2, sy / 2, sz]),
+        box([-sx / 2 - hx, -hy / 2, 0.0], [-sx / 2, hy / 2, hz]),
+    ]
+    return union(pieces), pieces
+
+
 def peg(size: Sequence[float] = (0.02, 0.02, 0.06)) -> Built:
     """A square peg of ``size`` (x, y, length) [m]."""
     return block(size)
@@ -185,7 +200,8 @@ def bolt(
 
 
 BUILDERS: dict[str, Callable[..., Built]] = {
-    f.__name__: f for f in (block, plate, peg, slot, ring, bearing, wheel, branched_base, shaft, axle, bolt)
+    f.__name__: f
+    for f in (block, plate, tray, peg, slot, ring, bearing, wheel, branched_base, shaft, axle, bolt)
 }
 
 

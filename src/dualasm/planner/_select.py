@@ -12,8 +12,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import trimesh
 
-from ..collision import Attachment, FastChecker, Obstacle, SphereModel
+from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, SphereModel, gripper_boxes, hands_free
 from ..collision._fast import gripper_links
 from ..collision._hand import OPEN_MARGIN
 from ..geometry._se3 import Array, invert
@@ -127,6 +128,11 @@ def select_step(
     add_ok[[g for arm, kk, g in exclude.add if arm == holding_arm and kk == k]] = False
     seconds["cd"] += time.perf_counter() - t
     G1, G2 = ga.grasps[base].with_flips(), ga.grasps[step.part].with_flips()
+    if k > 1:  # the other hand must clear the holding hand where it sets its part
+        gripper = robot.arm(adder).gripper
+        add_ok &= clear_of_hold(
+            gripper, task, step.part, G2, add_ok, G1.T_part_tcp[hold_grasp], G1.width[hold_grasp]
+        )
     counts = {
         "hold_grasps": int(hold_ok.sum()),
         "add_grasps": int(add_ok.sum()),
@@ -143,15 +149,20 @@ def select_step(
         task, robot, model, adder, step.part, np.flatnonzero(add_ok), G2, rng
     )
     hold_idx = rng.permutation(np.flatnonzero(hold_ok))  # seeded: backtracking sees varied grasps
+    tiers = None
     q_pick_hold = q_pre_hold = np.zeros((len(hold_idx), robot.dof))
     if k == 1:
         hold_idx, q_pick_hold, q_pre_hold = pick_configs(
             task, robot, model, holding_arm, base, hold_idx, G1, rng
         )
         if len(task.steps) > 1 and len(hold_idx):
-            rank = _rank_holds(task, robot, ga, holding_arm, hold_idx, G1, rng, gravity)
+            rank, score = _rank_holds(task, robot, ga, model, holding_arm, hold_idx, G1, rng, gravity)
             hold_idx, q_pick_hold, q_pre_hold = hold_idx[rank], q_pick_hold[rank], q_pre_hold[rank]
+            best = np.flatnonzero(score[rank] == score.max())
+            if len(best) < len(hold_idx):  # the best holding grasps at every pose first
+                tiers = [best, np.arange(len(hold_idx))]
     seconds["ik"] += time.perf_counter() - t
+    tiers = tiers or [np.arange(len(hold_idx))]
     if not len(add_idx) or not len(hold_idx):
         return _fail("no grasp reachable at the start poses", k, holding_arm, counts, seconds, t0)
 
@@ -190,13 +201,14 @@ def select_step(
     offset = np.eye(4)
     offset[:3, 3] = step.removal * step.insert_distance  # pre-insertion, in the assembly frame
     bad_pairs = {(pp, g1, g2) for arm, kk, pp, g1, g2 in exclude.pairs if arm == holding_arm and kk == k}
-    for p in poses:
+    for tier, p in ((tier, p) for tier in tiers for p in poses):
+        hidx = hold_idx[tier]
         if time.perf_counter() > deadline:
             return _fail("out of time choosing the assembly pose", k, holding_arm, counts, seconds, t0)
         counts["poses_tried"] += 1
         T_asm = ga.assembly.T_world_asm[p]
         t = time.perf_counter()
-        hold = solve_ik(robot, holding_arm, T_asm @ G1.T_part_tcp[hold_idx], rng=rng, config=SCREEN_IK)
+        hold = solve_ik(robot, holding_arm, T_asm @ G1.T_part_tcp[hidx], rng=rng, config=SCREEN_IK)
         ins = solve_ik(robot, adder, T_asm @ T_asm_add @ G2.T_part_tcp[add_idx], rng=rng, config=SCREEN_IK)
         pre = solve_ik(
             robot,
@@ -211,9 +223,9 @@ def select_step(
         if len(h_ok):  # the holding arm gets there first, the other arm still at home
             t = time.perf_counter()
             T_held = np.stack(
-                [invert(G1.T_part_tcp[hold_idx[h_ok]]) @ task.T_asm_part(n) for n in placed], axis=1
+                [invert(G1.T_part_tcp[hidx[h_ok]]) @ task.T_asm_part(n) for n in placed], axis=1
             )
-            h_ok = h_ok[alone.valid(hold.q[h_ok], T_held, {holding_arm: G1.width[hold_idx[h_ok]]})]
+            h_ok = h_ok[alone.valid(hold.q[h_ok], T_held, {holding_arm: G1.width[hidx[h_ok]]})]
             seconds["cd"] += time.perf_counter() - t
         a_ok = np.flatnonzero(
             ins.success & pre.success & (np.abs(pre.q - ins.q).max(axis=1) < 0.5)
@@ -226,11 +238,10 @@ def select_step(
         i, j = (a.ravel() for a in np.meshgrid(h_ok, a_ok, indexing="ij"))
         if bad_pairs:
             keep = [
-                (int(p), int(a), int(b)) not in bad_pairs
-                for a, b in zip(hold_idx[i], add_idx[j], strict=True)
+                (int(p), int(a), int(b)) not in bad_pairs for a, b in zip(hidx[i], add_idx[j], strict=True)
             ]
             i, j = i[np.array(keep, dtype=bool)], j[np.array(keep, dtype=bool)]
-        g1, g2 = hold_idx[i], add_idx[j]
+        g1, g2 = hidx[i], add_idx[j]
         q = hold.q[i].copy()
         q[:, robot.arm_columns[adder]] = pre.q[j][:, robot.arm_columns[adder]]
         q_ins = q.copy()
@@ -267,11 +278,11 @@ def select_step(
             T_asm,
             int(g1[f]),
             int(g2[f]),
-            q_pick_hold[i[f]] if k == 1 else np.zeros(0),
+            q_pick_hold[tier][i[f]] if k == 1 else np.zeros(0),
             q[f],
             q_ins[f],
             q_pick_add[j[f]],
-            q_pre_hold[i[f]] if k == 1 else np.zeros(0),
+            q_pre_hold[tier][i[f]] if k == 1 else np.zeros(0),
             q_pre_add[j[f]],
             counts,
             seconds,
@@ -289,18 +300,41 @@ def _rank_holds(
     task: Task,
     robot: Robot,
     ga: GASpace,
+    model: SphereModel,
     arm: str,
     idx: np.ndarray,
     grasps,
     rng: np.random.Generator,
     gravity: bool,
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """An order of the holding grasps ``idx``, best first: the holding hand keeps its grasp for
-    every step, so prefer the grasps the arm can take to the most later steps (IK at a seeded
-    sample of each step's allowed poses), then to the most of those poses; a stable sort keeps
-    the seeded order among equals."""
+    every step, so prefer the grasps that leave the other hand a way to every later part
+    (grasps of it it can take from the table, clear of the holding hand in the assembly, see
+    :func:`clear_of_hold`; the larger their share, the better), then the grasps the
+    arm can take to the most later steps (IK at a seeded sample of each step's allowed poses),
+    then to the most of those poses; a stable sort keeps the seeded order among equals.
+    Returns the order and each grasp's room score (the first key)."""
+    names = [p.name for p in task.parts]
+    gripper = robot.arm(arm).gripper
+    open_for = np.zeros(len(idx), dtype=np.int64)
     reach = []
     for k in range(2, len(task.steps) + 1):
+        part = task.steps[k - 1].part
+        h = robot.config.table.height
+        add = np.tile(
+            ga.free_in_assembly(part, names[: names.index(part) + 1]) & ga.free_at_start(part, h), 2
+        )
+        G2 = ga.grasps[part].with_flips()
+        takeable = pick_configs(task, robot, model, _other(arm), part, np.flatnonzero(add), G2, rng)[0]
+        add = np.isin(np.arange(len(add)), takeable)
+        clear = np.array(
+            [
+                clear_of_hold(gripper, task, part, G2, add, grasps.T_part_tcp[g], grasps.width[g]).sum()
+                for g in idx
+            ]
+        )
+        # a step with none clear rules a grasp out; otherwise more room counts, in tenths
+        open_for += np.where(clear > 0, 1 + (10 * clear) // max(1, int(add.sum())), -100)
         poses = ga.assembly.for_step(task, k) if gravity else np.arange(len(ga.assembly))
         if not len(poses):
             return np.arange(len(idx))
@@ -310,7 +344,33 @@ def _rank_holds(
         reach.append(ok.reshape(len(poses), len(idx)).sum(axis=0))
     reach = np.array(reach)
     steps, poses = (reach > 0).sum(axis=0), reach.sum(axis=0)
-    return np.lexsort((-poses, -steps))
+    return np.lexsort((-poses, -steps, -open_for)), open_for
+
+
+def clear_of_hold(
+    gripper, task: Task, part: str, grasps, candidates: np.ndarray, T_asm_hold: Array, width: float
+) -> np.ndarray:
+    """``(g,) bool``: the grasps of ``part`` (at its assembled pose, among ``candidates``) whose
+    hand, open by the approach margin, clears the holding hand (grasp ``T_asm_hold`` of the
+    base, jaws at ``width``), both in the assembly frame."""
+    out = np.zeros(len(grasps), dtype=bool)
+    if not candidates.any():
+        return out
+    boxes = gripper_boxes(gripper, np.array([width]), 0.0)[0]
+    hold = ConvexSet(
+        [trimesh.creation.box(2 * half, T_asm_hold @ _translation(centre)) for centre, half in boxes]
+    )
+    rows = np.flatnonzero(candidates)
+    out[rows] = hands_free(
+        gripper, grasps.T_part_tcp[rows], grasps.width[rows], hold, T_world_frame=task.T_asm_part(part)
+    )[0]
+    return out
+
+
+def _translation(p: Array) -> Array:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
 
 
 def _pairs_ok(
