@@ -16,7 +16,7 @@ from ..robot import Robot
 from ..space import GASpace, SpaceConfig
 from ..task import Task
 from ._regrasp import plan_regrasps
-from ._select import Exclusions, StepChoice, select_all
+from ._select import Exclusions, IkCache, StepChoice, select_all
 from ._sequence import LIFT, PlanFailure, Segment, build_segments
 
 
@@ -102,6 +102,7 @@ def plan_task(
     first["regrasp"] = time.perf_counter() - t
     counts["regrasps"] = [h.part for h in hops]
     exclude = Exclusions()
+    ik = IkCache()  # the same targets come back in later rounds
     choices: list[StepChoice] = []
     seq, reason = None, "no attempt"
     for attempt in range(config.attempts):
@@ -126,6 +127,7 @@ def plan_task(
             gravity=config.gravity,
             deadline=deadline,
             spent=spent,
+            ik=ik,
         )
         if not choices or choices[-1].status != "solved":
             reason = choices[-1].reason if choices else "no step"

@@ -72,6 +72,53 @@ class Exclusions:
         return Exclusions(self.hold | set(hold), self.add | set(add), self.pairs | set(pairs))
 
 
+class _Solved:
+    def __init__(self, success: np.ndarray, q: Array):
+        self.success, self.q = success, q
+
+
+class IkCache:
+    """IK of grasps at assembly poses, kept across the search's backtracks and rounds (the
+    targets do not change): per (arm, key) every grasp solved so far, by grasp index. The
+    screening IK (``SCREEN_IK``) is used."""
+
+    def __init__(self):
+        self._entries: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self.solved = 0
+        """Targets solved (not served from the cache)."""
+
+    def solve(self, robot: Robot, arm: str, key: tuple, idx: np.ndarray, targets, rng, seed=None) -> _Solved:
+        """Success and configurations for grasps ``idx``; ``targets(g)`` gives the TCP poses of
+        grasps ``g`` not solved yet, ``seed(g)`` (optional) their seeds."""
+        entry = self._entries.get((arm, *key))
+        if entry is None:
+            n = int(idx.max()) + 1 if len(idx) else 0
+            entry = (np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), np.zeros((n, robot.dof)))
+        done, ok, q = entry
+        if len(idx) and idx.max() >= len(done):  # grow to the largest index asked for
+            grow = int(idx.max()) + 1 - len(done)
+            done = np.concatenate([done, np.zeros(grow, dtype=bool)])
+            ok = np.concatenate([ok, np.zeros(grow, dtype=bool)])
+            q = np.concatenate([q, np.zeros((grow, robot.dof))])
+        todo = np.unique(idx[~done[idx]])
+        if len(todo):
+            res = solve_ik(
+                robot,
+                arm,
+                targets(todo),
+                rng=rng,
+                seed=None if seed is None else seed(todo),
+                config=SCREEN_IK,
+            )
+            ok[todo], q[todo], done[todo] = res.success, res.q, True
+            self.solved += len(todo)
+        self._entries[(arm, *key)] = (done, ok, q)
+        return _Solved(ok[idx], q[idx])
+
+    def q(self, arm: str, key: tuple, idx: np.ndarray) -> Array:
+        return self._entries[(arm, *key)][2][idx]
+
+
 def _other(side: str) -> str:
     return "right" if side == "left" else "left"
 
@@ -91,6 +138,7 @@ def select_step(
     order: int = 2,
     gravity: bool = True,
     deadline: float = math.inf,
+    ik: IkCache | None = None,
 ) -> StepChoice:
     """Choose pose, grasps and configurations for step ``k`` (1-based) with ``holding_arm``
     holding the base; from step 2 on the holding grasp is given (``hold_grasp``). What
@@ -103,6 +151,7 @@ def select_step(
     differ in the work done. Without ``gravity`` the assembly poses are not filtered by it.
     Past ``deadline`` (``time.perf_counter()``) the search gives up with that reason."""
     exclude = exclude or Exclusions()
+    ik = ik or IkCache()
     t0 = time.perf_counter()
     seconds = {"cd": 0.0, "ik": 0.0}
     step = task.steps[k - 1]
@@ -208,15 +257,21 @@ def select_step(
         counts["poses_tried"] += 1
         T_asm = ga.assembly.T_world_asm[p]
         t = time.perf_counter()
-        hold = solve_ik(robot, holding_arm, T_asm @ G1.T_part_tcp[hidx], rng=rng, config=SCREEN_IK)
-        ins = solve_ik(robot, adder, T_asm @ T_asm_add @ G2.T_part_tcp[add_idx], rng=rng, config=SCREEN_IK)
-        pre = solve_ik(
+        hold = ik.solve(
+            robot, holding_arm, ("hold", base, p), hidx, lambda g, T=T_asm: T @ G1.T_part_tcp[g], rng
+        )
+        key = (step.part, p)
+        ins = ik.solve(
+            robot, adder, ("insert", *key), add_idx, lambda g, T=T_asm: T @ T_asm_add @ G2.T_part_tcp[g], rng
+        )
+        pre = ik.solve(
             robot,
             adder,
-            T_asm @ offset @ T_asm_add @ G2.T_part_tcp[add_idx],
-            rng=rng,
-            seed=ins.q,
-            config=SCREEN_IK,
+            ("pre", *key),
+            add_idx,
+            lambda g, T=T_asm: T @ offset @ T_asm_add @ G2.T_part_tcp[g],
+            rng,
+            seed=lambda g, key=key: ik.q(adder, ("insert", *key), g),
         )
         seconds["ik"] += time.perf_counter() - t
         h_ok = np.flatnonzero(hold.success)
@@ -461,6 +516,7 @@ def select_all(
     gravity: bool = True,
     deadline: float = math.inf,
     spent: Callable[[StepChoice], None] | None = None,
+    ik: IkCache | None = None,
 ) -> list[StepChoice]:
     """Choices for every step: each holding arm in turn; when a later step has no choice, back
     to step 1 with that holding grasp excluded (as is all that ``exclude`` names). Returns the
@@ -470,7 +526,13 @@ def select_all(
     exclude = exclude or Exclusions()
     spent = spent or (lambda _choice: None)
     last: list[StepChoice] = []
-    options = {"max_poses": max_poses, "order": order, "gravity": gravity, "deadline": deadline}
+    options = {
+        "max_poses": max_poses,
+        "order": order,
+        "gravity": gravity,
+        "deadline": deadline,
+        "ik": ik or IkCache(),
+    }
     for arm in arms if task.holding_arm is None else (task.holding_arm,):
         excluded = exclude
         for _ in range(max_backtracks):
