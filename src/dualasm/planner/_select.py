@@ -391,8 +391,8 @@ def _rank_holds(
         # a step with none clear rules a grasp out; otherwise more room counts, in tenths
         open_for += np.where(clear > 0, 1 + (10 * clear) // max(1, int(add.sum())), -100)
         poses = ga.assembly.for_step(task, k) if gravity else np.arange(len(ga.assembly))
-        if not len(poses):
-            return np.arange(len(idx))
+        if not len(poses):  # the step fails anyway, with its own reason
+            return np.arange(len(idx)), np.zeros(len(idx), dtype=np.int64)
         poses = rng.choice(poses, min(RANK_POSES, len(poses)), replace=False)
         T = ga.assembly.T_world_asm[poses][:, None] @ grasps.T_part_tcp[idx][None]
         ok = solve_ik(robot, arm, T.reshape(-1, 4, 4), rng=rng, config=SCREEN_IK).success
