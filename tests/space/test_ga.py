@@ -39,3 +39,12 @@ def test_ga_space_free_grasps(nextage):
     assert alone.all() and np.all(one >= two) and one.sum() > two.sum()
     table = ga.free_of_table("base", ga.assembly.T_world_asm, nextage.config.table.height)
     assert table.shape == (1260, len(ga.grasps["base"]))
+
+
+def test_halton_points_equal_scipys():
+    from scipy.stats import qmc
+
+    from dualasm.space._assembly import halton
+
+    for d in (1, 2, 3):
+        assert np.array_equal(halton(200, d), qmc.Halton(d=d, scramble=False).random(200))

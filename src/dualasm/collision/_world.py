@@ -3,6 +3,7 @@ parts a hand carries."""
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,11 +35,19 @@ class Obstacle:
 
     @classmethod
     def part(cls, part: Part, T_world_part: Array, name: str | None = None) -> Obstacle:
-        return cls(
-            name or part.name,
-            tuple(p.copy().apply_transform(T_world_part) for p in part.pieces),
-            part.mesh.copy().apply_transform(T_world_part),
-        )
+        """``part`` at ``T_world_part``; the planner asks for the same part at the same pose
+        many times, so the last few hundred are kept."""
+        T = np.asarray(T_world_part, dtype=float)
+        key = (id(part), T.tobytes(), name)
+        hit = _RECENT.get(key)
+        if hit is not None and hit[0]() is part:
+            return hit[1]
+        mesh = trimesh.Trimesh(part.mesh.vertices @ T[:3, :3].T + T[:3, 3], part.mesh.faces, process=False)
+        out = cls(name or part.name, tuple(moved(p, T) for p in part.pieces), mesh)
+        if len(_RECENT) >= 512:
+            _RECENT.pop(next(iter(_RECENT)))
+        _RECENT[key] = (weakref.ref(part), out)
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,9 +65,31 @@ class Attachment:
         return self.name or self.part.name
 
 
+#: Recently made part obstacles: (id of the part, pose, name) -> (weak reference to the part, obstacle).
+_RECENT: dict = {}
+
+#: The attribute under which a convex piece keeps its planes (pieces are not changed in place).
+_PLANES = "_dualasm_planes"
+
+
 def halfspaces(piece: trimesh.Trimesh) -> Array:
     """Planes ``(h, 4)`` (unit normal, offset) of a convex piece: inside where n·x <= d."""
+    known = getattr(piece, _PLANES, None)  # found once per piece (and given to moved copies)
+    if known is not None:
+        return known
     normals = np.asarray(piece.face_normals)
     offsets = np.einsum("ij,ij->i", normals, piece.triangles[:, 0])
     planes = np.unique(np.round(np.column_stack([normals, offsets]), 12), axis=0)
+    setattr(piece, _PLANES, planes)
     return planes
+
+
+def moved(piece: trimesh.Trimesh, T: Array) -> trimesh.Trimesh:
+    """``piece`` moved by the rigid transform ``T``: a new mesh (the original is untouched) whose
+    planes come from the original's, not from its faces again."""
+    T = np.asarray(T, dtype=float)
+    out = trimesh.Trimesh(piece.vertices @ T[:3, :3].T + T[:3, 3], piece.faces, process=False)
+    planes = halfspaces(piece)
+    normals = planes[:, :3] @ T[:3, :3].T
+    setattr(out, _PLANES, np.column_stack([normals, planes[:, 3] + normals @ T[:3, 3]]))
+    return out

@@ -55,9 +55,20 @@ def linear_move(
     q_start = np.asarray(q_start, dtype=float)
     poses = cartesian_line(robot.tcp(q_start, side)[0], np.asarray(T_goal, dtype=float), step)
     q = q_start.copy()
-    out = [q_start[chain.columns]]
     final = replace(ik, pos_tol=FINAL_POS_TOL, rot_tol=FINAL_ROT_TOL, max_iter=max(ik.max_iter, 100))
-    for k, T in enumerate(poses[1:], start=1):  # sequential by nature: each waypoint seeds the next
+    out = _batched(robot, side, q_start, poses, rng, ik, chain, max_joint_jump)
+    if out is not None and precise_end:
+        res = solve_ik(
+            robot, side, poses[-1:], rng=rng, seed=_q_with(q_start, chain, out[-1]), config=final, chain=chain
+        )
+        if res.success[0] and np.max(np.abs(res.q[0, chain.columns] - out[-2])) <= max_joint_jump:
+            out[-1] = res.q[0, chain.columns]
+        else:
+            out = None
+    if out is not None:
+        return _checked(np.array(out), check, chain.dof)
+    out = [q_start[chain.columns]]
+    for k, T in enumerate(poses[1:], start=1):  # sequential: each waypoint seeds the next
         config = final if precise_end and k == len(poses) - 1 else ik
         res = solve_ik(robot, side, T[None], rng=rng, seed=q, config=config, chain=chain)
         if not res.success[0]:
@@ -67,13 +78,35 @@ def linear_move(
             return _failed(f"joint jump at waypoint {k} (a singularity or joint limit)", chain.dof)
         q = res.q[0]
         out.append(qa)
-    path = np.array(out)
+    return _checked(np.array(out), check, chain.dof)
+
+
+def _batched(robot, side, q_start, poses, rng, ik, chain, max_joint_jump) -> list | None:
+    """Every waypoint solved in one call, all seeded from the start: the usual case for a short
+    line. ``None`` when a waypoint has no solution or the joints would jump (then the line is
+    solved waypoint by waypoint)."""
+    res = solve_ik(robot, side, poses[1:], rng=rng, seed=q_start, config=replace(ik, restarts=0), chain=chain)
+    if not res.success.all():
+        return None
+    path = np.vstack([q_start[chain.columns][None], res.q[:, chain.columns]])
+    if np.max(np.abs(np.diff(path, axis=0))) > max_joint_jump:
+        return None
+    return list(path)
+
+
+def _q_with(q: Array, chain: ArmChain, qa: Array) -> Array:
+    out = np.array(q, dtype=float)
+    out[chain.columns] = qa
+    return out
+
+
+def _checked(path: Array, check, dof: int) -> PathResult:
     if check is not None:
         codes = check(path)
         bad = np.flatnonzero(codes)
         if len(bad):
             causes = getattr(check, "causes", ("invalid",))
-            return _failed(f"waypoint {int(bad[0])} invalid: {causes[int(codes[bad[0]]) - 1]}", chain.dof)
+            return _failed(f"waypoint {int(bad[0])} invalid: {causes[int(codes[bad[0]]) - 1]}", dof)
     return PathResult("solved", "", path, RrtStats(nodes=len(path)))
 
 

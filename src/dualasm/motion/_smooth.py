@@ -15,17 +15,30 @@ def path_length(path: Array) -> float:
 
 
 def shortcut(
-    path: Array, *, check: Check, rng: np.random.Generator, attempts: int = 100, resolution: float = 0.02
+    path: Array,
+    *,
+    check: Check,
+    rng: np.random.Generator,
+    attempts: int = 100,
+    resolution: float = 0.02,
+    patience: int = 20,
 ) -> Array:
-    """Try ``attempts`` random shortcuts between waypoints of ``path`` ``(k, d)``; every edge of
-    the result is checked state by state at ``resolution`` [rad]."""
+    """Try the straight edge from end to end, then up to ``attempts`` random shortcuts between
+    waypoints of ``path`` ``(k, d)``, stopping after ``patience`` rejected ones in a row; every
+    edge of the result is checked state by state at ``resolution`` [rad]."""
     path = np.asarray(path, dtype=float)
+    if len(path) > 2 and not np.any(check(edge_states(path[0], path[-1], resolution))):
+        return path[[0, -1]]
+    misses = 0
     for _ in range(attempts):
-        if len(path) <= 2:
+        if len(path) <= 2 or misses >= patience:
             break
         i, j = np.sort(rng.choice(len(path), 2, replace=False))
         if j - i < 2:
             continue
         if not np.any(check(edge_states(path[i], path[j], resolution))):
             path = np.vstack([path[: i + 1], path[j:]])
+            misses = 0
+        else:
+            misses += 1
     return path

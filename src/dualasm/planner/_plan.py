@@ -95,12 +95,8 @@ def plan_task(
         "attempts": 0,
     }
     grasps = {n: g.with_flips() for n, g in ga.grasps.items()}
-    say("regrasps through stable placements")
-    t = time.perf_counter()
-    planned, hops, stuck = plan_regrasps(task, robot, ga, model, rng, LIFT)
-    ga = dataclasses.replace(ga, task=planned)
-    first["regrasp"] = time.perf_counter() - t
-    counts["regrasps"] = [h.part for h in hops]
+    planned, hops, stuck, tried = task, [], [], set()
+    counts["regrasps"] = []
     exclude = Exclusions()
     ik = IkCache()  # the same targets come back in later rounds
     choices: list[StepChoice] = []
@@ -129,6 +125,20 @@ def plan_task(
             spent=spent,
             ik=ik,
         )
+        blocked = choices[-1].blocked if choices else None
+        if blocked is not None and blocked not in tried:
+            tried.add(blocked)
+            # no grasp of that part can be taken where it starts: turn it over first, then again
+            say(f"regrasping {blocked} through its stable placements")
+            t = time.perf_counter()
+            planned, found, none = plan_regrasps(planned, robot, ga, model, rng, LIFT, parts=[blocked])
+            ga = dataclasses.replace(ga, task=planned)
+            first["regrasp"] += time.perf_counter() - t
+            hops += found
+            counts["regrasps"] += [h.part for h in found]
+            stuck += none
+            if found:
+                continue
         if not choices or choices[-1].status != "solved":
             reason = choices[-1].reason if choices else "no step"
             if stuck:

@@ -53,15 +53,19 @@ def plan_regrasps(
     model: SphereModel,
     rng: np.random.Generator,
     lift: float,
+    parts: list[str] | None = None,
 ) -> tuple[Task, list[Hop], list[str]]:
-    """For every part that no arm can take at its start pose with a grasp that works in the
-    assembly, hops that bring it to a stable placement where one can. Returns the task with
-    the start poses the hops leave, the hops, and the parts for which none was found."""
+    """For every part (of ``parts``, default all) that no arm can take at its start pose with
+    a grasp that works in the assembly, hops that bring it to a stable placement where one
+    can. Returns the task with the start poses the hops leave, the hops, and the parts for
+    which none was found."""
     h = robot.config.table.height
     names = [p.name for p in task.parts]
     hops: list[Hop] = []
     stuck: list[str] = []
     for k, name in enumerate(names):
+        if parts is not None and name not in parts:
+            continue
         present = names if k == 0 else names[: k + 1]
         in_asm = np.tile(ga.free_in_assembly(name, present), 2)
         T_start = task.T_world_start(name, h)

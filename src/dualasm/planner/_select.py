@@ -56,6 +56,8 @@ class StepChoice:
     q_pre_add: Array = field(default_factory=lambda: np.zeros(0), repr=False)
     counts: dict = field(default_factory=dict)
     seconds: dict = field(default_factory=dict)
+    blocked: str | None = None
+    """The part no grasp could be taken of at its start pose, when that is why it failed."""
 
 
 @dataclass(frozen=True)
@@ -189,7 +191,10 @@ def select_step(
         "pairs_tried": 0,
     }
     if not hold_ok.any() or not add_ok.any():
-        return _fail("no grasp clear of the table and the parts", k, holding_arm, counts, seconds, t0)
+        blocked = base if not hold_ok.any() else step.part
+        return _fail(
+            "no grasp clear of the table and the parts", k, holding_arm, counts, seconds, t0, blocked
+        )
 
     # pick-up, once per grasp (the start poses do not depend on the assembly pose): IK at the
     # grasp and at the stand-off above it, the stand-off clear of the table and the parts
@@ -213,7 +218,8 @@ def select_step(
     seconds["ik"] += time.perf_counter() - t
     tiers = tiers or [np.arange(len(hold_idx))]
     if not len(add_idx) or not len(hold_idx):
-        return _fail("no grasp reachable at the start poses", k, holding_arm, counts, seconds, t0)
+        blocked = base if not len(hold_idx) else step.part
+        return _fail("no grasp reachable at the start poses", k, holding_arm, counts, seconds, t0, blocked)
 
     poses = ga.assembly.for_step(task, k) if gravity else np.arange(len(ga.assembly))
     if max_poses is not None:
@@ -494,10 +500,18 @@ def pick_configs(
     return idx[ok], q_pick[ok], pre.q[ok]
 
 
-def _fail(reason: str, k: int, side: str, counts: dict, seconds: dict, t0: float) -> StepChoice:
+def _fail(
+    reason: str, k: int, side: str, counts: dict, seconds: dict, t0: float, blocked: str | None = None
+) -> StepChoice:
     seconds["total"] = time.perf_counter() - t0
     return StepChoice(
-        "failed", f"step {k} ({side} arm holding): {reason}", k, side, counts=counts, seconds=seconds
+        "failed",
+        f"step {k} ({side} arm holding): {reason}",
+        k,
+        side,
+        counts=counts,
+        seconds=seconds,
+        blocked=blocked,
     )
 
 

@@ -17,6 +17,7 @@ from ..collision._hand import OPEN_MARGIN
 from ..geometry._se3 import Array, invert
 from ..gravity import HeldGravity
 from ..motion import ArmCheck, RrtConfig, linear_move, ompl_plan, rrt_connect, shortcut
+from ..motion._rrt import edge_states
 from ..robot import Robot
 from ..task import Task
 from ._regrasp import Hop
@@ -119,6 +120,17 @@ class Sequencer:
         check = ArmCheck(self._checker(), arm, self.q, gravity)
         cols = self.robot.arm_columns[arm]
         config = replace(self.rrt, time_limit=min(self.rrt.time_limit, remaining))
+        straight = edge_states(self.q[cols], q_goal[cols], self.rrt.resolution)
+        if not np.any(check(straight)):  # the straight joint-space edge first
+            self._spent(step, "rrt", t)
+            self._record(
+                _name(step, arm, kind),
+                step,
+                kind,
+                check.full(np.stack([self.q[cols], q_goal[cols]])),
+                self._gravity_info(gravity),
+            )
+            return
         if self.planner == "dualasm":
             r = rrt_connect(
                 self.q[cols],
@@ -145,14 +157,16 @@ class Sequencer:
             raise self._fail(step, arm, kind, r.reason)
         path = shortcut(r.path, check=check, rng=self.rng, resolution=self.rrt.resolution)
         self._spent(step, "rrt", t)
-        info = None
-        if gravity is not None:
-            info = {
-                "frame_part": self.task.base.name,
-                "removal": gravity.removals.tolist(),
-                "threshold_deg": np.degrees(np.arccos(gravity.cos)).tolist(),
-            }
-        self._record(_name(step, arm, kind), step, kind, check.full(path), info)
+        self._record(_name(step, arm, kind), step, kind, check.full(path), self._gravity_info(gravity))
+
+    def _gravity_info(self, gravity: HeldGravity | None) -> dict | None:
+        if gravity is None:
+            return None
+        return {
+            "frame_part": self.task.base.name,
+            "removal": gravity.removals.tolist(),
+            "threshold_deg": np.degrees(np.arccos(gravity.cos)).tolist(),
+        }
 
     def _hand_scene(self, arm: str, skip_loads: tuple[str, ...]) -> ConvexSet:
         """Everything the moving hand can touch, as convex pieces in the world: the table, the

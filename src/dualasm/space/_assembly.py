@@ -30,13 +30,26 @@ class SpaceConfig:
 
 def positions(config: SpaceConfig) -> Array:
     """``(n, 3)``: the box centre first, then a Halton sequence over the box (deterministic)."""
-    from scipy.stats import qmc
-
     if config.positions < 1:
         raise DualasmError(f"positions: found {config.positions}; expected an integer >= 1")
     c, h = np.asarray(config.center, dtype=float), np.asarray(config.half_extent, dtype=float)
-    rest = qmc.Halton(d=3, scramble=False).random(config.positions)[1:]  # the first point is a corner
+    rest = halton(config.positions, 3)[1:]  # the first point is a corner
     return np.vstack([c, c + (2 * rest - 1) * h])
+
+
+def halton(n: int, d: int) -> Array:
+    """The first ``n`` points ``(n, d)`` of the unscrambled Halton sequence in [0, 1)^d (bases:
+    the first ``d`` primes), starting at the origin as scipy's ``qmc.Halton(scramble=False)``."""
+    primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29][:d]
+    out = np.zeros((n, d))
+    for j, b in enumerate(primes):
+        i = np.arange(n)
+        f = 1.0 / b
+        while np.any(i > 0):
+            out[:, j] += f * (i % b)
+            i //= b
+            f /= b
+    return out
 
 
 @dataclass(frozen=True, eq=False)
