@@ -1,12 +1,14 @@
-"""Plan a built-in task end to end with the library planner (the `dualasm plan` command is still to
-come) and print, per seed, the status, the reason of a failure and the wall time.
+"""Plan a built-in task with the library, write each plan's bundle and re-check it with the exact
+checker (what `dualasm plan` and `dualasm check` do, for several seeds in one process):
 
     python examples/06_full_plan.py rings 0 1 2 3 4
 """
 
 import sys
+import tempfile
 import time
 
+from dualasm.plan import check_bundle, read_bundle, write_bundle
 from dualasm.planner import plan_task
 from dualasm.robot import Robot
 from dualasm.task import load_task
@@ -18,7 +20,11 @@ for seed in seeds:
     t = time.perf_counter()
     plan = plan_task(task, robot, seed=seed)
     wall = time.perf_counter() - t
+    with tempfile.TemporaryDirectory() as folder:
+        write_bundle(plan, folder)
+        report = check_bundle(read_bundle(folder))
     motion = plan.segments[-1].t[-1] if plan.segments else 0.0
     process = ", ".join(f"{k} {v:.2f}" for k, v in plan.stats["process_s"].items())
-    print(f"{task_name} seed {seed}: {plan.status} {plan.reason} in {wall:.2f} s "  # noqa: T201
+    check = "check ok" if report.ok else f"check: {report.findings[0].check} at {report.findings[0].where}"
+    print(f"{task_name} seed {seed}: {plan.status} {plan.reason} in {wall:.2f} s, {check} "  # noqa: T201
           f"({len(plan.segments)} segments, {motion:.1f} s of motion; {process})")

@@ -211,8 +211,12 @@ def select_step(
         )
         if len(task.steps) > 1 and len(hold_idx):
             rank, score = _rank_holds(task, robot, ga, model, holding_arm, hold_idx, G1, rng, gravity)
+            rank = rank[score[rank] >= 0]  # the others leave some later part no way in
             hold_idx, q_pick_hold, q_pre_hold = hold_idx[rank], q_pick_hold[rank], q_pre_hold[rank]
-            best = np.flatnonzero(score[rank] == score.max())
+            if not len(hold_idx):
+                reason = "no holding grasp leaves the other hand a way to every later part"
+                return _fail(reason, k, holding_arm, counts, seconds, t0)
+            best = np.flatnonzero(score[rank] == score[rank].max())
             if len(best) < len(hold_idx):  # the best holding grasps at every pose first
                 tiers = [best, np.arange(len(hold_idx))]
     seconds["ik"] += time.perf_counter() - t
