@@ -210,7 +210,12 @@ def select_step(
             task, robot, model, holding_arm, base, hold_idx, G1, rng
         )
         if len(task.steps) > 1 and len(hold_idx):
-            rank, score = _rank_holds(task, robot, ga, model, holding_arm, hold_idx, G1, rng, gravity)
+            rank, score, blocked = _rank_holds(
+                task, robot, ga, model, holding_arm, hold_idx, G1, rng, gravity
+            )
+            if blocked is not None:
+                reason = f"no grasp of {blocked} that works in the assembly can be taken where it starts"
+                return _fail(reason, k, holding_arm, counts, seconds, t0, blocked)
             rank = rank[score[rank] >= 0]  # the others leave some later part no way in
             hold_idx, q_pick_hold, q_pre_hold = hold_idx[rank], q_pick_hold[rank], q_pre_hold[rank]
             if not len(hold_idx):
@@ -371,14 +376,15 @@ def _rank_holds(
     grasps,
     rng: np.random.Generator,
     gravity: bool,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, str | None]:
     """An order of the holding grasps ``idx``, best first: the holding hand keeps its grasp for
     every step, so prefer the grasps that leave the other hand a way to every later part
     (grasps of it it can take from the table, clear of the holding hand in the assembly, see
     :func:`clear_of_hold`; the larger their share, the better), then the grasps the
     arm can take to the most later steps (IK at a seeded sample of each step's allowed poses),
     then to the most of those poses; a stable sort keeps the seeded order among equals.
-    Returns the order and each grasp's room score (the first key)."""
+    Returns the order, each grasp's room score (the first key), and the first later part the
+    other arm cannot take for the assembly at all, if any (then nothing is ranked)."""
     names = [p.name for p in task.parts]
     gripper = robot.arm(arm).gripper
     open_for = np.zeros(len(idx), dtype=np.int64)
@@ -391,6 +397,8 @@ def _rank_holds(
         )
         G2 = ga.grasps[part].with_flips()
         takeable = pick_configs(task, robot, model, _other(arm), part, np.flatnonzero(add), G2, rng)[0]
+        if not len(takeable):
+            return np.arange(len(idx)), np.zeros(len(idx), dtype=np.int64), part
         add = np.isin(np.arange(len(add)), takeable)
         clear = np.array(
             [
@@ -402,14 +410,14 @@ def _rank_holds(
         open_for += np.where(clear > 0, 1 + (10 * clear) // max(1, int(add.sum())), -100)
         poses = ga.assembly.for_step(task, k) if gravity else np.arange(len(ga.assembly))
         if not len(poses):  # the step fails anyway, with its own reason
-            return np.arange(len(idx)), np.zeros(len(idx), dtype=np.int64)
+            return np.arange(len(idx)), np.zeros(len(idx), dtype=np.int64), None
         poses = rng.choice(poses, min(RANK_POSES, len(poses)), replace=False)
         T = ga.assembly.T_world_asm[poses][:, None] @ grasps.T_part_tcp[idx][None]
         ok = solve_ik(robot, arm, T.reshape(-1, 4, 4), rng=rng, config=SCREEN_IK).success
         reach.append(ok.reshape(len(poses), len(idx)).sum(axis=0))
     reach = np.array(reach)
     steps, poses = (reach > 0).sum(axis=0), reach.sum(axis=0)
-    return np.lexsort((-poses, -steps, -open_for)), open_for
+    return np.lexsort((-poses, -steps, -open_for)), open_for, None
 
 
 def clear_of_hold(
