@@ -176,7 +176,7 @@ def _allowed(seg, steps: dict, task) -> frozenset[frozenset[str]]:
     """The contacts a segment may make: while a part is inserted and released, with every part
     of the sub-assembly; while a part is lifted off or set down on the table (``regrasp``), with the
     table; as a hand lets go and backs off, its fingers with the part it released."""
-    if seg.kind in ("lift", "regrasp"):
+    if seg.kind in ("lift", "regrasp") or (seg.kind == "release" and seg.step == 0):
         return frozenset(frozenset((n, "table")) for side in ARMS for n in seg.attached[side])
     step = steps.get(seg.step)
     if step is None:

@@ -17,6 +17,7 @@ import trimesh
 from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, SphereModel, gripper_boxes, hands_free
 from ..collision._fast import gripper_links
 from ..collision._hand import OPEN_MARGIN
+from ..collision._world import moved
 from ..geometry._se3 import Array, invert
 from ..robot import IkConfig, Robot, solve_ik
 from ..space import GASpace
@@ -170,6 +171,7 @@ def select_step(
     hold_ok = np.tile(ga.free_in_assembly(base, names), 2)
     if k == 1:
         hold_ok &= np.tile(ga.free_at_start(base, h), 2)
+        hold_ok &= clear_of_insertions(ga, task, robot.arm(holding_arm).gripper, ga.grasps[base].with_flips())
         hold_ok[[g for arm, g in exclude.hold if arm == holding_arm]] = False
     else:
         only = np.zeros_like(hold_ok)
@@ -423,9 +425,9 @@ def _rank_holds(
 def clear_of_hold(
     gripper, task: Task, part: str, grasps, candidates: np.ndarray, T_asm_hold: Array, width: float
 ) -> np.ndarray:
-    """``(g,) bool``: the grasps of ``part`` (at its assembled pose, among ``candidates``) whose
-    hand, open by the approach margin, clears the holding hand (grasp ``T_asm_hold`` of the
-    base, jaws at ``width``), both in the assembly frame."""
+    """``(g,) bool``: the grasps of ``part`` (among ``candidates``) whose hand, open by the
+    approach margin, clears the holding hand (grasp ``T_asm_hold`` of the base, jaws at
+    ``width``) all along the part's insertion, in the assembly frame."""
     out = np.zeros(len(grasps), dtype=bool)
     if not candidates.any():
         return out
@@ -434,10 +436,36 @@ def clear_of_hold(
         [trimesh.creation.box(2 * half, T_asm_hold @ _translation(centre)) for centre, half in boxes]
     )
     rows = np.flatnonzero(candidates)
+    along = insertion_poses(task, part)  # all the way in
     out[rows] = hands_free(
-        gripper, grasps.T_part_tcp[rows], grasps.width[rows], hold, T_world_frame=task.T_asm_part(part)
-    )[0]
+        gripper, grasps.T_part_tcp[rows], grasps.width[rows], hold, T_world_frame=along
+    ).all(axis=0)
     return out
+
+
+#: Where along its insertion a part (and the hand carrying it) is checked: fractions of the
+#: insertion distance, from seated (0) to the pre-insertion offset (1).
+ALONG = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+def insertion_poses(task: Task, part: str) -> Array:
+    """``(len(ALONG), 4, 4)``: the part's poses along its insertion, assembly frame."""
+    step = next(s for s in task.steps if s.part == part)
+    T = np.repeat(step.T_asm_part[None], len(ALONG), axis=0)
+    T[:, :3, 3] += np.outer(ALONG, step.removal * step.insert_distance)
+    return T
+
+
+def clear_of_insertions(ga: GASpace, task: Task, gripper, grasps) -> np.ndarray:
+    """``(g,) bool``: holding grasps of the base (with their flipped copies) whose hand clears
+    every later part along its whole insertion (the holding hand keeps its grasp throughout)."""
+    pieces = [
+        moved(piece, T)
+        for s in task.steps
+        for T in insertion_poses(task, s.part)
+        for piece in task.part(s.part).part.pieces
+    ]
+    return hands_free(gripper, grasps.T_part_tcp, grasps.width, ConvexSet(pieces))[0]
 
 
 def _translation(p: Array) -> Array:
