@@ -189,7 +189,7 @@ def plan_task(
         return done("failed", reason, [])
     for step, per in seq.seconds.items():
         for k, v in per.items():
-            (first if step == 1 else rest)[k] += v
+            (first if step <= 1 else rest)[k] += v  # regrasps (step 0) come before step 1
     say("timing the path")
     timed, t_end = [], 0.0
     for s in seq.segments:

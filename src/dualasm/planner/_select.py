@@ -164,6 +164,20 @@ def select_step(
     adder = _other(holding_arm)
     base = task.base.name
 
+    poses = ga.assembly.for_step(task, k) if gravity else np.arange(len(ga.assembly))
+    if max_poses is not None:
+        poses = poses[:max_poses]
+    if not len(poses):
+        return _fail(
+            "no assembly pose keeps the placed parts seated (their gravity thresholds exclude every "
+            f"orientation of the {len(ga.assembly)} poses)",
+            k,
+            holding_arm,
+            {"poses_tried": 0, "pairs_tried": 0},
+            seconds,
+            t0,
+        )
+
     t = time.perf_counter()
     # the holding hand keeps its grasp to the end: it must clear every part of the product;
     # each grasp is also tried turned half a turn about its approach (the same hold for a
@@ -232,19 +246,6 @@ def select_step(
         blocked = base if not len(hold_idx) else step.part
         return _fail("no grasp reachable at the start poses", k, holding_arm, counts, seconds, t0, blocked)
 
-    poses = ga.assembly.for_step(task, k) if gravity else np.arange(len(ga.assembly))
-    if max_poses is not None:
-        poses = poses[:max_poses]
-    if not len(poses):
-        return _fail(
-            "no assembly pose keeps the placed parts seated (their gravity thresholds exclude every "
-            f"orientation of the {len(ga.assembly)} poses)",
-            k,
-            holding_arm,
-            counts,
-            seconds,
-            t0,
-        )
     table = [Obstacle.table(robot.config.table)]
     on_table = [
         Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts if p.name not in placed
