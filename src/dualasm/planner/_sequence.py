@@ -120,44 +120,39 @@ class Sequencer:
         check = ArmCheck(self._checker(), arm, self.q, gravity)
         cols = self.robot.arm_columns[arm]
         config = replace(self.rrt, time_limit=min(self.rrt.time_limit, remaining))
-        straight = edge_states(self.q[cols], q_goal[cols], self.rrt.resolution)
-        if not np.any(check(straight)):  # the straight joint-space edge first
-            self._spent(step, "rrt", t)
-            self._record(
-                _name(step, arm, kind),
-                step,
-                kind,
-                check.full(np.stack([self.q[cols], q_goal[cols]])),
-                self._gravity_info(gravity),
-            )
-            return
+        start, goal = self.q[cols], q_goal[cols]
+        if not np.any(check(edge_states(start, goal, self.rrt.resolution))):
+            path = np.stack([start, goal])  # the straight joint-space edge is free
+        else:
+            path, reason = self._plan(start, goal, check, config, gravity)
+            if path is None:
+                self._spent(step, "rrt", t)
+                raise self._fail(step, arm, kind, reason)
+        self._spent(step, "rrt", t)
+        self._record(_name(step, arm, kind), step, kind, check.full(path), self._gravity_info(gravity))
+
+    def _plan(self, start: Array, goal: Array, check: ArmCheck, config: RrtConfig, gravity) -> tuple:
+        """A smoothed path by the configured planner and ``""``, or ``None`` and the reason."""
         if self.planner == "dualasm":
+            project = gravity.project if gravity is not None else None
             r = rrt_connect(
-                self.q[cols],
-                q_goal[cols],
-                check=check,
-                sample=check.sample,
-                rng=self.rng,
-                config=config,
-                project=gravity.project if gravity is not None else None,
+                start, goal, check=check, sample=check.sample, rng=self.rng, config=config, project=project
             )
         else:
+            seed = int(self.rng.integers(2**31))
             r = ompl_plan(
-                self.q[cols],
-                q_goal[cols],
+                start,
+                goal,
                 check=check,
                 lower=check.lower,
                 upper=check.upper,
-                seed=int(self.rng.integers(2**31)),
+                seed=seed,
                 config=config,
                 planner=self.planner,
             )
         if not r.solved:
-            self._spent(step, "rrt", t)
-            raise self._fail(step, arm, kind, r.reason)
-        path = shortcut(r.path, check=check, rng=self.rng, resolution=self.rrt.resolution)
-        self._spent(step, "rrt", t)
-        self._record(_name(step, arm, kind), step, kind, check.full(path), self._gravity_info(gravity))
+            return None, r.reason
+        return shortcut(r.path, check=check, rng=self.rng, resolution=self.rrt.resolution), ""
 
     def _gravity_info(self, gravity: HeldGravity | None) -> dict | None:
         if gravity is None:
