@@ -76,7 +76,7 @@ def plan_task(
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
     deadline = t0 + config.time_limit
-    first = {"grasps": 0.0, "regrasp": 0.0, "cd": 0.0, "ik": 0.0, "rrt": 0.0, "linear": 0.0}
+    first = {"grasps": 0.0, "regrasp": 0.0, "cd": 0.0, "ik": 0.0, "rrt": 0.0, "smooth": 0.0, "linear": 0.0}
     rest = dict(first)
     say("grasps and assembly poses (G-A space)")
     t = time.perf_counter()

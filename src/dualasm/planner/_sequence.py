@@ -16,7 +16,7 @@ from ..collision._fast import gripper_links
 from ..collision._hand import OPEN_MARGIN
 from ..geometry._se3 import Array, invert
 from ..gravity import HeldGravity
-from ..motion import ArmCheck, RrtConfig, linear_move, ompl_plan, rrt_connect, shortcut
+from ..motion import ArmCheck, PathResult, RrtConfig, linear_move, ompl_plan, rrt_connect, shortcut
 from ..motion._rrt import edge_states
 from ..robot import Robot
 from ..task import Task
@@ -74,11 +74,15 @@ class Sequencer:
         self.on_table = {p.name: task.T_world_start(p.name, h) for p in task.parts}
         self.segments: list[Segment] = []
         self.seconds: dict[int, dict[str, float]] = {}
-        """Per step: seconds in ``rrt`` (planning and smoothing) and ``linear`` (straight moves)."""
+        """Per step: seconds in ``rrt`` (motion planning), ``smooth`` (shortcuts) and ``linear``
+        (straight moves)."""
 
-    def _spent(self, step: int, kind: str, t: float) -> None:
-        per = self.seconds.setdefault(step, {"rrt": 0.0, "linear": 0.0})
-        per[kind] += time.perf_counter() - t
+    def _spent(self, step: int, kind: str, t: float) -> float:
+        """Add the time since ``t`` to ``kind`` of ``step``; returns now."""
+        now = time.perf_counter()
+        per = self.seconds.setdefault(step, {"rrt": 0.0, "smooth": 0.0, "linear": 0.0})
+        per[kind] += now - t
+        return now
 
     def _fail(self, step: int, arm: str, kind: str, reason: str) -> PlanFailure:
         return PlanFailure(f"step {step}: {arm} arm {kind}: {reason}", step, arm, kind)
@@ -123,36 +127,34 @@ class Sequencer:
         start, goal = self.q[cols], q_goal[cols]
         if not np.any(check(edge_states(start, goal, self.rrt.resolution))):
             path = np.stack([start, goal])  # the straight joint-space edge is free
+            self._spent(step, "rrt", t)
         else:
-            path, reason = self._plan(start, goal, check, config, gravity)
-            if path is None:
-                self._spent(step, "rrt", t)
-                raise self._fail(step, arm, kind, reason)
-        self._spent(step, "rrt", t)
+            r = self._plan(start, goal, check, config, gravity)
+            t = self._spent(step, "rrt", t)
+            if not r.solved:
+                raise self._fail(step, arm, kind, r.reason)
+            path = shortcut(r.path, check=check, rng=self.rng, resolution=self.rrt.resolution)
+            self._spent(step, "smooth", t)
         self._record(_name(step, arm, kind), step, kind, check.full(path), self._gravity_info(gravity))
 
-    def _plan(self, start: Array, goal: Array, check: ArmCheck, config: RrtConfig, gravity) -> tuple:
-        """A smoothed path by the configured planner and ``""``, or ``None`` and the reason."""
+    def _plan(self, start: Array, goal: Array, check: ArmCheck, config: RrtConfig, gravity) -> PathResult:
+        """A path by the configured planner (ours with the gravity projection, or OMPL's)."""
         if self.planner == "dualasm":
             project = gravity.project if gravity is not None else None
-            r = rrt_connect(
+            return rrt_connect(
                 start, goal, check=check, sample=check.sample, rng=self.rng, config=config, project=project
             )
-        else:
-            seed = int(self.rng.integers(2**31))
-            r = ompl_plan(
-                start,
-                goal,
-                check=check,
-                lower=check.lower,
-                upper=check.upper,
-                seed=seed,
-                config=config,
-                planner=self.planner,
-            )
-        if not r.solved:
-            return None, r.reason
-        return shortcut(r.path, check=check, rng=self.rng, resolution=self.rrt.resolution), ""
+        seed = int(self.rng.integers(2**31))
+        return ompl_plan(
+            start,
+            goal,
+            check=check,
+            lower=check.lower,
+            upper=check.upper,
+            seed=seed,
+            config=config,
+            planner=self.planner,
+        )
 
     def _gravity_info(self, gravity: HeldGravity | None) -> dict | None:
         if gravity is None:
