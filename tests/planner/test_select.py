@@ -82,3 +82,14 @@ def test_an_unmeetable_threshold_fails_with_a_reason(nextage, model, write_task)
     ga = GASpace.build(task, nextage.arm("left").gripper)
     c = select_step(task, nextage, ga, model, 1, "left", rng=np.random.default_rng(0))
     assert c.status == "failed" and "no assembly pose keeps the placed parts seated" in c.reason
+
+
+def test_selection_orders_choose_the_same_pair_with_different_work(nextage, model):
+    task = load_task("rings")
+    ga = GASpace.build(task, nextage.arm("left").gripper)
+    one = select_step(task, nextage, ga, model, 1, "left", rng=np.random.default_rng(3), order=1)
+    two = select_step(task, nextage, ga, model, 1, "left", rng=np.random.default_rng(3), order=2)
+    assert one.status == two.status == "solved"
+    assert (one.pose, one.hold_grasp, one.add_grasp) == (two.pose, two.hold_grasp, two.add_grasp)
+    # order 1 stops at the first holding grasp with a partner: never more pairs than order 2
+    assert one.counts["pairs_tried"] <= two.counts["pairs_tried"]
