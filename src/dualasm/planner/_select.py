@@ -185,7 +185,13 @@ def select_step(
     hold_ok = np.tile(ga.free_in_assembly(base, names), 2)
     if k == 1:
         hold_ok &= np.tile(ga.free_at_start(base, h), 2)
+        before = hold_ok.any()
         hold_ok &= clear_of_insertions(ga, task, robot.arm(holding_arm).gripper, ga.grasps[base].with_flips())
+        if before and not hold_ok.any():
+            reason = (
+                f"every holding grasp of {base} free at the start is in the way of a later part's insertion"
+            )
+            return _fail(reason, k, holding_arm, {"poses_tried": 0, "pairs_tried": 0}, seconds, t0)
         hold_ok[[g for arm, g in exclude.hold if arm == holding_arm]] = False
     else:
         only = np.zeros_like(hold_ok)
