@@ -4,7 +4,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from dualasm.gravity import gravity_ok, removal_angles
-from dualasm.space import AssemblySpace
+from dualasm.space import AssemblySpace, SpaceConfig
 from dualasm.task import load_task
 
 
@@ -29,7 +29,8 @@ def test_gravity_filter_keeps_exactly_the_poses_that_pass(seed, threshold):
 def test_assembly_space_size_and_step_filters():
     task = load_task("rings")
     space = AssemblySpace.for_task(task)
-    assert len(space) == 5 * 252
+    config = SpaceConfig()
+    assert len(space) == config.positions * 42 * config.spins
     R = space.T_world_asm[:, :3, :3]
     up = lambda d: (R @ np.asarray(d, float))[:, 2] > 0  # noqa: E731  (90 deg: pointing above the horizon)
     assert np.array_equal(space.for_step(task, 1), np.flatnonzero(up([0, 0, 1])))

@@ -38,7 +38,8 @@ def test_ga_space_free_grasps(nextage):
     two = ga.free_in_assembly("base", ["base", "ring1", "ring2"])
     assert alone.all() and np.all(one >= two) and one.sum() > two.sum()
     table = ga.free_of_table("base", ga.assembly.T_world_asm, nextage.config.table.height)
-    assert table.shape == (1260, len(ga.grasps["base"]))
+    assert table.shape == (len(ga.assembly), len(ga.grasps["base"]))
+    assert len(ga.assembly) == SpaceConfig().positions * 42 * SpaceConfig().spins
 
 
 def test_halton_points_equal_scipys():

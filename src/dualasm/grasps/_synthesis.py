@@ -34,7 +34,7 @@ class GraspConfig:
     """Approach directions about each closing axis."""
     normal_tol_deg: float = 10.0
     """Contact normals anti-parallel within this [deg]."""
-    max_com_distance: float = 0.06
+    max_com_distance: float = 0.16
     """Grasp centre at most this far from the centre of mass [m] (torque)."""
     min_width: float = 0.002
     """Narrowest jaw opening [m]."""

@@ -14,8 +14,8 @@ from ..robot import ArmChain, IkConfig, Robot, solve_ik
 from ._rrt import Check, PathResult, RrtStats
 
 #: The end of a precise straight move (a part seated): position [m], orientation [rad].
-FINAL_POS_TOL = 1e-5
-FINAL_ROT_TOL = 1e-4
+FINAL_POS_TOL = 5e-5
+FINAL_ROT_TOL = 5e-4
 
 
 def cartesian_line(T_start: Array, T_goal: Array, step: float = 0.005, rot_step: float = 0.05) -> Array:
@@ -55,7 +55,7 @@ def linear_move(
     q_start = np.asarray(q_start, dtype=float)
     poses = cartesian_line(robot.tcp(q_start, side)[0], np.asarray(T_goal, dtype=float), step)
     q = q_start.copy()
-    final = replace(ik, pos_tol=FINAL_POS_TOL, rot_tol=FINAL_ROT_TOL, max_iter=max(ik.max_iter, 100))
+    final = replace(ik, pos_tol=FINAL_POS_TOL, rot_tol=FINAL_ROT_TOL, max_iter=max(ik.max_iter, 200))
     out = _batched(robot, side, q_start, poses, rng, ik, chain, max_joint_jump)
     if out is not None and precise_end:
         res = solve_ik(

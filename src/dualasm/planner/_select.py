@@ -19,12 +19,18 @@ from ..collision._fast import gripper_links
 from ..collision._hand import OPEN_MARGIN
 from ..collision._world import moved
 from ..geometry._se3 import Array, invert
+from ..motion._linear import FINAL_POS_TOL, FINAL_ROT_TOL
 from ..robot import IkConfig, Robot, solve_ik
 from ..space import GASpace
 from ..task import Task
 
 #: IK while screening candidates: a few restarts, since most candidates are tried only once.
 SCREEN_IK = IkConfig(restarts=4)
+#: IK of the pick-ups: solved once per grasp and plan, and a grasp missed here is lost to every
+#: step, so with more restarts.
+PICK_IK = IkConfig(restarts=16)
+#: IK of the insertion's end while screening: as precise as the straight insertion ends.
+SEAT_IK = IkConfig(restarts=4, max_iter=60, pos_tol=FINAL_POS_TOL, rot_tol=FINAL_ROT_TOL)
 #: Clearance kept at the insertion configuration while choosing it [m].
 INSERT_MARGIN = 0.003
 #: The stand-off before a grasp: back along the approach and up [m].
@@ -90,9 +96,12 @@ class IkCache:
         self.solved = 0
         """Targets solved (not served from the cache)."""
 
-    def solve(self, robot: Robot, arm: str, key: tuple, idx: np.ndarray, targets, rng, seed=None) -> _Solved:
+    def solve(
+        self, robot: Robot, arm: str, key: tuple, idx: np.ndarray, targets, rng, seed=None, config=None
+    ) -> _Solved:
         """Success and configurations for grasps ``idx``; ``targets(g)`` gives the TCP poses of
-        grasps ``g`` not solved yet, ``seed(g)`` (optional) their seeds."""
+        grasps ``g`` not solved yet, ``seed(g)`` (optional) their seeds; ``config`` (default
+        ``SCREEN_IK``) must stay the same for a key."""
         entry = self._entries.get((arm, *key))
         if entry is None:
             n = int(idx.max()) + 1 if len(idx) else 0
@@ -111,7 +120,7 @@ class IkCache:
                 targets(todo),
                 rng=rng,
                 seed=None if seed is None else seed(todo),
-                config=SCREEN_IK,
+                config=config or SCREEN_IK,
             )
             ok[todo], q[todo], done[todo] = res.success, res.q, True
             self.solved += len(todo)
@@ -286,7 +295,13 @@ def select_step(
         )
         key = (step.part, p)
         ins = ik.solve(
-            robot, adder, ("insert", *key), add_idx, lambda g, T=T_asm: T @ T_asm_add @ G2.T_part_tcp[g], rng
+            robot,
+            adder,
+            ("insert", *key),
+            add_idx,
+            lambda g, T=T_asm: T @ T_asm_add @ G2.T_part_tcp[g],
+            rng,
+            config=SEAT_IK,  # where the part is seated: to the precision of the insertion's end
         )
         pre = ik.solve(
             robot,
@@ -522,7 +537,7 @@ def pick_configs(
     h = robot.config.table.height
     T_part = task.T_world_start(name, h) if T_world_part is None else T_world_part
     T_grasp = T_part @ grasps.T_part_tcp[idx]
-    pick = solve_ik(robot, arm, T_grasp, rng=rng, config=SCREEN_IK)
+    pick = solve_ik(robot, arm, T_grasp, rng=rng, config=PICK_IK)
     idx, q_pick, T_grasp = idx[pick.success], pick.q[pick.success], T_grasp[pick.success]
     pre = solve_ik(
         robot,

@@ -16,16 +16,17 @@ from ..task import Task
 
 @dataclass(frozen=True)
 class SpaceConfig:
-    positions: int = 5
+    positions: int = 9
     """Assembly positions sampled in the box."""
-    center: tuple[float, float, float] = (0.32, 0.0, 0.10)
+    center: tuple[float, float, float] = (0.34, 0.0, 0.14)
     """Centre of the box of positions, world frame [m] (in the air between the hands)."""
     half_extent: tuple[float, float, float] = (0.04, 0.06, 0.05)
     """Half size of the box [m]."""
     orientations: str = "icosphere1"
     """Orientation set (directions) of geometry.DIRECTION_SETS."""
-    spins: int = 6
-    """Turns about each direction."""
+    spins: int = 12
+    """Turns about each direction (every 30 degrees: a sub-assembly held level, as the
+    blocks' plate must be, can only turn about the vertical)."""
 
 
 def positions(config: SpaceConfig) -> Array:
