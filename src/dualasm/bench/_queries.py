@@ -11,6 +11,7 @@ from ..collision import Attachment, FastChecker, Obstacle, SphereModel
 from ..geometry import invert
 from ..gravity import HeldGravity
 from ..motion import ArmCheck
+from ..planner._select import clear_of_insertions
 from ..robot import Robot
 from ..space import GASpace
 from ..task import load_task
@@ -26,8 +27,9 @@ class Queries:
 
 
 def held_queries(task_name: str, n: int, seed: int, *, gravity: bool = True, side: str = "left") -> Queries:
-    """``n`` start/goal pairs of the ``side`` arm holding the task's base, with the first step's
-    part placed on it: constrained by that part's removal direction when ``gravity``."""
+    """``n`` start/goal pairs of the ``side`` arm holding the task's base (by a grasp the planner
+    could choose: free at the start, in the assembly and of every insertion), with the first
+    step's part placed on it: constrained by that part's removal direction when ``gravity``."""
     rng = np.random.default_rng(seed)
     task = load_task(task_name)
     robot = Robot.load(task.robot)
@@ -35,8 +37,11 @@ def held_queries(task_name: str, n: int, seed: int, *, gravity: bool = True, sid
     ga = GASpace.build(task, robot.arm(side).gripper)
     base = task.base
     first = task.steps[0]
+    grasps = ga.grasps[base.name]
     usable = np.flatnonzero(
-        ga.free_at_start(base.name, h) & ga.free_in_assembly(base.name, [base.name, first.part])
+        ga.free_at_start(base.name, h)
+        & ga.free_in_assembly(base.name, [base.name, first.part])
+        & clear_of_insertions(ga, task, robot.arm(side).gripper, grasps)  # as the planner holds it
     )
     grasp = int(rng.choice(usable))
     T_tcp_asm = invert(ga.grasps[base.name].T_part_tcp[grasp])

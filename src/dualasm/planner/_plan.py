@@ -139,6 +139,9 @@ def plan_task(
             stuck += none
             if found:
                 continue
+        if choices and choices[-1].retry and attempt + 1 < config.attempts and time.perf_counter() < deadline:
+            reason = choices[-1].reason
+            continue  # the pick-ups' IK restarts differ in the next round
         if not choices or choices[-1].status != "solved":
             reason = choices[-1].reason if choices else "no step"
             if stuck:

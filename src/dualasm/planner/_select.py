@@ -6,6 +6,7 @@ at a pose first, then the pairs."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -65,6 +66,9 @@ class StepChoice:
     seconds: dict = field(default_factory=dict)
     blocked: str | None = None
     """The part no grasp could be taken of at its start pose, when that is why it failed."""
+    retry: bool = False
+    """Failed after trying every pose: another round (other IK restarts at the pick-ups) may
+    find what this one missed."""
 
 
 @dataclass(frozen=True)
@@ -381,9 +385,8 @@ def select_step(
             counts,
             seconds,
         )
-    return _fail(
-        f"no assembly pose of {len(poses)} works for both hands", k, holding_arm, counts, seconds, t0
-    )
+    out = _fail(f"no assembly pose of {len(poses)} works for both hands", k, holding_arm, counts, seconds, t0)
+    return dataclasses.replace(out, retry=True)
 
 
 #: Poses per later step on which the holding grasps are ranked.
