@@ -93,3 +93,27 @@ def test_selection_orders_choose_the_same_pair_with_different_work(nextage, mode
     assert (one.pose, one.hold_grasp, one.add_grasp) == (two.pose, two.hold_grasp, two.add_grasp)
     # order 1 stops at the first holding grasp with a partner: never more pairs than order 2
     assert one.counts["pairs_tried"] <= two.counts["pairs_tried"]
+
+
+def test_a_later_step_without_a_choice_backs_up_to_another_holding_grasp(nextage, model, monkeypatch):
+    import dualasm.planner._select as select
+
+    task = load_task("rings")
+    ga = GASpace.build(task, nextage.arm("left").gripper)
+    real = select.select_step
+    calls = []
+
+    def step(*args, **kwargs):
+        c = real(*args, **kwargs)
+        calls.append((c.step, c.hold_grasp if c.step == 1 else kwargs["hold_grasp"], c.status))
+        first_hold = calls[0][1]
+        if c.step == 2 and kwargs["hold_grasp"] == first_hold:  # step 2 has no choice with it
+            return select._fail("no assembly pose works (test)", 2, c.holding_arm, {}, {}, 0.0)
+        return c
+
+    monkeypatch.setattr(select, "select_step", step)
+    chosen = select.select_all(task, nextage, ga, model, rng=np.random.default_rng(0), arms=("left",))
+    assert [c.status for c in chosen] == ["solved", "solved"]
+    # step 1 was chosen again, without the holding grasp step 2 could not work with
+    assert [k for k, _, _ in calls].count(1) == 2
+    assert chosen[0].hold_grasp != calls[0][1] and chosen[1].hold_grasp == chosen[0].hold_grasp
