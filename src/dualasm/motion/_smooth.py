@@ -21,7 +21,7 @@ def shortcut(
     rng: np.random.Generator,
     attempts: int = 100,
     resolution: float = 0.02,
-    patience: int = 20,
+    patience: int = 8,
 ) -> Array:
     """Try the straight edge from end to end, then up to ``attempts`` random shortcuts between
     waypoints of ``path`` ``(k, d)``, stopping after ``patience`` rejected ones in a row; every

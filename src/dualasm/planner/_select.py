@@ -27,9 +27,9 @@ from ..task import Task
 
 #: IK while screening candidates: a few restarts, since most candidates are tried only once.
 SCREEN_IK = IkConfig(restarts=4)
-#: IK of the pick-ups: solved once per grasp and plan, and a grasp missed here is lost to every
-#: step, so with more restarts.
-PICK_IK = IkConfig(restarts=16)
+#: IK of the pick-ups: solved once per grasp and round, and a grasp missed here is lost to every
+#: step of the round, so with more restarts (a round that finds no pair tries again).
+PICK_IK = IkConfig(restarts=6)
 #: IK of the insertion's end while screening: as precise as the straight insertion ends.
 SEAT_IK = IkConfig(restarts=4, max_iter=60, pos_tol=FINAL_POS_TOL, rot_tol=FINAL_ROT_TOL)
 #: Clearance kept at the insertion configuration while choosing it [m].
