@@ -78,10 +78,10 @@ def plan_regrasps(
         hops += found
         T_table = found[-1].T_to.copy()
         T_table[2, 3] -= h
-        parts = tuple(
+        moved = tuple(
             dataclasses.replace(p, T_table_start=T_table) if p.name == name else p for p in task.parts
         )
-        task = dataclasses.replace(task, parts=parts)
+        task = dataclasses.replace(task, parts=moved)
         ga = dataclasses.replace(ga, task=task)
     return task, hops, stuck
 
