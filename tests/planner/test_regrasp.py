@@ -31,8 +31,8 @@ def test_regrasp_task_is_planned_with_the_regrasp_first(nextage):
     assert plan.stats["counts"]["regrasps"] == ["bolt"]
 
 
-def test_without_the_regrasp_the_bolt_cannot_be_taken(nextage):
-    # the same task, but the bolt starts the right way up: no regrasp
+def test_a_bolt_the_right_way_up_needs_no_regrasp(nextage):
+    # the same task, but the bolt starts standing on its shank, head up
     from dataclasses import replace
 
     task = load_task("regrasp")

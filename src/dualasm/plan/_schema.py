@@ -172,7 +172,7 @@ def validate(data: dict, path: Path) -> None:
     errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
     if errors:
         e = errors[0]
-        where = _key(e.absolute_path)
+        where = e.json_path.removeprefix("$").removeprefix(".")
         raise DualasmError(f"{path}: {where or '(top level)'}: {e.message}")
     dof = len(data["robot"]["joints"])
     parts = set(data["parts"])
@@ -194,10 +194,3 @@ def validate(data: dict, path: Path) -> None:
                     raise DualasmError(
                         f"{where}.attached.{side}: part {name!r} needs an entry in 'parts' and in T_tcp_part"
                     )
-
-
-def _key(path) -> str:
-    out = ""
-    for p in path:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out

@@ -101,16 +101,17 @@ def plan_task(
     ik = IkCache()  # the same targets come back in later rounds
     choices: list[StepChoice] = []
     seq, reason = None, "no attempt"
+
+    def spent(c: StepChoice) -> None:  # every step choice made, kept or not
+        per = first if c.step == 1 else rest
+        per["cd"] += c.seconds.get("cd", 0.0)
+        per["ik"] += c.seconds.get("ik", 0.0)
+        counts["poses_tried"] += c.counts.get("poses_tried", 0)
+        counts["pairs_tried"] += c.counts.get("pairs_tried", 0)
+
     for attempt in range(config.attempts):
         counts["attempts"] += 1
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
-
-        def spent(c: StepChoice) -> None:
-            per = first if c.step == 1 else rest
-            per["cd"] += c.seconds.get("cd", 0.0)
-            per["ik"] += c.seconds.get("ik", 0.0)
-            counts["poses_tried"] += c.counts.get("poses_tried", 0)
-            counts["pairs_tried"] += c.counts.get("pairs_tried", 0)
 
         choices = select_all(
             planned,

@@ -19,7 +19,7 @@ from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, SphereMode
 from ..collision._fast import gripper_links
 from ..collision._hand import OPEN_MARGIN
 from ..collision._world import moved
-from ..geometry._se3 import Array, invert
+from ..geometry._se3 import Array, invert, make_pose
 from ..motion._linear import FINAL_POS_TOL, FINAL_ROT_TOL
 from ..robot import IkConfig, Robot, solve_ik
 from ..space import GASpace
@@ -92,30 +92,30 @@ class _Solved:
 
 class IkCache:
     """IK of grasps at assembly poses, kept across the search's backtracks and rounds (the
-    targets do not change): per (arm, key) every grasp solved so far, by grasp index. The
-    screening IK (``SCREEN_IK``) is used."""
+    targets do not change): per (arm, key) every grasp of the set solved so far."""
 
     def __init__(self):
         self._entries: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        self.solved = 0
-        """Targets solved (not served from the cache)."""
 
     def solve(
-        self, robot: Robot, arm: str, key: tuple, idx: np.ndarray, targets, rng, seed=None, config=None
+        self,
+        robot: Robot,
+        arm: str,
+        key: tuple,
+        grasps,
+        idx: np.ndarray,
+        targets,
+        rng,
+        seed=None,
+        config=None,
     ) -> _Solved:
-        """Success and configurations for grasps ``idx``; ``targets(g)`` gives the TCP poses of
-        grasps ``g`` not solved yet, ``seed(g)`` (optional) their seeds; ``config`` (default
-        ``SCREEN_IK``) must stay the same for a key."""
-        entry = self._entries.get((arm, *key))
-        if entry is None:
-            n = int(idx.max()) + 1 if len(idx) else 0
-            entry = (np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), np.zeros((n, robot.dof)))
-        done, ok, q = entry
-        if len(idx) and idx.max() >= len(done):  # grow to the largest index asked for
-            grow = int(idx.max()) + 1 - len(done)
-            done = np.concatenate([done, np.zeros(grow, dtype=bool)])
-            ok = np.concatenate([ok, np.zeros(grow, dtype=bool)])
-            q = np.concatenate([q, np.zeros((grow, robot.dof))])
+        """Success and configurations for grasps ``idx`` of the set ``grasps``; ``targets(g)``
+        gives the TCP poses of grasps ``g`` not solved yet, ``seed(g)`` (optional) their seeds;
+        ``config`` (default ``SCREEN_IK``) must stay the same for a key."""
+        n = len(grasps)
+        done, ok, q = self._entries.setdefault(
+            (arm, *key), (np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), np.zeros((n, robot.dof)))
+        )
         todo = np.unique(idx[~done[idx]])
         if len(todo):
             res = solve_ik(
@@ -127,8 +127,6 @@ class IkCache:
                 config=config or SCREEN_IK,
             )
             ok[todo], q[todo], done[todo] = res.success, res.q, True
-            self.solved += len(todo)
-        self._entries[(arm, *key)] = (done, ok, q)
         return _Solved(ok[idx], q[idx])
 
     def q(self, arm: str, key: tuple, idx: np.ndarray) -> Array:
@@ -295,13 +293,14 @@ def select_step(
         T_asm = ga.assembly.T_world_asm[p]
         t = time.perf_counter()
         hold = ik.solve(
-            robot, holding_arm, ("hold", base, p), hidx, lambda g, T=T_asm: T @ G1.T_part_tcp[g], rng
+            robot, holding_arm, ("hold", base, p), G1, hidx, lambda g, T=T_asm: T @ G1.T_part_tcp[g], rng
         )
         key = (step.part, p)
         ins = ik.solve(
             robot,
             adder,
             ("insert", *key),
+            G2,
             add_idx,
             lambda g, T=T_asm: T @ T_asm_add @ G2.T_part_tcp[g],
             rng,
@@ -311,6 +310,7 @@ def select_step(
             robot,
             adder,
             ("pre", *key),
+            G2,
             add_idx,
             lambda g, T=T_asm: T @ offset @ T_asm_add @ G2.T_part_tcp[g],
             rng,
@@ -458,7 +458,7 @@ def clear_of_hold(
         return out
     boxes = gripper_boxes(gripper, np.array([width]), 0.0)[0]
     hold = ConvexSet(
-        [trimesh.creation.box(2 * half, T_asm_hold @ _translation(centre)) for centre, half in boxes]
+        [trimesh.creation.box(2 * half, T_asm_hold @ make_pose(np.eye(3), centre)) for centre, half in boxes]
     )
     rows = np.flatnonzero(candidates)
     along = insertion_poses(task, part)  # all the way in
@@ -491,12 +491,6 @@ def clear_of_insertions(ga: GASpace, task: Task, gripper, grasps) -> np.ndarray:
         for piece in task.part(s.part).part.pieces
     ]
     return hands_free(gripper, grasps.T_part_tcp, grasps.width, ConvexSet(pieces))[0]
-
-
-def _translation(p: Array) -> Array:
-    T = np.eye(4)
-    T[:3, 3] = p
-    return T
 
 
 def _pairs_ok(
