@@ -89,6 +89,7 @@ def test_paths_are_valid_when_rechecked_exactly(name, rings, blocks):
             sample=q.check.sample,
             rng=np.random.default_rng(i),
             project=q.gravity.project,
+            config=DETERMINISTIC,  # an iteration budget, not a wall-clock one: the same under load
         )
         if not r.solved:
             continue
@@ -114,6 +115,7 @@ def test_gravity_constraint_holds_at_175_degrees_on_every_state(blocks):
                 sample=blocks.check.sample,
                 rng=np.random.default_rng(3),
                 project=g.project,
+                config=DETERMINISTIC,
             )
         ).solved
     ]
