@@ -26,5 +26,7 @@ for seed in seeds:
     motion = plan.segments[-1].t[-1] if plan.segments else 0.0
     process = ", ".join(f"{k} {v:.2f}" for k, v in plan.stats["process_s"].items())
     check = "check ok" if report.ok else f"check: {report.findings[0].check} at {report.findings[0].where}"
-    print(f"{task_name} seed {seed}: {plan.status} {plan.reason} in {wall:.2f} s, {check} "  # noqa: T201
-          f"({len(plan.segments)} segments, {motion:.1f} s of motion; {process})")
+    print(
+        f"{task_name} seed {seed}: {plan.status} {plan.reason} in {wall:.2f} s, {check} "
+        f"({len(plan.segments)} segments, {motion:.1f} s of motion; {process})"
+    )

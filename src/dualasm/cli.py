@@ -9,6 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ._flags import add_config_flags, config_from_args
 from .errors import DualasmError
 
 
@@ -77,33 +78,10 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
-GRASP_FLAGS = (
-    ("spacing", float, "distance between contact points on a facet [m]"),
-    ("max_per_facet", int, "at most this many contact points per facet"),
-    ("edge_margin", float, "contacts stay this far inside their facets [m]"),
-    ("approaches", int, "approach directions about each closing axis"),
-    ("normal_tol_deg", float, "contact normals anti-parallel within this [deg]"),
-    ("max_com_distance", float, "grasp centre at most this far from the centre of mass [m]"),
-)
-
-
-def add_grasp_flags(p: argparse.ArgumentParser) -> None:
+def grasp_flags(p: argparse.ArgumentParser) -> None:
     from .grasps import GraspConfig
 
-    defaults = GraspConfig()
-    for name, kind, text in GRASP_FLAGS:
-        p.add_argument(
-            f"--{name.replace('_', '-')}",
-            type=kind,
-            default=getattr(defaults, name),
-            help=f"{text} (default: {getattr(defaults, name)})",
-        )
-
-
-def grasp_config(args: argparse.Namespace):
-    from .grasps import GraspConfig
-
-    return GraspConfig(**{name: getattr(args, name) for name, _, _ in GRASP_FLAGS})
+    add_config_flags(p, GraspConfig, "grasps")
 
 
 def _cmd_grasps(args: argparse.Namespace) -> int:
@@ -124,7 +102,10 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
         raise DualasmError(
             f"--part {args.part!r} is not a part of {task.name}; {did_you_mean(args.part, names)}"
         )
-    ga = GASpace.build(task, robot.arm("left").gripper, grasp_config(args), use_cache=not args.no_cache)
+    from .grasps import GraspConfig
+
+    config = config_from_args(args, GraspConfig)
+    ga = GASpace.build(task, robot.arm("left").gripper, config, use_cache=not args.no_cache)
     table = Table(
         "part",
         "grasps",
@@ -188,49 +169,20 @@ def write_grasps(path: str, grasps: dict) -> None:
 
 
 def plan_config(args: argparse.Namespace):
-    """The planner's settings from the ``plan`` (and ``bench plan``) flags."""
-    from .geometry import DIRECTION_SETS
-    from .motion import PLANNERS, RrtConfig
+    """The planner's settings from the flags of :func:`add_plan_flags` (``plan``, ``bench plan``)."""
     from .planner import PlanConfig
-    from .space import SpaceConfig
 
-    if args.orientations not in DIRECTION_SETS:
-        from .errors import did_you_mean
-
-        raise DualasmError(
-            f"--orientations {args.orientations!r} is not an orientation set; "
-            f"{did_you_mean(args.orientations, DIRECTION_SETS)}"
-        )
-    if args.planner != "dualasm" and args.planner not in PLANNERS:
-        from .errors import did_you_mean
-
-        raise DualasmError(
-            f"--planner {args.planner!r}: expected dualasm or an OMPL planner "
-            f"({', '.join(PLANNERS)}); {did_you_mean(args.planner, ('dualasm', *PLANNERS))}"
-        )
-    for flag in ("positions", "spins"):
-        if getattr(args, flag) < 1:
-            raise DualasmError(f"--{flag} {getattr(args, flag)}: expected an integer >= 1")
-    if args.time_limit <= 0:
-        raise DualasmError(f"--time-limit {args.time_limit}: expected seconds > 0")
-    return PlanConfig(
-        space=SpaceConfig(positions=args.positions, orientations=args.orientations, spins=args.spins),
-        grasps=grasp_config(args),
-        order=args.order,
-        gravity=not args.no_gravity,
-        planner=args.planner,
-        time_limit=args.time_limit,
-        rrt=RrtConfig(time_limit=min(RrtConfig().time_limit, args.time_limit)),
-    )
+    return config_from_args(args, PlanConfig)
 
 
-def load_planned_task(args: argparse.Namespace):
-    """The task of ``args.task``, with every step's threshold replaced by ``--threshold-deg``."""
+def load_planned_task(args: argparse.Namespace, name: str | None = None):
+    """The task ``name`` (default: ``args.task``), with every step's threshold replaced by
+    ``--threshold-deg``."""
     import dataclasses
 
     from .task import load_task
 
-    task = load_task(args.task)
+    task = load_task(args.task if name is None else name)
     if args.threshold_deg is not None:
         if not 0.0 <= args.threshold_deg <= 180.0:
             raise DualasmError(f"--threshold-deg {args.threshold_deg}: expected degrees in [0, 180]")
@@ -240,48 +192,17 @@ def load_planned_task(args: argparse.Namespace):
 
 
 def add_plan_flags(p: argparse.ArgumentParser) -> None:
-    from .space import SpaceConfig
+    """Every knob of the planner (generated from :class:`dualasm.planner.PlanConfig`), and the
+    task override ``--threshold-deg``."""
+    from .planner import PlanConfig
 
-    space = SpaceConfig()
-    p.add_argument("--order", type=int, choices=(1, 2), default=2, help="grasp selection order (default: 2)")
-    p.add_argument(
-        "--orientations",
-        default=space.orientations,
-        metavar="NAME",
-        help=f"orientation set of the assembly poses: tetrahedron, cube, octahedron, icosahedron, "
-        f"dodecahedron, icosphere1..3 (default: {space.orientations})",
-    )
-    p.add_argument(
-        "--spins", type=int, default=space.spins, help=f"turns about each direction (default: {space.spins})"
-    )
-    p.add_argument(
-        "--positions",
-        type=int,
-        default=space.positions,
-        help=f"assembly positions in front of the robot (default: {space.positions})",
-    )
     p.add_argument(
         "--threshold-deg",
         type=float,
         default=None,
         help="gravity threshold of every step [deg] (default: the task's)",
     )
-    p.add_argument(
-        "--no-gravity",
-        action="store_true",
-        help="plan without the gravity constraint (to show what it prevents)",
-    )
-    p.add_argument(
-        "--planner",
-        default="dualasm",
-        metavar="NAME",
-        help="motion planner: dualasm (RRT-Connect with gravity projection) or OMPL's RRTConnect, RRT, "
-        "BiTRRT, KPIECE1, PRM (default: dualasm)",
-    )
-    p.add_argument(
-        "--time-limit", type=float, default=60.0, help="wall time for the whole search [s] (default: 60)"
-    )
-    add_grasp_flags(p)
+    add_config_flags(p, PlanConfig, "planner")
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -315,15 +236,15 @@ def print_plan_summary(console, plan, path) -> None:
     task = plan.task
     steps = Table("step", "adds", "holding arm", "assembling arm", "assembly pose", "grasps (hold, add)")
     for c in plan.choices:
-        if c.status == "solved":
+        if c.chosen is not None:
             arm = "right" if c.holding_arm == "left" else "left"
             steps.add_row(
                 str(c.step),
                 task.steps[c.step - 1].part,
                 c.holding_arm,
                 arm,
-                str(c.pose),
-                f"{c.hold_grasp}, {c.add_grasp}",
+                str(c.chosen.pose),
+                f"{c.chosen.hold_grasp}, {c.chosen.add_grasp}",
             )
     stats = plan.stats
     times = Table("process [s]", "step 1", "later steps", "total", title="time per process")
@@ -429,11 +350,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--part", help="only this part")
     p.add_argument("--out", metavar="FILE", help="write the grasps (part frame) to FILE.json or FILE.npz")
     p.add_argument("--no-cache", action="store_true", help="synthesise again and do not write the cache")
-    add_grasp_flags(p)
+    grasp_flags(p)
     p.set_defaults(func=_cmd_grasps)
 
     p = sub.add_parser(
         "plan",
+        usage="dualasm plan TASK_OR_FILE --out DIR [--seed N] [options]",
         help="plan a task end to end and write its plan bundle",
         description="Plan the whole assembly (grasps, assembly poses, IK, motions under the gravity "
         "constraint) and write the bundle (plan.json, task.toml, robot/, parts/) to --out. A failed "
@@ -441,7 +363,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("task", metavar="TASK_OR_FILE", help="built-in task name or path to a task .toml")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for the plan bundle (created)")
-    p.add_argument("--seed", type=int, default=0, help="seed of every random choice (default: 0)")
+    p.add_argument(
+        "--seed", type=int, default=0, metavar="N", help="seed of every random choice (default: 0)"
+    )
     add_plan_flags(p)
     p.set_defaults(func=_cmd_plan)
 

@@ -5,8 +5,8 @@ import trimesh
 from dualasm.bench._cd import configurations, scene
 from dualasm.collision import ExactChecker, FastChecker, Obstacle, SphereModel, interpolate
 from dualasm.collision._geometry import link_shapes
-from dualasm.collision._spheres import cover_cylinder, cover_with_spheres
 from dualasm.geometry import transform_points
+from dualasm.parts import cover_cylinder, cover_with_spheres
 from dualasm.task import builtin_tasks
 
 

@@ -3,8 +3,8 @@ import pytest
 import trimesh
 
 from dualasm.collision import ConvexSet, exact_hands_free, hands_free
-from dualasm.collision._hand import OPEN_MARGIN
 from dualasm.geometry import make_pose, rpy_to_matrix
+from dualasm.geometry.tolerances import OPEN_MARGIN
 from dualasm.grasps import GraspConfig, parallel_grasps
 from dualasm.task import load_task
 

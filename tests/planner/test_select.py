@@ -4,7 +4,7 @@ import pytest
 from dualasm.collision import Attachment, ExactChecker, Obstacle, SphereModel
 from dualasm.geometry import invert
 from dualasm.gravity import gravity_ok
-from dualasm.planner import select_all, select_step
+from dualasm.planner import SelectConfig, Setting, select_all, select_step
 from dualasm.space import GASpace
 from dualasm.task import load_task
 
@@ -12,6 +12,11 @@ from dualasm.task import load_task
 @pytest.fixture(scope="module")
 def model(nextage):
     return SphereModel.for_robot(nextage)
+
+
+def _setting(task, robot, model, **config) -> Setting:
+    ga = GASpace.build(task, robot.arm("left").gripper)
+    return Setting.at_start(task, robot, model, ga, SelectConfig(**config))
 
 
 def _tcp_error(robot, q, side, T):
@@ -22,28 +27,32 @@ def _tcp_error(robot, q, side, T):
 @pytest.mark.parametrize("name", ["rings", "wheel", "peg", "bearing"])
 def test_every_step_gets_a_sound_choice(name, nextage, model):
     task = load_task(name)
-    ga = GASpace.build(task, nextage.arm("left").gripper)
-    choices = select_all(task, nextage, ga, model, rng=np.random.default_rng(0))
+    setting = _setting(task, nextage, model)
+    ga = setting.ga
+    choices = select_all(setting, rng=np.random.default_rng(0))
     assert [c.status for c in choices] == ["solved"] * len(task.steps)
     names = [p.name for p in task.parts]
     hold_set = ga.grasps[names[0]].with_flips()
-    for c in choices:
-        step = task.steps[c.step - 1]
-        adder = "right" if c.holding_arm == "left" else "left"
+    for choice in choices:
+        c = choice.chosen
+        assert c is not None
+        step = task.steps[choice.step - 1]
+        holder = choice.holding_arm
+        adder = "right" if holder == "left" else "left"
         add_set = ga.grasps[step.part].with_flips()
-        assert c.hold_grasp == choices[0].hold_grasp  # the holding hand keeps its grasp
+        assert c.hold_grasp == choices[0].chosen.hold_grasp  # the holding hand keeps its grasp
         # the configurations reach the poses they stand for
         T_hold = c.T_world_asm @ hold_set.T_part_tcp[c.hold_grasp]
         T_ins = c.T_world_asm @ task.T_asm_part(step.part) @ add_set.T_part_tcp[c.add_grasp]
         T_pre = T_ins.copy()
         T_pre[:3, 3] += c.T_world_asm[:3, :3] @ step.removal * step.insert_distance
-        assert _tcp_error(nextage, c.q_assembly, c.holding_arm, T_hold) < 1e-3
+        assert _tcp_error(nextage, c.q_assembly, holder, T_hold) < 1e-3
         assert _tcp_error(nextage, c.q_assembly, adder, T_pre) < 1e-3
         assert _tcp_error(nextage, c.q_insert, adder, T_ins) < 1e-3
         T_pick = task.T_world_start(step.part, nextage.config.table.height) @ add_set.T_part_tcp[c.add_grasp]
         assert _tcp_error(nextage, c.q_pick_add, adder, T_pick) < 1e-3
         # gravity keeps every part placed so far, and the one just added, at this pose
-        placed = task.steps[: c.step]
+        placed = task.steps[: choice.step]
         assert gravity_ok(
             c.T_world_asm[None, :3, :3],
             np.array([s.removal for s in placed]),
@@ -53,7 +62,7 @@ def test_every_step_gets_a_sound_choice(name, nextage, model):
         present = names[: names.index(step.part)]
         loads = [
             Attachment(
-                c.holding_arm,
+                holder,
                 task.part(n).part,
                 invert(hold_set.T_part_tcp[c.hold_grasp]) @ task.T_asm_part(n),
             )
@@ -62,14 +71,14 @@ def test_every_step_gets_a_sound_choice(name, nextage, model):
         loads.append(Attachment(adder, task.part(step.part).part, invert(add_set.T_part_tcp[c.add_grasp])))
         exact = ExactChecker(nextage, model, [Obstacle.table(nextage.config.table)], loads)
         assert exact.collision_free(c.q_assembly[None])[0]
-        assert c.seconds["total"] > 0 and c.counts["poses_tried"] >= 1
+        assert choice.seconds["total"] > 0 and choice.counts.poses_tried >= 1
 
 
 def test_same_seed_same_choices(nextage, model):
-    task = load_task("rings")
-    ga = GASpace.build(task, nextage.arm("left").gripper)
-    a = select_all(task, nextage, ga, model, rng=np.random.default_rng(4))
-    b = select_all(task, nextage, ga, model, rng=np.random.default_rng(4))
+    setting = _setting(load_task("rings"), nextage, model)
+    a = [c.chosen for c in select_all(setting, rng=np.random.default_rng(4))]
+    b = [c.chosen for c in select_all(setting, rng=np.random.default_rng(4))]
+    assert all(c is not None for c in a + b)
     assert [(c.pose, c.hold_grasp, c.add_grasp) for c in a] == [
         (c.pose, c.hold_grasp, c.add_grasp) for c in b
     ]
@@ -78,42 +87,41 @@ def test_same_seed_same_choices(nextage, model):
 
 def test_an_unmeetable_threshold_fails_with_a_reason(nextage, model, write_task):
     path = write_task(("removal = [0.0, 0.0, 1.0]", "removal = [0.0, 0.0, 1.0]\nthreshold_deg = 180.0"))
-    task = load_task(path)
-    ga = GASpace.build(task, nextage.arm("left").gripper)
-    c = select_step(task, nextage, ga, model, 1, "left", rng=np.random.default_rng(0))
+    c = select_step(_setting(load_task(path), nextage, model), 1, "left", rng=np.random.default_rng(0))
     assert c.status == "failed" and "no assembly pose keeps the placed parts seated" in c.reason
 
 
 def test_selection_orders_choose_the_same_pair_with_different_work(nextage, model):
     task = load_task("rings")
-    ga = GASpace.build(task, nextage.arm("left").gripper)
-    one = select_step(task, nextage, ga, model, 1, "left", rng=np.random.default_rng(3), order=1)
-    two = select_step(task, nextage, ga, model, 1, "left", rng=np.random.default_rng(3), order=2)
-    assert one.status == two.status == "solved"
-    assert (one.pose, one.hold_grasp, one.add_grasp) == (two.pose, two.hold_grasp, two.add_grasp)
+    one = select_step(_setting(task, nextage, model, order=1), 1, "left", rng=np.random.default_rng(3))
+    two = select_step(_setting(task, nextage, model, order=2), 1, "left", rng=np.random.default_rng(3))
+    a, b = one.chosen, two.chosen
+    assert a is not None and b is not None
+    assert (a.pose, a.hold_grasp, a.add_grasp) == (b.pose, b.hold_grasp, b.add_grasp)
     # order 1 stops at the first holding grasp with a partner: never more pairs than order 2
-    assert one.counts["pairs_tried"] <= two.counts["pairs_tried"]
+    assert one.counts.pairs_tried <= two.counts.pairs_tried
 
 
 def test_a_later_step_without_a_choice_backs_up_to_another_holding_grasp(nextage, model, monkeypatch):
     import dualasm.planner._select as select
 
-    task = load_task("rings")
-    ga = GASpace.build(task, nextage.arm("left").gripper)
+    setting = _setting(load_task("rings"), nextage, model)
     real = select.select_step
     calls = []
 
-    def step(*args, **kwargs):
-        c = real(*args, **kwargs)
-        calls.append((c.step, c.hold_grasp if c.step == 1 else kwargs["hold_grasp"], c.status))
-        first_hold = calls[0][1]
-        if c.step == 2 and kwargs["hold_grasp"] == first_hold:  # step 2 has no choice with it
-            return select._fail("no assembly pose works (test)", 2, c.holding_arm, {}, {}, 0.0)
+    def step(setting, k, arm, **kwargs):
+        c = real(setting, k, arm, **kwargs)
+        hold = c.chosen.hold_grasp if k == 1 and c.chosen is not None else kwargs.get("hold_grasp")
+        calls.append((k, hold, c.status))
+        if k == 2 and hold == calls[0][1]:  # step 2 has no choice with the first holding grasp
+            return select.StepChoice(status="failed", reason="no pose works (test)", step=2, holding_arm=arm)
         return c
 
     monkeypatch.setattr(select, "select_step", step)
-    chosen = select.select_all(task, nextage, ga, model, rng=np.random.default_rng(0), arms=("left",))
+    chosen = select.select_all(setting, rng=np.random.default_rng(0), arms=("left",))
     assert [c.status for c in chosen] == ["solved", "solved"]
     # step 1 was chosen again, without the holding grasp step 2 could not work with
     assert [k for k, _, _ in calls].count(1) == 2
-    assert chosen[0].hold_grasp != calls[0][1] and chosen[1].hold_grasp == chosen[0].hold_grasp
+    first, second = chosen[0].chosen, chosen[1].chosen
+    assert first is not None and second is not None
+    assert first.hold_grasp != calls[0][1] and second.hold_grasp == first.hold_grasp

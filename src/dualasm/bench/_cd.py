@@ -67,5 +67,5 @@ def bench_cd(robot: Robot, task_name: str, n: int, n_exact: int, runs: int, seed
         "false_negatives": float(np.sum(f & ~e)),
         "false_positive_rate": float(np.sum(~f & e) / max(1, e.sum())),
         "free": float(e.mean()),
-        "spheres": float(len(fast.radius)),
+        "spheres": float(len(fast.spheres.radius)),
     }

@@ -99,6 +99,7 @@ def add_bench_parser(sub, handler) -> None:
     rr.set_defaults(func=handler)
     pl = which.add_parser(
         "plan",
+        usage="dualasm bench plan [--tasks NAMES] [--seeds 0-9] [--check] [planner options]",
         help="the whole planner on built-in tasks over seeds (targets: rings < 2 s, blocks < 3 s)",
         description="Plan each task once per seed (after an untimed warm-up): solved plans, "
         "median and 90th-percentile wall time [s], and the median time per process for the first "
@@ -107,7 +108,9 @@ def add_bench_parser(sub, handler) -> None:
     pl.add_argument("--tasks", default="rings,blocks", help="comma-separated tasks (default: rings,blocks)")
     pl.add_argument("--seeds", default="0-9", help="seeds, as 0-9 or 0,3,5 (default: 0-9)")
     pl.add_argument("--check", action="store_true", help="re-check every solved bundle (slower)")
-    pl.add_argument("--time-limit", type=float, default=60.0, help="wall time per plan [s] (default: 60)")
+    from ..cli import add_plan_flags
+
+    add_plan_flags(pl)
     pl.set_defaults(func=handler)
 
 
@@ -197,7 +200,7 @@ def run_bench(args: argparse.Namespace) -> int:
                     f"{r['rejected_projected']:.1%} after projection"
                 )
     elif args.bench == "plan":
-        from ..planner import PlanConfig
+        from ..cli import load_planned_task, plan_config
         from ._plan import bench_plan
 
         seeds = _seeds(args.seeds)
@@ -210,7 +213,8 @@ def run_bench(args: argparse.Namespace) -> int:
                     f"  {name} seed {seed}: {row['status']} in {row['wall_s']:.2f} s{extra} {row['reason']}"
                 )
 
-            r = bench_plan(name, seeds, PlanConfig(time_limit=args.time_limit), args.check, show)
+            task = load_planned_task(args, name)
+            r = bench_plan(task, seeds, plan_config(args), args.check, show)
             target = f" (target {targets[name]:g} s)" if name in targets else ""
             console.print(
                 f"plan {name}: {r['solved']}/{len(seeds)} solved, median {r['median_s']:.2f} s{target}, "

@@ -13,19 +13,18 @@ import numpy as np
 from ..plan import check_bundle, read_bundle, write_bundle
 from ..planner import PlanConfig, plan_task
 from ..robot import Robot
-from ..task import load_task
+from ..task import Task
 
 
 def bench_plan(
-    task_name: str,
+    task: Task,
     seeds: list[int],
     config: PlanConfig | None = None,
     check: bool = False,
     progress: Callable[[int, object], None] | None = None,
 ) -> dict:
-    """Plan ``task_name`` once per seed (after one untimed warm-up plan, so compiled kernels
-    are loaded); returns per-seed rows and medians."""
-    task = load_task(task_name)
+    """Plan ``task`` once per seed (after one untimed warm-up plan, so compiled kernels are
+    loaded); returns per-seed rows and medians."""
     robot = Robot.load(task.robot)
     plan_task(task, robot, seed=seeds[0], config=config)  # warm-up: kernels, caches
     rows = []
@@ -55,7 +54,7 @@ def bench_plan(
     solved = [r for r in rows if r["status"] == "solved"]
     keys = rows[0]["first"].keys()
     return {
-        "task": task_name,
+        "task": task.name,
         "rows": rows,
         "solved": len(solved),
         "median_s": float(np.median(walls)),

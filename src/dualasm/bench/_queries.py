@@ -11,7 +11,7 @@ from ..collision import Attachment, FastChecker, Obstacle, SphereModel
 from ..geometry import invert
 from ..gravity import HeldGravity
 from ..motion import ArmCheck
-from ..planner._select import clear_of_insertions
+from ..planner import SelectConfig, clear_of_insertions
 from ..robot import Robot
 from ..space import GASpace
 from ..task import load_task
@@ -41,7 +41,9 @@ def held_queries(task_name: str, n: int, seed: int, *, gravity: bool = True, sid
     usable = np.flatnonzero(
         ga.free_at_start(base.name, h)
         & ga.free_in_assembly(base.name, [base.name, first.part])
-        & clear_of_insertions(ga, task, robot.arm(side).gripper, grasps)  # as the planner holds it
+        & clear_of_insertions(
+            task, robot.arm(side).gripper, grasps, SelectConfig().along
+        )  # as the planner holds it
     )
     grasp = int(rng.choice(usable))
     T_tcp_asm = invert(ga.grasps[base.name].T_part_tcp[grasp])

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 import coal
 import numpy as np
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ..robot import ARMS, Robot
 from ._fast import hand_links
 from ._geometry import LinkShape, link_shapes
@@ -141,7 +141,8 @@ def exact_hands_free(
 ) -> np.ndarray:
     """The reference of ``hands_free``: the gripper's three boxes against convex pieces, with
     coal, one hand pose at a time -> ``(n,) bool``."""
-    from ._hand import OPEN_MARGIN, gripper_boxes
+    from ..geometry.tolerances import OPEN_MARGIN
+    from ._hand import gripper_boxes
 
     convex = [_convex(p) for p in pieces]
     identity = coal.Transform3s()

@@ -8,18 +8,20 @@ bounding-sphere broad phase per link."""
 
 from __future__ import annotations
 
+import copy
 import itertools
 from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
-from ..geometry._se3 import Array
+from ..errors import DualasmError
+from ..geometry import Array
 from ..geometry.tolerances import CONTACT
 from ..robot import Robot
 from ._hand import ConvexSet
 from ._model import SphereModel
-from ._spheres import cover_with_spheres
 from ._world import Attachment, Obstacle
 
 
@@ -46,6 +48,71 @@ def interpolate(qa: Array, qb: Array, resolution: float) -> Array:
     return qa + t * (qb - qa)
 
 
+class Spheres(NamedTuple):
+    """The spheres of links and carried parts (virtual links), sorted by link, in groups of one
+    link each with a bounding sphere, packed for the kernel."""
+
+    link: np.ndarray
+    """``(s,) int`` the link (or virtual link) of each sphere."""
+    centre: Array
+    """``(s, 3)`` [m], link frame."""
+    radius: Array
+    """``(s,)`` [m]"""
+    group_start: np.ndarray
+    """``(groups + 1,) int`` first sphere of each group."""
+    group_link: np.ndarray
+    """``(groups,) int``"""
+    group_centre: Array
+    """``(groups, 3)`` bounding sphere centre [m], link frame."""
+    group_radius: Array
+    """``(groups,)`` [m]"""
+    group_world: np.ndarray
+    """``(groups,) bool`` checked against the world."""
+
+
+class Pieces(NamedTuple):
+    """Convex pieces, each in the frame of its link, packed for the kernel: piece ``order[i]``
+    for ``i`` in ``range[L]..range[L + 1]`` belongs to link ``L``."""
+
+    range: np.ndarray
+    order: np.ndarray
+    planes: Array
+    """``(h, 4)`` unit normal and offset, inside where n·x <= d."""
+    start: np.ndarray
+    """``(pieces + 1,) int`` first plane of each piece."""
+    centre: Array
+    radius: Array
+    verts: Array
+    vstart: np.ndarray
+
+    @classmethod
+    def of(cls, pieces: ConvexSet) -> Pieces:
+        """A set of pieces at rest in one frame (the world), as one link."""
+        n = len(pieces)
+        return cls(
+            np.array([0, n], dtype=np.int64),
+            np.arange(n, dtype=np.int64),
+            pieces.planes,
+            pieces.plane_start,
+            pieces.centre.reshape(-1, 3),
+            pieces.radius,
+            pieces.vertices,
+            pieces.vertex_start,
+        )
+
+
+class Pairs(NamedTuple):
+    """What to check against what."""
+
+    spheres: np.ndarray
+    """``(p, 2)`` group pairs checked sphere against sphere."""
+    one_way: np.ndarray
+    """``(p, 2)`` (group, link): the group's spheres against the link's pieces."""
+    two_way: np.ndarray
+    """``(p, 4)`` (group a, link a, group b, link b): free if either side's spheres clear the
+    other's pieces, or else if the pieces are apart."""
+
+
 class FastChecker:
     """Validity of configurations and edges of one robot in one scene."""
 
@@ -66,9 +133,15 @@ class FastChecker:
         self.opening = dict(opening or {})
         self.robot, self.model, self.margin = robot, model, float(margin) + CONTACT
         self.skip = {int(k) for k in skip_links}
+        self._set_loads(list(attached))
+        self._set_world(list(obstacles))
+
+    # -- the scene -----------------------------------------------------------------------------
+    def _set_loads(self, attached: list[Attachment]) -> None:
+        """Carried parts: a part is a virtual link ``n_links + i``, posed at its hand's flange."""
+        robot, model = self.robot, self.model
         n_links = len(robot.links)
-        # a carried part is a virtual link n_links + i, posed at its hand's flange
-        self.loads, self.obstacles = list(attached), list(obstacles)
+        self.loads = attached
         self._flange = np.array([robot.flange_index[a.side] for a in attached], dtype=np.int64)
         self._T_flange_load = np.array(
             [robot.arm(a.side).T_flange_tcp @ a.T_tcp_part for a in attached]
@@ -76,7 +149,7 @@ class FastChecker:
         link, centre, radius = [model.link], [model.centre], [model.radius]
         piece_link, piece_meshes = [], []
         for i, a in enumerate(attached):
-            c, r = _load_spheres(a.part.mesh)
+            c, r = a.part.spheres
             link.append(np.full(len(r), n_links + i))
             centre.append(c)
             radius.append(r)
@@ -84,31 +157,39 @@ class FastChecker:
             piece_meshes += list(a.part.pieces)
         link = np.concatenate(link)
         order = np.argsort(link, kind="stable")
-        self.link, self.centre, self.radius = (
-            link[order],
-            np.concatenate(centre)[order],
-            np.concatenate(radius)[order],
+        link, centre, radius = link[order], np.concatenate(centre)[order], np.concatenate(radius)[order]
+        keys, first = np.unique(link, return_index=True)
+        group_start = np.append(first, len(order)).astype(np.int64)
+        group_link = link[first]
+        group_centre, group_radius = _bounding_spheres(centre, radius, group_start)
+        group_world = ~np.isin(group_link, sorted(self.skip))
+        self.spheres = Spheres(
+            link, centre, radius, group_start, group_link, group_centre, group_radius, group_world
         )
-        keys, first = np.unique(self.link, return_index=True)
-        self.group_start = np.append(first, len(order)).astype(np.int64)
-        self.group_link = self.link[first]
-        self.group_centre, self.group_radius = _bounding_spheres(self.centre, self.radius, self.group_start)
-        self._pieces, self._piece_range = _piece_table(
-            model, piece_link, piece_meshes, n_links + len(attached)
-        )
-        self.sphere_pairs, self.one_way, self.two_way = self._pairs(
-            {int(k): g for g, k in enumerate(keys)}, n_links
-        )
-        self.group_world = ~np.isin(self.group_link, sorted(self.skip))
-        self._world(obstacles)
+        self.pieces = _piece_table(model, piece_link, piece_meshes, n_links + len(attached))
+        self.pairs = self._pairs({int(k): g for g, k in enumerate(keys)}, n_links)
 
-    def _pairs(self, group_of: dict[int, int], n_links: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _set_world(self, obstacles: list[Obstacle]) -> None:
+        self.obstacles = obstacles
+        self.world = ConvexSet([piece for o in obstacles for piece in o.pieces])
+        self._world_pieces = Pieces.of(self.world)
+
+    def with_scene(
+        self, obstacles: Sequence[Obstacle] | None = None, attached: Sequence[Attachment] | None = None
+    ) -> FastChecker:
+        """The same robot, margin and skipped links with other obstacles or other carried parts
+        (``None`` keeps this checker's); the robot's spheres and pieces are shared, not rebuilt."""
+        out = copy.copy(self)
+        if attached is not None:
+            out._set_loads(list(attached))
+        if obstacles is not None:
+            out._set_world(list(obstacles))
+        return out
+
+    def _pairs(self, group_of: dict[int, int], n_links: int) -> Pairs:
         """What to check: enabled link pairs, each carried part against every robot link but
-        its own hand and against the other hand's parts. Returns sphere-sphere group pairs,
-        (group, link) pairs checked against the link's pieces, and (group a, link a, group b,
-        link b) pairs where both sides have pieces: free if either a's spheres clear b's pieces
-        or b's spheres clear a's."""
-        has_pieces = self._piece_range[1:] > self._piece_range[:-1]
+        its own hand and against the other hand's parts."""
+        has_pieces = self.pieces.range[1:] > self.pieces.range[:-1]
         spheres, one_way, two_way = [], [], []
 
         def add(a: int, b: int) -> None:
@@ -134,15 +215,13 @@ class FastChecker:
             for j in range(i + 1, len(self.loads)):
                 if self.loads[j].side != load.side:
                     add(n_links + i, n_links + j)
-        return (
+        return Pairs(
             np.array(spheres, dtype=np.int64).reshape(-1, 2),
             np.array(one_way, dtype=np.int64).reshape(-1, 2),
             np.array(two_way, dtype=np.int64).reshape(-1, 4),
         )
 
-    def _world(self, obstacles: Sequence[Obstacle]) -> None:
-        self.world = ConvexSet([piece for o in obstacles for piece in o.pieces])
-
+    # -- checks --------------------------------------------------------------------------------
     def in_limits(self, q: Array) -> np.ndarray:
         q = np.atleast_2d(q)
         return np.all((q >= self.robot.lower) & (q <= self.robot.upper), axis=1)
@@ -154,56 +233,31 @@ class FastChecker:
         ``T_tcp_load (n, n_loads, 4, 4)``, when given, holds each carried part differently in
         each configuration (one grasp pair per configuration, say); ``opening`` gives jaw
         openings [m] per arm, a number or one per configuration, over the checker's own."""
+        q = _configurations(q, self.robot.dof)
+        if T_tcp_load is not None:
+            T_tcp_load = np.asarray(T_tcp_load, dtype=float)
+            if T_tcp_load.shape != (len(q), len(self.loads), 4, 4):
+                raise DualasmError(
+                    f"FastChecker: T_tcp_load has shape {T_tcp_load.shape}; expected "
+                    f"({len(q)}, {len(self.loads)}, 4, 4) (configurations, carried parts)"
+                )
         Ts = self.robot.fk(q, {**self.opening, **(opening or {})})
         if self.loads:
             if T_tcp_load is None:
                 T_flange_load = self._T_flange_load
             else:
                 T_flange_tcp = np.array([self.robot.arm(a.side).T_flange_tcp for a in self.loads])
-                T_flange_load = T_flange_tcp[None] @ np.asarray(T_tcp_load, dtype=float).reshape(
-                    len(Ts), -1, 4, 4
-                )
+                T_flange_load = T_flange_tcp[None] @ T_tcp_load
             Ts = np.concatenate([Ts, Ts[:, self._flange] @ T_flange_load], axis=1)
-        planes, start, centre, radius, order, verts, vstart = self._pieces
-        w = self.world
         out = np.empty(len(Ts), dtype=np.bool_)
-        _free_kernel(
-            Ts,
-            self.link,
-            self.centre,
-            self.radius,
-            self.group_start,
-            self.group_link,
-            self.group_centre,
-            self.group_radius,
-            self.sphere_pairs,
-            self.one_way,
-            self.two_way,
-            self._piece_range,
-            order,
-            planes,
-            start,
-            centre,
-            radius,
-            w.planes,
-            w.plane_start,
-            w.centre,
-            w.radius,
-            self.group_world,
-            verts,
-            vstart,
-            w.vertices,
-            w.vertex_start,
-            self.margin,
-            out,
-        )
+        _free_kernel(Ts, self.spheres, self.pieces, self._world_pieces, self.pairs, self.margin, out)
         return out
 
     def valid(
         self, q: Array, T_tcp_load: Array | None = None, opening: Mapping[str, Array] | None = None
     ) -> np.ndarray:
         """``(n,) bool``: within the joint limits and collision free (see :meth:`collision_free`)."""
-        q = np.atleast_2d(np.asarray(q, dtype=float))
+        q = _configurations(q, self.robot.dof)
         ok = self.in_limits(q)
         if ok.any():
             loads = None if T_tcp_load is None else np.asarray(T_tcp_load)[ok]
@@ -217,31 +271,29 @@ class FastChecker:
         return bool(self.valid(interpolate(qa, qb, resolution)).all())
 
 
-_LOAD_SPHERES: dict[int, tuple] = {}
+def _configurations(q: Array, dof: int) -> Array:
+    """``(n, dof)`` float from one configuration or a batch; anything else is misuse."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if q.ndim != 2 or q.shape[1] != dof:
+        raise DualasmError(f"FastChecker: configurations of shape {q.shape}; expected (n, {dof})")
+    return q
 
 
-def _load_spheres(mesh) -> tuple[Array, Array]:
-    """Spheres of a carried part, fitted once per mesh (the planner builds many checkers)."""
-    hit = _LOAD_SPHERES.get(id(mesh))
-    if hit is None or hit[0] is not mesh:
-        hit = (mesh, *cover_with_spheres(mesh))
-        _LOAD_SPHERES[id(mesh)] = hit
-    return hit[1], hit[2]
-
-
-def _piece_table(model: SphereModel, load_link: list[int], load_pieces: list, n_links: int):
+def _piece_table(model: SphereModel, load_link: list[int], load_pieces: list, n_links: int) -> Pieces:
     """The robot's link pieces plus the carried parts' pieces (virtual links), sorted by link."""
     p, loads = model.pieces, ConvexSet(load_pieces)
-    planes = np.concatenate([p.planes, loads.planes])
-    start = np.concatenate([p.start, p.start[-1] + loads.plane_start[1:]])
-    centre = np.vstack([p.centre.reshape(-1, 3), loads.centre])
-    radius = np.concatenate([p.radius, loads.radius])
-    verts = np.concatenate([p.vertices, loads.vertices])
-    vstart = np.concatenate([p.vstart, p.vstart[-1] + loads.vertex_start[1:]])
     link = np.concatenate([p.link, np.asarray(load_link, dtype=np.int64)])
     order = np.argsort(link, kind="stable")
-    piece_range = np.searchsorted(link[order], np.arange(n_links + 1)).astype(np.int64)
-    return (planes, start, centre, radius, order, verts, vstart), piece_range
+    return Pieces(
+        range=np.searchsorted(link[order], np.arange(n_links + 1)).astype(np.int64),
+        order=order,
+        planes=np.concatenate([p.planes, loads.planes]),
+        start=np.concatenate([p.start, p.start[-1] + loads.plane_start[1:]]),
+        centre=np.vstack([p.centre.reshape(-1, 3), loads.centre]),
+        radius=np.concatenate([p.radius, loads.radius]),
+        verts=np.concatenate([p.vertices, loads.vertices]),
+        vstart=np.concatenate([p.vstart, p.vstart[-1] + loads.vertex_start[1:]]),
+    )
 
 
 def _bounding_spheres(centre: Array, radius: Array, start: np.ndarray) -> tuple[Array, Array]:
@@ -278,55 +330,40 @@ def _separation(planes, lo, hi, x, y, z):  # pragma: no cover
 
 
 @numba.njit(cache=True)
-def _clear_of_link(
-    T,
-    W,
-    GW,
-    g,
-    group_start,
-    group_radius,
-    radius,
-    lo,
-    hi,
-    order,
-    planes,
-    start,
-    centre,  # pragma: no cover
-    piece_radius,
-    margin,
-):
-    """Do group g's spheres (world centres W) clear every convex piece of a link at pose T?"""
+def _clear_of_link(T, W, GW, g, S, P, lo, hi, margin):  # pragma: no cover
+    """Do group g's spheres (world centres W, group centres GW) clear every convex piece of
+    ``P`` in ``lo..hi`` (a link's) at pose T?"""
     PC = np.empty((1, 3))
     for kk in range(lo, hi):
-        k = order[kk]
-        _to_world(T, centre[k], PC, 0)
-        if _apart(GW, g, PC, 0, group_radius[g] + piece_radius[k] + margin):
+        k = P.order[kk]
+        _to_world(T, P.centre[k], PC, 0)
+        if _apart(GW, g, PC, 0, S.group_radius[g] + P.radius[k] + margin):
             continue
-        for s in range(group_start[g], group_start[g + 1]):
-            if _apart(W, s, PC, 0, radius[s] + piece_radius[k] + margin):
+        for s in range(S.group_start[g], S.group_start[g + 1]):
+            if _apart(W, s, PC, 0, S.radius[s] + P.radius[k] + margin):
                 continue
             dx, dy, dz = W[s, 0] - T[0, 3], W[s, 1] - T[1, 3], W[s, 2] - T[2, 3]
             x = T[0, 0] * dx + T[1, 0] * dy + T[2, 0] * dz  # into the link frame
             y = T[0, 1] * dx + T[1, 1] * dy + T[2, 1] * dz
             z = T[0, 2] * dx + T[1, 2] * dy + T[2, 2] * dz
-            if _separation(planes, start[k], start[k + 1], x, y, z) < radius[s] + margin:
+            if _separation(P.planes, P.start[k], P.start[k + 1], x, y, z) < S.radius[s] + margin:
                 return False
     return True
 
 
 @numba.njit(cache=True)
-def _piece_in_world(T, k, planes, start, verts, vstart):  # pragma: no cover
-    """Vertices ``(v, 3)`` and planes ``(h, 4)`` of piece k at pose T, in the world."""
-    nv, nh = vstart[k + 1] - vstart[k], start[k + 1] - start[k]
-    V, P = np.empty((nv, 3)), np.empty((nh, 4))
+def _piece_in_world(T, k, P):  # pragma: no cover
+    """Vertices ``(v, 3)`` and planes ``(h, 4)`` of piece k of ``P`` at pose T, in the world."""
+    nv, nh = P.vstart[k + 1] - P.vstart[k], P.start[k + 1] - P.start[k]
+    V, H = np.empty((nv, 3)), np.empty((nh, 4))
     for i in range(nv):
-        _to_world(T, verts[vstart[k] + i], V, i)
+        _to_world(T, P.verts[P.vstart[k] + i], V, i)
     for i in range(nh):
-        h = start[k] + i
+        h = P.start[k] + i
         for r in range(3):
-            P[i, r] = T[r, 0] * planes[h, 0] + T[r, 1] * planes[h, 1] + T[r, 2] * planes[h, 2]
-        P[i, 3] = planes[h, 3] + P[i, 0] * T[0, 3] + P[i, 1] * T[1, 3] + P[i, 2] * T[2, 3]
-    return V, P
+            H[i, r] = T[r, 0] * P.planes[h, 0] + T[r, 1] * P.planes[h, 1] + T[r, 2] * P.planes[h, 2]
+        H[i, 3] = P.planes[h, 3] + H[i, 0] * T[0, 3] + H[i, 1] * T[1, 3] + H[i, 2] * T[2, 3]
+    return V, H
 
 
 @numba.njit(cache=True)
@@ -342,228 +379,84 @@ def _separated(P, V, margin):  # pragma: no cover
 
 
 @numba.njit(cache=True)
-def _pieces_apart(
-    Ta,
-    a_lo,
-    a_hi,
-    a_order,
-    Tb,
-    b_lo,
-    b_hi,
-    b_order,
-    planes,
-    start,
-    centre,
-    radius,
-    verts,  # pragma: no cover
-    vstart,
-    b_planes,
-    b_start,
-    b_centre,
-    b_radius,
-    b_verts,
-    b_vstart,
-    margin,
-):
-    """Are all convex pieces of set a (at Ta) clear of all of set b (at Tb)? Separating axes over
-    both pieces' face normals, by more than ``margin``; none found counts as touching."""
+def _pieces_apart(Ta, A, a_lo, a_hi, Tb, B, b_lo, b_hi, margin):  # pragma: no cover
+    """Are the pieces ``a_lo..a_hi`` of ``A`` (at Ta) clear of the pieces ``b_lo..b_hi`` of ``B``
+    (at Tb)? Separating axes over both pieces' face normals, by more than ``margin``; none
+    found counts as touching."""
     CA, CB = np.empty((1, 3)), np.empty((1, 3))
     for ia in range(a_lo, a_hi):
-        ka = a_order[ia]
-        _to_world(Ta, centre[ka], CA, 0)
-        Va, Pa = _piece_in_world(Ta, ka, planes, start, verts, vstart)
+        ka = A.order[ia]
+        _to_world(Ta, A.centre[ka], CA, 0)
+        Va, Ha = _piece_in_world(Ta, ka, A)
         for ib in range(b_lo, b_hi):
-            kb = b_order[ib]
-            _to_world(Tb, b_centre[kb], CB, 0)
-            if _apart(CA, 0, CB, 0, radius[ka] + b_radius[kb] + margin):
+            kb = B.order[ib]
+            _to_world(Tb, B.centre[kb], CB, 0)
+            if _apart(CA, 0, CB, 0, A.radius[ka] + B.radius[kb] + margin):
                 continue
-            Vb, Pb = _piece_in_world(Tb, kb, b_planes, b_start, b_verts, b_vstart)
-            if not (_separated(Pb, Va, margin) or _separated(Pa, Vb, margin)):
+            Vb, Hb = _piece_in_world(Tb, kb, B)
+            if not (_separated(Hb, Va, margin) or _separated(Ha, Vb, margin)):
+                return False
+    return True
+
+
+@numba.njit(cache=True)
+def _spheres_apart(W, GW, S, ga, gb, margin):  # pragma: no cover
+    """Are the spheres of groups ga and gb apart?"""
+    if _apart(GW, ga, GW, gb, S.group_radius[ga] + S.group_radius[gb] + margin):
+        return True
+    for i in range(S.group_start[ga], S.group_start[ga + 1]):
+        for j in range(S.group_start[gb], S.group_start[gb + 1]):
+            if not _apart(W, i, W, j, S.radius[i] + S.radius[j] + margin):
                 return False
     return True
 
 
 @numba.njit(parallel=True, cache=True)
-def _free_kernel(
-    Ts,
-    link,
-    centre,
-    radius,
-    group_start,
-    group_link,
-    group_centre,
-    group_radius,  # pragma: no cover
-    sphere_pairs,
-    one_way,
-    two_way,
-    piece_range,
-    order,
-    planes,
-    start,
-    piece_centre,
-    piece_radius,
-    world_planes,
-    world_start,
-    world_centre,
-    world_radius,
-    group_world,
-    verts,
-    vstart,
-    world_verts,
-    world_vstart,
-    margin,
-    out,
-):
-    n, S, G = Ts.shape[0], link.shape[0], group_link.shape[0]
+def _free_kernel(Ts, S, P, world, pairs, margin, out):  # pragma: no cover
+    """``out[b]``: configuration b (link poses ``Ts[b]``, carried parts as extra links) is free of
+    self-collision (``pairs``) and of the world's pieces."""
+    n, n_spheres, n_groups = Ts.shape[0], S.link.shape[0], S.group_link.shape[0]
     identity = np.eye(4)
-    world_order = np.arange(world_centre.shape[0])
+    n_world = world.centre.shape[0]
     for b in numba.prange(n):
-        W = np.empty((S, 3))
-        for s in range(S):
-            _to_world(Ts[b, link[s]], centre[s], W, s)
-        GW = np.empty((G, 3))
-        for g in range(G):
-            _to_world(Ts[b, group_link[g]], group_centre[g], GW, g)
+        W = np.empty((n_spheres, 3))
+        for s in range(n_spheres):
+            _to_world(Ts[b, S.link[s]], S.centre[s], W, s)
+        GW = np.empty((n_groups, 3))
+        for g in range(n_groups):
+            _to_world(Ts[b, S.group_link[g]], S.group_centre[g], GW, g)
         free = True
-        for p in range(sphere_pairs.shape[0]):
-            ga, gb = sphere_pairs[p, 0], sphere_pairs[p, 1]
-            if _apart(GW, ga, GW, gb, group_radius[ga] + group_radius[gb] + margin):
-                continue
-            for i in range(group_start[ga], group_start[ga + 1]):
-                for j in range(group_start[gb], group_start[gb + 1]):
-                    if not _apart(W, i, W, j, radius[i] + radius[j] + margin):
-                        free = False
-                        break
-                if not free:
-                    break
-            if not free:
-                break
-        for p in range(one_way.shape[0] if free else 0):
-            g, L = one_way[p, 0], one_way[p, 1]
-            if not _clear_of_link(
-                Ts[b, L],
-                W,
-                GW,
-                g,
-                group_start,
-                group_radius,
-                radius,
-                piece_range[L],
-                piece_range[L + 1],
-                order,
-                planes,
-                start,
-                piece_centre,
-                piece_radius,
-                margin,
-            ):
+        for p in range(pairs.spheres.shape[0]):
+            if not _spheres_apart(W, GW, S, pairs.spheres[p, 0], pairs.spheres[p, 1], margin):
                 free = False
                 break
-        for p in range(two_way.shape[0] if free else 0):
-            ga, La, gb, Lb = two_way[p, 0], two_way[p, 1], two_way[p, 2], two_way[p, 3]
-            if _clear_of_link(
-                Ts[b, Lb],
-                W,
-                GW,
-                ga,
-                group_start,
-                group_radius,
-                radius,
-                piece_range[Lb],
-                piece_range[Lb + 1],
-                order,
-                planes,
-                start,
-                piece_centre,
-                piece_radius,
-                margin,
-            ):
+        for p in range(pairs.one_way.shape[0] if free else 0):
+            g, L = pairs.one_way[p, 0], pairs.one_way[p, 1]
+            if not _clear_of_link(Ts[b, L], W, GW, g, S, P, P.range[L], P.range[L + 1], margin):
+                free = False
+                break
+        for p in range(pairs.two_way.shape[0] if free else 0):
+            ga, La, gb, Lb = (
+                pairs.two_way[p, 0],
+                pairs.two_way[p, 1],
+                pairs.two_way[p, 2],
+                pairs.two_way[p, 3],
+            )
+            a_lo, a_hi, b_lo, b_hi = P.range[La], P.range[La + 1], P.range[Lb], P.range[Lb + 1]
+            if _clear_of_link(Ts[b, Lb], W, GW, ga, S, P, b_lo, b_hi, margin):
                 continue
-            if not _clear_of_link(
-                Ts[b, La],
-                W,
-                GW,
-                gb,
-                group_start,
-                group_radius,
-                radius,
-                piece_range[La],
-                piece_range[La + 1],
-                order,
-                planes,
-                start,
-                piece_centre,
-                piece_radius,
-                margin,
-            ) and not _pieces_apart(
-                Ts[b, La],
-                piece_range[La],
-                piece_range[La + 1],
-                order,
-                Ts[b, Lb],
-                piece_range[Lb],
-                piece_range[Lb + 1],
-                order,
-                planes,
-                start,
-                piece_centre,
-                piece_radius,
-                verts,
-                vstart,
-                planes,
-                start,
-                piece_centre,
-                piece_radius,
-                verts,
-                vstart,
-                margin,
+            if not _clear_of_link(Ts[b, La], W, GW, gb, S, P, a_lo, a_hi, margin) and not _pieces_apart(
+                Ts[b, La], P, a_lo, a_hi, Ts[b, Lb], P, b_lo, b_hi, margin
             ):  # neither side's spheres clear the other's pieces: the pieces against each other
                 free = False
                 break
-        for g in range(G if free else 0):  # the world: pieces at rest, an identity "link"
-            if not group_world[g]:
+        for g in range(n_groups if free else 0):  # the world: pieces at rest, an identity "link"
+            if not S.group_world[g]:
                 continue
-            if not _clear_of_link(
-                identity,
-                W,
-                GW,
-                g,
-                group_start,
-                group_radius,
-                radius,
-                0,
-                world_centre.shape[0],
-                world_order,
-                world_planes,
-                world_start,
-                world_centre,
-                world_radius,
-                margin,
-            ):
-                L = group_link[g]  # the spheres touch: the link's own convex pieces may still clear
-                if piece_range[L + 1] == piece_range[L] or not _pieces_apart(
-                    Ts[b, L],
-                    piece_range[L],
-                    piece_range[L + 1],
-                    order,
-                    identity,
-                    0,
-                    world_centre.shape[0],
-                    world_order,
-                    planes,
-                    start,
-                    piece_centre,
-                    piece_radius,
-                    verts,
-                    vstart,
-                    world_planes,
-                    world_start,
-                    world_centre,
-                    world_radius,
-                    world_verts,
-                    world_vstart,
-                    margin,
-                ):
+            if not _clear_of_link(identity, W, GW, g, S, world, 0, n_world, margin):
+                L = S.group_link[g]  # the spheres touch: the link's own convex pieces may still clear
+                lo, hi = P.range[L], P.range[L + 1]
+                if hi == lo or not _pieces_apart(Ts[b, L], P, lo, hi, identity, world, 0, n_world, margin):
                     free = False
                     break
         out[b] = free

@@ -12,13 +12,10 @@ import numba
 import numpy as np
 import trimesh
 
-from ..geometry._se3 import Array
-from ..geometry.tolerances import CONTACT
+from ..geometry import Array
+from ..geometry.tolerances import CONTACT, OPEN_MARGIN
 from ..robot import GripperConfig
 from ._world import halfspaces
-
-#: Each jaw stands this far off its contact while the hand approaches [m].
-OPEN_MARGIN = 0.005
 
 
 def gripper_boxes(gripper: GripperConfig, width: Array, open_margin: float = OPEN_MARGIN) -> Array:

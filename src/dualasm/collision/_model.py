@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from ..geometry._se3 import Array, transform_points
+from ..geometry import Array, transform_points
+from ..parts import cover_cylinder, cover_with_spheres
 from ..robot import Robot
 from ._geometry import link_shapes
 from ._hand import ConvexSet
-from ._spheres import cover_cylinder, cover_with_spheres
 
 log = logging.getLogger(__name__)
 MODEL_VERSION = 3

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ..parts import Part
 from ..robot import TableConfig
 

@@ -6,6 +6,7 @@ from ._orientations import DIRECTION_SETS as DIRECTION_SETS
 from ._orientations import directions as directions
 from ._orientations import frames_along as frames_along
 from ._orientations import orientation_set as orientation_set
+from ._se3 import Array as Array
 from ._se3 import axis_angle_to_matrix as axis_angle_to_matrix
 from ._se3 import invert as invert
 from ._se3 import make_pose as make_pose

@@ -13,3 +13,13 @@ MIN_VECTOR_NORM = 1e-9
 #: Solids closer than this count as touching, so as colliding, in the fast checks [m]
 #: (coal's exact checks report contact at about this distance).
 CONTACT = 1e-6
+#: Near contact the jaws stand open by this much off each side of the part [m].
+OPEN_MARGIN = 0.005
+#: The end of a precise straight move (a part seated): position [m], orientation [rad].
+FINAL_POS_TOL = 5e-5
+FINAL_ROT_TOL = 5e-4
+#: Joint values equal within this count as equal (limits, continuity) [rad or m].
+JOINT_ATOL = 1e-9
+#: A part's final pose relative to the base, as checked in a bundle: position [m], orientation [rad].
+POSE_POS_TOL = 1e-4
+POSE_ROT_TOL = 1e-3

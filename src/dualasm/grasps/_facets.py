@@ -8,8 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-from ..geometry import frames_along
-from ..geometry._se3 import Array
+from ..geometry import Array, frames_along
 
 
 @dataclass(frozen=True, eq=False)

@@ -6,8 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import frames_along
-from ..geometry._se3 import make_pose
+from ..geometry import frames_along, make_pose
 from ..parts import Part
 from ._facets import Facets, sample_facets
 from ._synthesis import GraspSet

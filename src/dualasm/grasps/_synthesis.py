@@ -10,9 +10,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..collision import ConvexSet, hands_free
-from ..collision._hand import OPEN_MARGIN
-from ..geometry import frames_along
-from ..geometry._se3 import Array, make_pose
+from ..config import check_fields, config_error
+from ..geometry import Array, frames_along, make_pose
+from ..geometry.tolerances import OPEN_MARGIN
 from ..parts import Part
 from ..robot import GripperConfig
 from ._facets import Facets, sample_facets
@@ -38,8 +38,17 @@ class GraspConfig:
     """Grasp centre at most this far from the centre of mass [m] (torque)."""
     min_width: float = 0.002
     """Narrowest jaw opening [m]."""
-    seed: int = 0
+    seed: int = field(default=0, metadata={"flag": "grasp-seed"})
     """Seeds the choice among contact points when a facet has more than ``max_per_facet``."""
+
+    def __post_init__(self) -> None:
+        check_fields(
+            self,
+            positive=("spacing", "max_per_facet", "approaches", "normal_tol_deg", "max_com_distance"),
+            non_negative=("edge_margin", "min_width"),
+        )
+        if self.normal_tol_deg > 90.0:
+            raise config_error("normal_tol_deg", self.normal_tol_deg, "degrees in (0, 90]")
 
 
 @dataclass(frozen=True, eq=False)

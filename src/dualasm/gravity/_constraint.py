@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 
 GRAVITY = np.array([0.0, 0.0, -1.0])
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ..robot import ArmChain, Robot
 from ..robot._chain import chain_tcp_jacobian
 from ._constraint import GRAVITY

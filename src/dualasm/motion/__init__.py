@@ -10,6 +10,7 @@ from ._rrt import RrtConfig as RrtConfig
 from ._rrt import RrtStats as RrtStats
 from ._rrt import edge_states as edge_states
 from ._rrt import rrt_connect as rrt_connect
+from ._smooth import SmoothConfig as SmoothConfig
 from ._smooth import path_length as path_length
 from ._smooth import shortcut as shortcut
 from ._timing import densify as densify

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..collision import FastChecker, exact_hands_free, hands_free
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ..gravity import HeldGravity
 
 

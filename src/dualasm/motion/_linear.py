@@ -9,13 +9,10 @@ from dataclasses import replace
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from ..geometry._se3 import Array, make_pose
+from ..geometry import Array, make_pose
+from ..geometry.tolerances import FINAL_POS_TOL, FINAL_ROT_TOL
 from ..robot import ArmChain, IkConfig, Robot, solve_ik
 from ._rrt import Check, PathResult, RrtStats
-
-#: The end of a precise straight move (a part seated): position [m], orientation [rad].
-FINAL_POS_TOL = 5e-5
-FINAL_ROT_TOL = 5e-4
 
 
 def cartesian_line(T_start: Array, T_goal: Array, step: float = 0.005, rot_step: float = 0.05) -> Array:

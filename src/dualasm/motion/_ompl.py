@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from ..errors import DualasmError
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ._rrt import Check, PathResult, RrtConfig, RrtStats
 
 PLANNERS = ("RRTConnect", "RRT", "BiTRRT", "KPIECE1", "PRM")

@@ -10,7 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..collision import interpolate
-from ..geometry._se3 import Array
+from ..config import check_fields, config_error
+from ..geometry import Array
 
 #: A state check: configurations ``(n, d)`` -> ``(n,)`` codes, 0 = valid, k > 0 = failed the
 #: k-th cause of its ``causes`` attribute (for example limits, collision, gravity).
@@ -26,8 +27,14 @@ class RrtConfig:
     goal_bias: float = 0.05
     """Fraction of samples that are the other tree's root."""
     max_iterations: int = 20_000
+    """Extensions per query at most."""
     time_limit: float = 5.0
-    """[s]"""
+    """Wall time per query [s] (the search's own limit shortens it when less is left)."""
+
+    def __post_init__(self) -> None:
+        check_fields(self, positive=("step", "resolution", "max_iterations", "time_limit"))
+        if not 0.0 <= self.goal_bias <= 1.0:
+            raise config_error("goal_bias", self.goal_bias, "a fraction in [0, 1]")
 
 
 @dataclass(frozen=True, eq=False)

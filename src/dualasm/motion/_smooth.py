@@ -4,10 +4,24 @@ never gets longer."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from ..geometry._se3 import Array
+from ..config import check_fields
+from ..geometry import Array
 from ._rrt import Check, edge_states
+
+
+@dataclass(frozen=True)
+class SmoothConfig:
+    attempts: int = 100
+    """Random shortcuts tried at most per path."""
+    patience: int = 8
+    """Stop after this many rejected shortcuts in a row."""
+
+    def __post_init__(self) -> None:
+        check_fields(self, non_negative=("attempts",), positive=("patience",))
 
 
 def path_length(path: Array) -> float:

@@ -8,7 +8,7 @@ import itertools
 
 import numpy as np
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ._rrt import edge_states
 
 

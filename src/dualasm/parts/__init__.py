@@ -6,5 +6,7 @@ from ._part import DEFAULT_DENSITY as DEFAULT_DENSITY
 from ._part import Part as Part
 from ._part import decompose as decompose
 from ._part import load_mesh as load_mesh
+from ._spheres import cover_cylinder as cover_cylinder
+from ._spheres import cover_with_spheres as cover_with_spheres
 from ._stability import RestingFaces as RestingFaces
 from ._stability import resting_faces as resting_faces

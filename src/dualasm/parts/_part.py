@@ -12,8 +12,9 @@ import numpy as np
 import trimesh
 
 from ..errors import DualasmError
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ._builders import build
+from ._spheres import cover_with_spheres
 from ._stability import RestingFaces, resting_faces
 
 log = logging.getLogger(__name__)
@@ -110,6 +111,12 @@ class Part:
     def resting(self) -> RestingFaces:
         """The faces this part can rest on, on a flat table."""
         return resting_faces(self.mesh, self.com)
+
+    @cached_property
+    def spheres(self) -> tuple[Array, Array]:
+        """Centres ``(k, 3)`` [m] and radii ``(k,)`` [m] of spheres covering the solid (part frame),
+        as the fast collision checker models a carried part; fitted once per part."""
+        return cover_with_spheres(self.mesh)
 
     @property
     def extents(self) -> Array:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 
 
 def regular_polygon(circumradius: float, sides: int, phase: float = 0.0) -> Array:

@@ -9,7 +9,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import ConvexHull
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ import numpy as np
 import trimesh
 
 from ..collision import ConvexSet, hands_free
-from ..geometry._se3 import Array, axis_angle_to_matrix, make_pose, transform_points
+from ..geometry import Array, axis_angle_to_matrix, make_pose, transform_points
 from ..grasps import GraspSet
 from ..parts import Part
 from ..robot import GripperConfig

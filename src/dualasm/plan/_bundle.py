@@ -15,8 +15,7 @@ import numpy as np
 import tomli_w
 
 from ..errors import DualasmError
-from ..geometry import matrix_to_rpy
-from ..geometry._se3 import Array
+from ..geometry import Array, matrix_to_rpy
 from ..planner import Plan
 from ..robot import ARMS, Robot
 from ..task import Task, load_task
@@ -94,7 +93,7 @@ def plan_json(plan: Plan, urdf: str = "robot/robot.urdf", config: str = "robot/r
     names = [p.name for p in task.parts]
     steps = []
     for c in plan.choices:
-        if c.status != "solved":
+        if c.chosen is None:
             continue
         s = task.steps[c.step - 1]
         steps.append(
@@ -104,7 +103,7 @@ def plan_json(plan: Plan, urdf: str = "robot/robot.urdf", config: str = "robot/r
                 "held": names[: names.index(s.part)],
                 "holding_arm": c.holding_arm,
                 "assembling_arm": "right" if c.holding_arm == "left" else "left",
-                "T_world_asm": c.T_world_asm.tolist(),
+                "T_world_asm": c.chosen.T_world_asm.tolist(),
                 "removal": [s.removal.tolist()],
                 "threshold_deg": s.threshold_deg,
             }

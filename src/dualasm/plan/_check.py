@@ -12,18 +12,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..collision import Attachment, ExactChecker, Obstacle, SphereModel
-from ..geometry import rotation_angle
-from ..geometry._se3 import Array, invert
+from ..geometry import Array, invert, rotation_angle
+from ..geometry.tolerances import JOINT_ATOL, POSE_POS_TOL, POSE_ROT_TOL
 from ..gravity import removal_angles
 from ..robot import ARMS
 from ._bundle import Bundle
-
-#: Joint vectors within this of a limit or of ``max_joint_step`` pass [rad].
-JOINT_ATOL = 1e-9
-#: A part's pose may differ by this much where it changes hands, and from its assembled pose at
-#: the end: position [m], orientation [rad].
-POSE_POS_TOL = 1e-4
-POSE_ROT_TOL = 1e-3
 
 CHECKS = ("status", "limits", "continuity", "time", "hand-over", "collision", "gravity", "final poses")
 

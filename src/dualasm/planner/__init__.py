@@ -1,9 +1,26 @@
 """The assembly planner: poses, grasps and configurations per step, then the motions."""
 
+from ._config import PlanConfig as PlanConfig
+from ._config import RegraspConfig as RegraspConfig
+from ._config import SelectConfig as SelectConfig
+from ._config import SequenceConfig as SequenceConfig
+from ._context import Setting as Setting
+from ._context import StepContext as StepContext
+from ._ikcache import IkCache as IkCache
+from ._insertion import clear_of_hold as clear_of_hold
+from ._insertion import clear_of_insertions as clear_of_insertions
+from ._insertion import insertion_poses as insertion_poses
 from ._plan import Plan as Plan
-from ._plan import PlanConfig as PlanConfig
+from ._plan import TimedSegment as TimedSegment
 from ._plan import plan_task as plan_task
+from ._regrasp import Hop as Hop
+from ._regrasp import plan_regrasps as plan_regrasps
+from ._select import Chosen as Chosen
 from ._select import Exclusions as Exclusions
 from ._select import StepChoice as StepChoice
+from ._select import StepCounts as StepCounts
 from ._select import select_all as select_all
 from ._select import select_step as select_step
+from ._state import Motion as Motion
+from ._state import Segment as Segment
+from ._state import WorldState as WorldState

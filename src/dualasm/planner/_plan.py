@@ -1,8 +1,9 @@
-"""The planner end to end: G-A spaces, step choices with backtracking, motions, timing."""
+"""The planner end to end: G-A spaces, step choices with backtracking, regrasps, motions,
+timing. A round chooses every step, then plans the motions; a motion that fails excludes what
+it was planned for and the next round chooses again."""
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -10,42 +11,29 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..collision import SphereModel
-from ..grasps import GraspConfig
-from ..motion import RrtConfig, time_path
+from ..motion import time_path
 from ..robot import Robot
-from ..space import GASpace, SpaceConfig
+from ..space import GASpace
 from ..task import Task
-from ._regrasp import plan_regrasps
-from ._select import Exclusions, IkCache, StepChoice, select_all
-from ._sequence import LIFT, PlanFailure, Segment, build_segments
+from ._config import PlanConfig
+from ._context import Setting
+from ._ikcache import IkCache
+from ._motions import Mover
+from ._regrasp import Hop, plan_regrasps
+from ._select import Exclusions, StepChoice, select_all
+from ._sequence import build_segments
+from ._state import Motion, Segment, Status, WorldState
 
-
-@dataclass(frozen=True)
-class PlanConfig:
-    max_joint_step: float = 0.02
-    """Successive waypoints differ by at most this in every joint [rad]."""
-    acceleration: float = 1.0
-    """Joint acceleration limit for timing [rad/s^2]."""
-    rrt: RrtConfig = field(default_factory=RrtConfig)
-    space: SpaceConfig = field(default_factory=SpaceConfig)
-    grasps: GraspConfig = field(default_factory=GraspConfig)
-    order: int = 2
-    """Selection order (1: a holding grasp at a time; 2: every feasible pair at once)."""
-    gravity: bool = True
-    """False plans without the gravity constraint (to show what it prevents)."""
-    planner: str = "dualasm"
-    """``"dualasm"`` (our RRT-Connect) or an OMPL planner (``RRTConnect``, ``RRT``, ...)."""
-    time_limit: float = 60.0
-    """Wall time for the whole search [s]; past it the plan fails with that reason."""
-    attempts: int = 8
-    """Rounds of choice and motion: a motion that fails excludes what it was planned for."""
+PROCESSES = ("grasps", "regrasp", "cd", "ik", "rrt", "smooth", "linear")
 
 
 @dataclass(frozen=True, eq=False)
 class TimedSegment:
     segment: Segment
     t: np.ndarray = field(repr=False)
+    """``(m,)`` seconds from the start of the plan."""
     q: np.ndarray = field(repr=False)
+    """``(m, dof)`` waypoints at most ``max_joint_step`` apart."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,12 +41,45 @@ class Plan:
     task: Task
     robot: Robot
     seed: int
-    status: str
+    status: Status
     reason: str
     choices: list[StepChoice]
     segments: list[TimedSegment]
     config: PlanConfig
     stats: dict
+    """``wall_s``, ``process_s`` (seconds per process, also ``process_s_first_step`` and
+    ``process_s_later_steps``) and ``counts``."""
+
+
+class _Tally:
+    """Seconds per process (step 1 and regrasps, later steps) and counts of one plan."""
+
+    def __init__(self) -> None:
+        self.t0 = time.perf_counter()
+        self.first = dict.fromkeys(PROCESSES, 0.0)
+        self.rest = dict.fromkeys(PROCESSES, 0.0)
+        self.counts: dict = {"poses_tried": 0, "pairs_tried": 0, "attempts": 0, "regrasps": []}
+
+    def choice(self, c: StepChoice) -> None:  # every step choice made, kept or not
+        per = self.first if c.step == 1 else self.rest
+        per["cd"] += c.seconds.get("cd", 0.0)
+        per["ik"] += c.seconds.get("ik", 0.0)
+        self.counts["poses_tried"] += c.counts.poses_tried
+        self.counts["pairs_tried"] += c.counts.pairs_tried
+
+    def motions(self, seconds: dict[int, dict[str, float]]) -> None:
+        for step, per in seconds.items():
+            for k, v in per.items():
+                (self.first if step <= 1 else self.rest)[k] += v  # regrasps (step 0) come before step 1
+
+    def stats(self) -> dict:
+        return {
+            "wall_s": time.perf_counter() - self.t0,
+            "process_s": {k: self.first[k] + self.rest[k] for k in PROCESSES},
+            "process_s_first_step": self.first,
+            "process_s_later_steps": self.rest,
+            "counts": self.counts,
+        }
 
 
 def plan_task(
@@ -74,141 +95,106 @@ def plan_task(
     config = config or PlanConfig()
     say = progress or (lambda _text: None)
     rng = np.random.default_rng(seed)
-    t0 = time.perf_counter()
-    deadline = t0 + config.time_limit
-    first = {"grasps": 0.0, "regrasp": 0.0, "cd": 0.0, "ik": 0.0, "rrt": 0.0, "smooth": 0.0, "linear": 0.0}
-    rest = dict(first)
+    tally = _Tally()
+    deadline = tally.t0 + config.time_limit
     say("grasps and assembly poses (G-A space)")
     t = time.perf_counter()
     ga = GASpace.build(task, robot.arm("left").gripper, config.grasps, space_config=config.space)
     model = SphereModel.for_robot(robot)
-    first["grasps"] = time.perf_counter() - t
-    counts = {
-        "grasps": {n: len(g) for n, g in ga.grasps.items()},
-        "assembly_poses": len(ga.assembly),
-        "assembly_poses_per_step": [
-            len(ga.assembly.for_step(task, s.index)) if config.gravity else len(ga.assembly)
-            for s in task.steps
-        ],
-        "poses_tried": 0,
-        "pairs_tried": 0,
-        "attempts": 0,
-    }
-    grasps = {n: g.with_flips() for n, g in ga.grasps.items()}
-    planned, hops, stuck, tried = task, [], [], set()
-    counts["regrasps"] = []
-    exclude = Exclusions()
-    ik = IkCache()  # the same targets come back in later rounds
-    choices: list[StepChoice] = []
-    seq, reason = None, "no attempt"
-
-    def spent(c: StepChoice) -> None:  # every step choice made, kept or not
-        per = first if c.step == 1 else rest
-        per["cd"] += c.seconds.get("cd", 0.0)
-        per["ik"] += c.seconds.get("ik", 0.0)
-        counts["poses_tried"] += c.counts.get("poses_tried", 0)
-        counts["pairs_tried"] += c.counts.get("pairs_tried", 0)
-
-    for attempt in range(config.attempts):
-        counts["attempts"] += 1
-        say(f"choosing poses, grasps and IK (round {attempt + 1})")
-
-        choices = select_all(
-            planned,
-            robot,
-            ga,
-            model,
-            rng=rng,
-            exclude=exclude,
-            order=config.order,
-            gravity=config.gravity,
-            deadline=deadline,
-            spent=spent,
-            ik=ik,
-        )
-        blocked = choices[-1].blocked if choices else None
-        if blocked is not None and blocked not in tried:
-            tried.add(blocked)
-            # no grasp of that part can be taken where it starts: turn it over first, then again
-            say(f"regrasping {blocked} through its stable placements")
-            t = time.perf_counter()
-            planned, found, none = plan_regrasps(planned, robot, ga, model, rng, LIFT, parts=[blocked])
-            ga = dataclasses.replace(ga, task=planned)
-            first["regrasp"] += time.perf_counter() - t
-            hops += found
-            counts["regrasps"] += [h.part for h in found]
-            stuck += none
-            if found:
-                continue
-        if choices and choices[-1].retry and attempt + 1 < config.attempts and time.perf_counter() < deadline:
-            reason = choices[-1].reason
-            continue  # the pick-ups' IK restarts differ in the next round
-        if not choices or choices[-1].status != "solved":
-            reason = choices[-1].reason if choices else "no step"
-            if stuck:
-                reason += (
-                    f"; {', '.join(stuck)}: no grasp that works in the assembly can be taken at the start "
-                    "pose, and no regrasp through the stable placements reaches one"
-                )
-            break
-        say(f"planning the motions (round {attempt + 1})")
-        try:
-            seq = build_segments(
-                task,
-                robot,
-                model,
-                choices,
-                grasps,
-                rng,
-                config.rrt,
-                gravity=config.gravity,
-                planner=config.planner,
-                deadline=deadline,
-                hops=tuple(hops),
-            )
-            break
-        except PlanFailure as exc:
-            reason = str(exc)
-            if exc.step == 0:
-                break  # a regrasp's motion: nothing the choices of the steps can change
-            exclude = _exclude_after(exc, choices, exclude)
-            if time.perf_counter() > deadline:
-                reason += f" (time limit of {config.time_limit:g} s reached)"
-                break
-    else:
-        reason += f" (after {config.attempts} rounds)"
-
-    def done(status: str, reason: str, timed: list[TimedSegment]) -> Plan:
-        process = {k: first[k] + rest[k] for k in first}
-        stats = {
-            "wall_s": time.perf_counter() - t0,
-            "process_s": process,
-            "process_s_first_step": first,
-            "process_s_later_steps": rest,
-            "counts": counts,
-        }
-        return Plan(task, robot, seed, status, reason, choices, timed, config, stats)
-
-    if seq is None:
-        return done("failed", reason, [])
-    for step, per in seq.seconds.items():
-        for k, v in per.items():
-            (first if step <= 1 else rest)[k] += v  # regrasps (step 0) come before step 1
+    tally.first["grasps"] = time.perf_counter() - t
+    setting = Setting.at_start(task, robot, model, ga, config.select, config.gravity)
+    tally.counts.update(
+        grasps={n: len(g) for n, g in ga.grasps.items()},
+        assembly_poses=len(ga.assembly),
+        assembly_poses_per_step=[len(setting.allowed_poses(s.index, limit=False)) for s in task.steps],
+    )
+    mover = Mover(task, robot, model, config.sequence, rng, deadline)
+    choices, motion, reason = _search(setting, mover, config, rng, deadline, tally, say)
+    if motion is None:
+        return Plan(task, robot, seed, "failed", reason, choices, [], config, tally.stats())
+    tally.motions(mover.seconds)
     say("timing the path")
     timed, t_end = [], 0.0
-    for s in seq.segments:
+    for s in motion.segments:
         ts, qs = time_path(s.q, robot.velocity, config.acceleration, config.max_joint_step)
         timed.append(TimedSegment(s, ts + t_end, qs))
         t_end = float(timed[-1].t[-1])
-    return done("solved", "", timed)
+    return Plan(task, robot, seed, "solved", "", choices, timed, config, tally.stats())
 
 
-def _exclude_after(exc: PlanFailure, choices: list[StepChoice], exclude: Exclusions) -> Exclusions:
+def _search(
+    setting: Setting, mover: Mover, config: PlanConfig, rng, deadline: float, tally: _Tally, say
+) -> tuple[list[StepChoice], Motion | None, str]:
+    """Rounds of choice and motion. Returns the last round's choices, the motion (``None`` when
+    the plan failed) and the reason it failed."""
+    start = WorldState.at_start(setting.task, setting.robot)
+    hops: list[Hop] = []
+    stuck: list[str] = []
+    tried: set[str] = set()
+    exclude, ik = Exclusions(), IkCache()  # the same targets come back in later rounds
+    choices: list[StepChoice] = []
+    reason = "no attempt"
+    for attempt in range(config.attempts):
+        tally.counts["attempts"] += 1
+        say(f"choosing poses, grasps and IK (round {attempt + 1})")
+        choices = select_all(setting, rng=rng, exclude=exclude, deadline=deadline, spent=tally.choice, ik=ik)
+        blocked = choices[-1].blocked if choices else None
+        if blocked is not None and blocked not in tried:
+            tried.add(blocked)  # no grasp of it can be taken where it rests: turn it over first
+            say(f"regrasping {blocked} through its stable placements")
+            t = time.perf_counter()
+            found = plan_regrasps(setting, rng, config.sequence.lift, config.regrasp, parts=[blocked])
+            tally.first["regrasp"] += time.perf_counter() - t
+            setting = setting.with_layout(found.layout)
+            hops += found.hops
+            tally.counts["regrasps"] += [h.part for h in found.hops]
+            stuck += found.stuck
+            if found.hops:
+                continue
+        last = choices[-1] if choices else None
+        if (
+            last is not None
+            and last.retry
+            and attempt + 1 < config.attempts
+            and time.perf_counter() < deadline
+        ):
+            reason = last.reason
+            continue  # the pick-ups' IK restarts differ in the next round
+        if last is None or not last.solved:
+            return choices, None, _unsolved(last, stuck)
+        say(f"planning the motions (round {attempt + 1})")
+        motion = build_segments(
+            mover, start, choices, setting.grasps, config.select, gravity=config.gravity, hops=hops
+        )
+        if motion.solved:
+            return choices, motion, ""
+        reason = motion.reason
+        if motion.step == 0:
+            return choices, None, reason  # a regrasp's motion: nothing the choices of the steps can change
+        exclude = _exclude_after(motion, choices, exclude)
+        if time.perf_counter() > deadline:
+            return choices, None, f"{reason} (time limit of {config.time_limit:g} s reached)"
+    return choices, None, f"{reason} (after {config.attempts} rounds)"
+
+
+def _unsolved(last: StepChoice | None, stuck: list[str]) -> str:
+    reason = last.reason if last is not None else "no step"
+    if stuck:
+        reason += (
+            f"; {', '.join(stuck)}: no grasp that works in the assembly can be taken at the start "
+            "pose, and no regrasp through the stable placements reaches one"
+        )
+    return reason
+
+
+def _exclude_after(failed: Motion, choices: list[StepChoice], exclude: Exclusions) -> Exclusions:
     """What a failed motion rules out: the holding grasp when the base could not be fetched,
     the assembling grasp when its part could not be, else the step's pose and grasp pair."""
-    c = choices[exc.step - 1]
-    if exc.step == 1 and exc.arm == c.holding_arm:
-        return exclude.adding(hold=[(c.holding_arm, c.hold_grasp)])
-    if exc.kind in ("transit", "approach", "lift") and exc.arm != c.holding_arm:
-        return exclude.adding(add=[(c.holding_arm, c.step, c.add_grasp)])
-    return exclude.adding(pairs=[(c.holding_arm, c.step, c.pose, c.hold_grasp, c.add_grasp)])
+    c = choices[failed.step - 1]
+    assert c.chosen is not None
+    arm, ch = c.holding_arm, c.chosen
+    if failed.step == 1 and failed.arm == arm:
+        return exclude.adding(hold=[(arm, ch.hold_grasp)])
+    if failed.kind in ("transit", "approach", "lift") and failed.arm != arm:
+        return exclude.adding(add=[(arm, c.step, ch.add_grasp)])
+    return exclude.adding(pairs=[(arm, c.step, ch.pose, ch.hold_grasp, ch.add_grasp)])

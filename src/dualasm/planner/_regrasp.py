@@ -5,27 +5,17 @@ where a grasp that works in the assembly can be taken."""
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import networkx as nx
 import numpy as np
 
-from ..collision import SphereModel
-from ..geometry import rot_z
-from ..geometry._se3 import Array
+from ..geometry import Array, rot_z
 from ..placements import nearest_placement, regrasp_graph
-from ..robot import ARMS, Robot, solve_ik
-from ..space import GASpace
-from ..task import Task
-from ._select import SCREEN_IK, pick_configs
-
-#: Turns about the vertical tried for a new placement [rad].
-YAWS = (0.0, np.pi / 2, np.pi, 3 * np.pi / 2)
-#: Grasps sampled to decide whether a part can be taken where it rests.
-SAMPLE = 64
-#: A set-down part keeps this clear of the others' bounding boxes [m].
-CLEARANCE = 0.01
+from ..robot import ARMS, solve_ik
+from ._config import RegraspConfig
+from ._context import Setting, other_arm, pick_ups
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,82 +36,82 @@ class Hop:
     """Planned configuration with the part held just above its new pose."""
 
 
+class Regrasps(NamedTuple):
+    layout: dict[str, Array]
+    """Where every part rests once the hops are done (world poses)."""
+    hops: list[Hop]
+    stuck: list[str]
+    """The parts that need a regrasp and for which none was found."""
+
+
 def plan_regrasps(
-    task: Task,
-    robot: Robot,
-    ga: GASpace,
-    model: SphereModel,
+    setting: Setting,
     rng: np.random.Generator,
     lift: float,
+    config: RegraspConfig,
     parts: list[str] | None = None,
-) -> tuple[Task, list[Hop], list[str]]:
-    """For every part (of ``parts``, default all) that no arm can take at its start pose with
-    a grasp that works in the assembly, hops that bring it to a stable placement where one
-    can. Returns the task with the start poses the hops leave, the hops, and the parts for
-    which none was found."""
-    h = robot.config.table.height
-    names = [p.name for p in task.parts]
+) -> Regrasps:
+    """For every part (of ``parts``, default all) that no arm can take where it rests with a
+    grasp that works in the assembly, hops that bring it to a stable placement where one can.
+    ``lift`` [m]: how far a hand lifts a part off the table."""
+    names = setting.names
     hops: list[Hop] = []
     stuck: list[str] = []
     for k, name in enumerate(names):
         if parts is not None and name not in parts:
             continue
         present = names if k == 0 else names[: k + 1]
-        in_asm = np.tile(ga.free_in_assembly(name, present), 2)
-        T_start = task.T_world_start(name, h)
-        if _takeable(task, robot, model, ga, name, T_start, in_asm, rng):
+        in_asm = setting.free_in_assembly(name, present)
+        if _takeable(setting, name, setting.layout[name], in_asm, rng, config):
             continue
-        found = _hops_for(task, robot, model, ga, name, in_asm, rng, lift)
+        found = _hops_for(setting, name, in_asm, rng, lift, config)
         if found is None:
             stuck.append(name)
             continue
         hops += found
-        T_table = found[-1].T_to.copy()
-        T_table[2, 3] -= h
-        moved = tuple(
-            dataclasses.replace(p, T_table_start=T_table) if p.name == name else p for p in task.parts
-        )
-        task = dataclasses.replace(task, parts=moved)
-        ga = dataclasses.replace(ga, task=task)
-    return task, hops, stuck
+        T_to = found[-1].T_to.copy()
+        T_to[2, 3] = (
+            T_to[2, 3] - setting.table_height
+        ) + setting.table_height  # TEMP: as via the table frame
+        setting = setting.with_layout({**setting.layout, name: T_to})
+    return Regrasps(dict(setting.layout), hops, stuck)
 
 
-def _takeable(task, robot, model, ga, name, T_world, in_asm, rng, arms=ARMS) -> bool:
+def _takeable(
+    setting: Setting, name: str, T_world: Array, in_asm: np.ndarray, rng, config: RegraspConfig, arms=ARMS
+) -> bool:
     """Whether some arm can pick ``name`` resting at ``T_world`` with a grasp that works in the
-    assembly."""
-    h = robot.config.table.height
-    ok = np.flatnonzero(np.tile(ga.free_on_table(name, T_world, h), 2) & in_asm)
-    ok = rng.permutation(ok)[:SAMPLE]  # a sample decides: the selection looks at them all
-    grasps = ga.grasps[name].with_flips()
-    return any(
-        len(pick_configs(task, robot, model, arm, name, ok, grasps, rng, T_world_part=T_world)[0])
-        for arm in arms
-    )
+    assembly (a seeded sample of the grasps decides: the selection looks at them all)."""
+    free = np.tile(setting.ga.free_on_table(name, T_world, setting.table_height, setting.layout), 2)
+    ok = rng.permutation(np.flatnonzero(free & in_asm))[: config.sample]
+    return any(len(pick_ups(setting, arm, name, ok, rng, T_world_part=T_world).idx) for arm in arms)
 
 
-def _hops_for(task, robot, model, ga, name, in_asm, rng, lift) -> list[Hop] | None:
-    """The hops to the first placement (most stable first, each of ``YAWS``) from which the part
+def _hops_for(
+    setting: Setting, name: str, in_asm, rng, lift: float, config: RegraspConfig
+) -> list[Hop] | None:
+    """The hops to the first placement (most stable first, each of the yaws) from which the part
     can be taken for the assembly, along a shortest path of the regrasp graph."""
-    h = robot.config.table.height
-    part = task.part(name).part
-    placements = ga.placements[name]
+    h = setting.table_height
+    part = setting.task.part(name).part
+    placements = setting.ga.placements[name]
     graph = regrasp_graph(placements)
-    T_start = task.T_world_start(name, h)
-    here = nearest_placement(placements, task.part(name).T_table_start)
-    others = [_bounds(p.part, task.T_world_start(p.name, h)) for p in task.parts if p.name != name]
+    T_start = setting.layout[name]
+    here = nearest_placement(placements, T_start)
+    others = [_bounds(p.part, setting.layout[p.name]) for p in setting.task.parts if p.name != name]
     for target in np.argsort(-placements.margin):
         if target == here or not nx.has_path(graph, here, int(target)):
             continue
         path = nx.shortest_path(graph, here, int(target))
-        for yaw in YAWS:
+        for yaw in np.radians(config.yaws_deg):
             poses = [_resting(part, placements.T_table_part[b], T_start, yaw, h) for b in path[1:]]
-            if any(_overlaps(_bounds(part, T), others) for T in poses):
+            if any(_overlaps(_bounds(part, T), others, config.clearance) for T in poses):
                 continue
-            if not _takeable(task, robot, model, ga, name, poses[-1], in_asm, rng):
+            if not _takeable(setting, name, poses[-1], in_asm, rng, config):
                 continue
             hops, T_from = [], T_start
             for T_to in poses:
-                hop = _hop(task, robot, model, ga, name, T_from, T_to, rng, lift)
+                hop = _hop(setting, name, T_from, T_to, rng, lift)
                 if hop is None:
                     break
                 hops.append(hop)
@@ -131,23 +121,24 @@ def _hops_for(task, robot, model, ga, name, in_asm, rng, lift) -> list[Hop] | No
     return None
 
 
-def _hop(task, robot, model, ga, name, T_from, T_to, rng, lift) -> Hop | None:
+def _hop(setting: Setting, name: str, T_from: Array, T_to: Array, rng, lift: float) -> Hop | None:
     """A grasp some arm can take at ``T_from`` and set down at ``T_to`` with: clear of the table
     and the other parts at both, IK and a clear stand-off at both, IK just above ``T_to``."""
-    h = robot.config.table.height
-    both = np.flatnonzero(np.tile(ga.free_on_table(name, T_from, h) & ga.free_on_table(name, T_to, h), 2))
-    grasps = ga.grasps[name].with_flips()
+    h, ga = setting.table_height, setting.ga
+    free = ga.free_on_table(name, T_from, h, setting.layout) & ga.free_on_table(name, T_to, h, setting.layout)
+    both = np.flatnonzero(np.tile(free, 2))
+    grasps = setting.grasps[name]
     side = "left" if T_from[1, 3] > 0 else "right"  # the arm on the part's side first
-    for arm in (side, "right" if side == "left" else "left"):
-        idx, _, q_pre = pick_configs(task, robot, model, arm, name, both, grasps, rng, T_world_part=T_from)
-        at_to = pick_configs(task, robot, model, arm, name, idx, grasps, rng, T_world_part=T_to)[0]
+    for arm in (side, other_arm(side)):
+        idx, _, q_pre = pick_ups(setting, arm, name, both, rng, T_world_part=T_from)
+        at_to = pick_ups(setting, arm, name, idx, rng, T_world_part=T_to).idx
         keep = np.isin(idx, at_to)
         idx, q_pre = idx[keep], q_pre[keep]
         if not len(idx):
             continue
         T_above = T_to @ grasps.T_part_tcp[idx]
         T_above[:, 2, 3] += lift
-        above = solve_ik(robot, arm, T_above, rng=rng, config=SCREEN_IK)
+        above = solve_ik(setting.robot, arm, T_above, rng=rng, config=setting.config.screen_ik)
         if above.success.any():
             i = int(np.flatnonzero(above.success)[0])
             return Hop(name, arm, int(idx[i]), T_from, T_to, q_pre[i], above.q[i])
@@ -170,5 +161,5 @@ def _bounds(part, T: Array) -> Array:
     return np.array([v.min(axis=0), v.max(axis=0)])
 
 
-def _overlaps(box: Array, others: list[Array]) -> bool:
-    return any(np.all(box[0] < o[1] + CLEARANCE) and np.all(o[0] < box[1] + CLEARANCE) for o in others)
+def _overlaps(box: Array, others: list[Array], clearance: float) -> bool:
+    return any(np.all(box[0] < o[1] + clearance) and np.all(o[0] < box[1] + clearance) for o in others)

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ._kinematics import compose, joint_local
 from ._robot import Robot
 

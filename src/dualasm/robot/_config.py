@@ -9,8 +9,8 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import DualasmError, did_you_mean
-from ..geometry._se3 import Array
-from ..task._schema import Reader
+from ..geometry import Array
+from ..task import Reader
 
 ARMS = ("left", "right")
 

@@ -8,8 +8,9 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from ..config import check_fields
 from ..errors import DualasmError
-from ..geometry._se3 import Array, rotation_angle
+from ..geometry import Array, rotation_angle
 from ._chain import ArmChain, chain_tcp_jacobian
 from ._robot import Robot
 
@@ -34,6 +35,13 @@ class IkConfig:
     """Pull towards the seed in the null space (redundant arms)."""
     best_of: int = 1
     """Collect this many solutions and keep the one nearest the seed (continuity along paths)."""
+
+    def __post_init__(self) -> None:
+        check_fields(
+            self,
+            positive=("pos_tol", "rot_tol", "max_iter", "rot_weight", "max_step", "best_of"),
+            non_negative=("restarts", "limit_margin", "null_gain"),
+        )
 
 
 @dataclass(frozen=True, eq=False)

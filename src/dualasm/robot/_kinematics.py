@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from ..errors import DualasmError, did_you_mean
-from ..geometry._se3 import Array
+from ..geometry import Array
 
 FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
 _TYPES = {"fixed": FIXED, "revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}

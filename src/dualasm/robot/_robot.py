@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DualasmError
-from ..geometry._se3 import Array
+from ..geometry import Array
+from ..geometry.tolerances import JOINT_ATOL
 from ._config import ARMS, ArmConfig, RobotConfig
 from ._kinematics import KinematicTree
 
@@ -59,7 +60,7 @@ class Robot:
                 raise DualasmError(f"{where}: arms.{side}.flange: {exc}") from None
         robot = cls(config, tree, tuple(names), to_full, full, columns, flanges)
         home = robot.home
-        bad = (home < robot.lower - 1e-9) | (home > robot.upper + 1e-9)
+        bad = (home < robot.lower - JOINT_ATOL) | (home > robot.upper + JOINT_ATOL)
         if bad.any():
             raise DualasmError(
                 f"{where}: home configuration outside the joint limits at "

@@ -7,9 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import DualasmError
-from ..geometry import orientation_set
-from ..geometry._se3 import Array, make_pose
+from ..config import check_fields, config_error
+from ..geometry import DIRECTION_SETS, Array, make_pose, orientation_set
 from ..gravity import gravity_ok
 from ..task import Task
 
@@ -28,11 +27,14 @@ class SpaceConfig:
     """Turns about each direction (every 30 degrees: a sub-assembly held level, as the
     blocks' plate must be, can only turn about the vertical)."""
 
+    def __post_init__(self) -> None:
+        check_fields(self, positive=("positions", "spins"), choices={"orientations": DIRECTION_SETS})
+        if any(not h >= 0 for h in self.half_extent):
+            raise config_error("half_extent", self.half_extent, "half sizes >= 0 [m]")
+
 
 def positions(config: SpaceConfig) -> Array:
     """``(n, 3)``: the box centre first, then a Halton sequence over the box (deterministic)."""
-    if config.positions < 1:
-        raise DualasmError(f"positions: found {config.positions}; expected an integer >= 1")
     c, h = np.asarray(config.center, dtype=float), np.asarray(config.half_extent, dtype=float)
     rest = halton(config.positions, 3)[1:]  # the first point is a corner
     return np.vstack([c, c + (2 * rest - 1) * h])

@@ -8,6 +8,7 @@ import hashlib
 import json
 import logging
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,7 +17,7 @@ import trimesh
 
 from ..collision import ConvexSet, Obstacle, hands_free
 from ..collision._model import cache_dir
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ..grasps import GraspConfig, GraspSet, parallel_grasps
 from ..placements import Placements, stable_placements
 from ..robot import GripperConfig
@@ -69,17 +70,25 @@ class GASpace:
             _write(path, grasps, placements)
         return cls(task, gripper, grasps, placements, assembly, key, False, seconds)
 
-    def free_at_start(self, name: str, table_height: float) -> np.ndarray:
-        """``(g,) bool``: grasps of part ``name`` at its start pose that clear the table and the
-        other parts at theirs."""
-        return self.free_on_table(name, self.task.T_world_start(name, table_height), table_height)
+    def free_at_start(
+        self, name: str, table_height: float, layout: Mapping[str, Array] | None = None
+    ) -> np.ndarray:
+        """``(g,) bool``: grasps of part ``name`` where it rests that clear the table and the other
+        parts where they rest: at their start poses, or at the world poses ``layout`` gives."""
+        T = layout[name] if layout is not None else self.task.T_world_start(name, table_height)
+        return self.free_on_table(name, T, table_height, layout)
 
-    def free_on_table(self, name: str, T_world_part: Array, table_height: float) -> np.ndarray:
+    def free_on_table(
+        self, name: str, T_world_part: Array, table_height: float, layout: Mapping[str, Array] | None = None
+    ) -> np.ndarray:
         """``(g,) bool``: grasps of part ``name`` resting at ``T_world_part`` that clear the table
-        and the other parts at their start poses."""
+        and the other parts at their start poses (or at the world poses ``layout`` gives)."""
         table = table_slab(table_height)
         others = [
-            Obstacle.part(p.part, self.task.T_world_start(p.name, table_height))
+            Obstacle.part(
+                p.part,
+                layout[p.name] if layout is not None else self.task.T_world_start(p.name, table_height),
+            )
             for p in self.task.parts
             if p.name != name
         ]

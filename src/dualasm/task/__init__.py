@@ -7,3 +7,4 @@ from ._load import resolve_task as resolve_task
 from ._model import Step as Step
 from ._model import Task as Task
 from ._model import TaskPart as TaskPart
+from ._schema import Reader as Reader

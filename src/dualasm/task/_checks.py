@@ -9,8 +9,7 @@ import numpy as np
 import trimesh
 
 from ..errors import DualasmError
-from ..geometry import matrix_to_rpy, tolerances
-from ..geometry._se3 import Array, axis_angle_to_matrix
+from ..geometry import Array, axis_angle_to_matrix, matrix_to_rpy, tolerances
 from ..parts import Part
 
 log = logging.getLogger(__name__)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..geometry._se3 import Array
+from ..geometry import Array
 from ..parts import Part
 
 ARMS = ("left", "right")

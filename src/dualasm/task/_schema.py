@@ -10,8 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DualasmError, did_you_mean
-from ..geometry import pose_from_xyz_rpy
-from ..geometry._se3 import Array
+from ..geometry import Array, pose_from_xyz_rpy
 
 _TYPE_NAMES = {
     str: "a string",

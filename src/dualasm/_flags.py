@@ -1,0 +1,138 @@
+"""Command-line flags generated from the stage configs: one flag per field, its help the field's
+docstring (with its unit) and its default, nested configs as flag groups. A field's flag is its
+name with dashes, after its config's prefix (a nested field's name and a dash, unless the
+field's metadata gives another ``prefix``; a field's own ``flag`` metadata overrides)."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import re
+import typing
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from .config import ConfigError, field_docs
+from .errors import DualasmError
+
+
+@dataclass(frozen=True)
+class _Flag:
+    path: tuple[str, ...]
+    """Field names from the top config down."""
+    flag: str
+    hint: Any
+    default: Any
+    doc: str
+
+    @property
+    def dest(self) -> str:
+        return "cfg__" + "__".join(self.path)
+
+
+def _fields(
+    cls: type, prefix: str = "", path: tuple[str, ...] = ()
+) -> Iterator[_Flag | tuple[str, type, list]]:
+    hints = typing.get_type_hints(cls)
+    docs = field_docs(cls)
+    defaults = cls()
+    for f in dataclasses.fields(cls):
+        hint, default = hints[f.name], getattr(defaults, f.name)
+        if dataclasses.is_dataclass(hint):
+            inner = f.metadata.get("prefix", f"{f.name.replace('_', '-')}-")
+            yield (f.name, hint, list(_fields(hint, prefix + inner, (*path, f.name))))  # type: ignore[arg-type]
+            continue
+        flag = f.metadata.get("flag", prefix + f.name.replace("_", "-"))
+        yield _Flag((*path, f.name), flag, hint, default, docs.get(f.name, ""))
+
+
+def add_config_flags(parser: argparse.ArgumentParser, cls: type, title: str | None = None) -> None:
+    """Add a flag for every field of the config dataclass ``cls`` (and of the configs in it)."""
+    _add(parser, cls.__name__ if title is None else title, cls, list(_fields(cls)))
+
+
+def _add(parser, title: str, cls: type, items: list) -> None:
+    doc = cls.__dict__.get("__doc__") or ""
+    summary = "" if doc.startswith(f"{cls.__name__}(") else " ".join(doc.split())  # not dataclass's own
+    group = parser.add_argument_group(title, summary or None)
+    for item in items:
+        if isinstance(item, _Flag):
+            _add_flag(group, item)
+    for item in items:
+        if not isinstance(item, _Flag):
+            name, inner, sub = item
+            _add(parser, f"{title}.{name}", inner, sub)
+
+
+def _metavar(f: _Flag, kind: type) -> str:
+    """The unit the docstring gives (``[m]`` -> ``M``), else what kind of value."""
+    unit = re.search(r"\[([^\]]+)\]", f.doc)
+    if unit and kind is not str:
+        return unit.group(1).upper().replace(" ", "")
+    return {int: "N", float: "X", str: "NAME"}.get(kind, "VALUE")
+
+
+def _add_flag(group, f: _Flag) -> None:
+    origin, args = typing.get_origin(f.hint), typing.get_args(f.hint)
+    text = (f.doc or f.path[-1].replace("_", " ")).rstrip(".")
+    if f.hint is bool:
+        if f.default:
+            group.add_argument(
+                f"--no-{f.flag}", dest=f.dest, action="store_false", help=f"{text} (default: on)"
+            )
+        else:
+            group.add_argument(f"--{f.flag}", dest=f.dest, action="store_true", help=f"{text} (default: off)")
+        return
+    shown = " ".join(map(str, f.default)) if isinstance(f.default, tuple) else f.default
+    help_text = f"{text} (default: {shown})".replace("%", "%%")
+    if origin is tuple:
+        many = len(args) == 2 and args[1] is Ellipsis
+        kind = args[0]
+        group.add_argument(
+            f"--{f.flag}",
+            dest=f.dest,
+            type=kind,
+            nargs="+" if many else len(args),
+            default=f.default,
+            metavar=_metavar(f, kind),
+            help=help_text,
+        )
+    elif origin is typing.Literal:
+        group.add_argument(
+            f"--{f.flag}", dest=f.dest, type=type(args[0]), choices=args, default=f.default, help=help_text
+        )
+    else:
+        group.add_argument(
+            f"--{f.flag}",
+            dest=f.dest,
+            type=f.hint,
+            default=f.default,
+            metavar=_metavar(f, f.hint),
+            help=help_text,
+        )
+
+
+def config_from_args(args: argparse.Namespace, cls: type) -> Any:
+    """The config ``cls`` the flags of :func:`add_config_flags` give; a value a config refuses is
+    reported by its flag."""
+    return _build(args, cls, list(_fields(cls)))
+
+
+def _build(args: argparse.Namespace, cls: type, items: list) -> Any:
+    values, flags = {}, {}
+    for item in items:
+        if isinstance(item, _Flag):
+            value = getattr(args, item.dest)
+            values[item.path[-1]] = tuple(value) if isinstance(value, list) else value
+            flags[item.path[-1]] = item
+        else:
+            values[item[0]] = _build(args, item[1], item[2])
+    try:
+        return cls(**values)
+    except ConfigError as exc:
+        f = flags.get(exc.key)
+        if f is None:
+            raise
+        shown = " ".join(map(str, exc.found)) if isinstance(exc.found, tuple) else exc.found
+        raise DualasmError(f"--{f.flag} {shown}: expected {exc.expected}") from None

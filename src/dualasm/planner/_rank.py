@@ -1,0 +1,65 @@
+"""The order in which holding grasps are tried: the holding hand keeps its grasp for every step,
+so the grasps that leave the other hand a way to every later part come first."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..robot import solve_ik
+from ._context import Setting, other_arm, pick_ups
+from ._insertion import clear_of_hold
+
+
+class Ranking(NamedTuple):
+    order: np.ndarray
+    """Rows of the ranked grasps, best first."""
+    score: np.ndarray
+    """Each grasp's room score (the first key); negative: some later part has no way in."""
+    blocked: str | None
+    """The first later part the other arm cannot take for the assembly at all (then nothing is
+    ranked)."""
+
+
+def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Generator) -> Ranking:
+    """Rank the holding grasps ``idx`` of ``arm``: first by the room they leave the other hand
+    for every later part (its grasps it can take from the table that clear the holding hand in
+    the assembly; the larger their share, in tenths, the better; a step with none rules the
+    grasp out), then by the later steps the arm reaches (IK at a seeded sample of each step's
+    allowed poses), then by the poses it reaches; a stable sort keeps the seeded order among
+    equals."""
+    s = setting
+    names = s.names
+    grasps = s.grasps[s.task.base.name]
+    gripper = s.robot.arm(arm).gripper
+    unranked = Ranking(np.arange(len(idx)), np.zeros(len(idx), dtype=np.int64), None)
+    room = np.zeros(len(idx), dtype=np.int64)
+    reach = []
+    for k in range(2, len(s.task.steps) + 1):
+        part = s.task.steps[k - 1].part
+        G2 = s.grasps[part]
+        add = s.free_in_assembly(part, names[: names.index(part) + 1]) & s.free_at_start(part)
+        takeable = pick_ups(s, other_arm(arm), part, np.flatnonzero(add), rng).idx
+        if not len(takeable):
+            return unranked._replace(blocked=part)
+        add = np.isin(np.arange(len(add)), takeable)
+        clear = np.array(
+            [
+                clear_of_hold(
+                    gripper, s.task, part, G2, add, grasps.T_part_tcp[g], grasps.width[g], s.config.along
+                ).sum()
+                for g in idx
+            ]
+        )
+        room += np.where(clear > 0, 1 + (10 * clear) // max(1, int(add.sum())), -100)
+        poses = s.allowed_poses(k, limit=False)
+        if not len(poses):  # the step fails anyway, with its own reason
+            return unranked
+        poses = rng.choice(poses, min(s.config.rank_poses, len(poses)), replace=False)
+        T = s.ga.assembly.T_world_asm[poses][:, None] @ grasps.T_part_tcp[idx][None]
+        ok = solve_ik(s.robot, arm, T.reshape(-1, 4, 4), rng=rng, config=s.config.screen_ik).success
+        reach.append(ok.reshape(len(poses), len(idx)).sum(axis=0))
+    reach = np.array(reach)
+    steps, poses = (reach > 0).sum(axis=0), reach.sum(axis=0)
+    return Ranking(np.lexsort((-poses, -steps, -room)), room, None)

@@ -1,0 +1,272 @@
+"""The stages of a step's choice, each a small function over the :class:`StepContext`:
+:func:`grasp_candidates` (grasps clear of the table and the parts) → :func:`pick_ups_for_step`
+(IK where the parts rest, the holding grasps ranked) → :func:`pose_ik` (IK at an assembly pose)
+→ :func:`valid_pairs` (grasp pairs whose arms clear each other, by the selection order)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal, NamedTuple
+
+import numpy as np
+
+from ..geometry import Array
+from ..geometry.tolerances import OPEN_MARGIN
+from ._context import PickUps, StepContext, pick_ups
+from ._ikcache import IkCache
+from ._insertion import clear_of_hold, clear_of_insertions
+from ._rank import rank_holds
+
+Status = Literal["solved", "failed"]
+
+
+@dataclass(frozen=True, eq=False)
+class Candidates:
+    """Masks over the flipped-extended grasp sets of the grasps a step may use."""
+
+    status: Status
+    reason: str = ""
+    blocked: str | None = None
+    """The part no grasp could be taken of where it rests, when that is why it failed."""
+    hold: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool), repr=False)
+    add: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool), repr=False)
+
+
+def grasp_candidates(
+    ctx: StepContext, exclude_hold: set[int], exclude_add: set[int], hold_grasp: int | None
+) -> Candidates:
+    """The holding grasps (step 1: clear at the start, in the assembly and of every later
+    insertion, but ``exclude_hold``; later: ``hold_grasp`` only) and the assembling grasps (clear
+    where the part rests and in the sub-assembly, but ``exclude_add``; later steps: clear of the
+    holding hand along the insertion)."""
+    s, task = ctx.setting, ctx.setting.task
+    gripper = s.robot.arm(ctx.holding_arm).gripper
+    hold = s.free_in_assembly(ctx.base, s.names)
+    if ctx.k == 1:
+        hold &= s.free_at_start(ctx.base)
+        before = hold.any()
+        hold &= clear_of_insertions(task, gripper, ctx.hold_grasps, s.config.along)
+        if before and not hold.any():
+            reason = f"every holding grasp of {ctx.base} free at the start is in the way of a later part's insertion"
+            return Candidates("failed", reason)
+        hold[sorted(exclude_hold)] = False
+    else:
+        assert hold_grasp is not None, "a later step keeps the holding grasp of step 1"
+        only = np.zeros_like(hold)
+        only[hold_grasp] = hold[hold_grasp]
+        hold = only
+    add = s.free_at_start(ctx.step.part) & s.free_in_assembly(ctx.step.part, [*ctx.placed, ctx.step.part])
+    add[sorted(exclude_add)] = False
+    if ctx.k > 1:  # the other hand must clear the holding hand where it sets its part
+        G1, G2 = ctx.hold_grasps, ctx.add_grasps
+        add &= clear_of_hold(
+            s.robot.arm(ctx.adder).gripper,
+            task,
+            ctx.step.part,
+            G2,
+            add,
+            G1.T_part_tcp[hold_grasp],
+            float(G1.width[hold_grasp]),
+            s.config.along,
+        )
+    if not hold.any() or not add.any():
+        blocked = ctx.base if not hold.any() else ctx.step.part
+        return Candidates("failed", "no grasp clear of the table and the parts", blocked, hold, add)
+    return Candidates("solved", "", None, hold, add)
+
+
+@dataclass(frozen=True, eq=False)
+class StepPickUps:
+    """The pick-ups of a step: the assembling arm's of the added part, and (step 1) the holding
+    arm's of the base, ranked; ``tiers`` are the orders in which the holding grasps meet the
+    assembly poses (the best holding grasps at every pose first)."""
+
+    status: Status
+    reason: str = ""
+    blocked: str | None = None
+    add: PickUps | None = None
+    hold: PickUps | None = None
+    tiers: tuple[np.ndarray, ...] = ()
+
+
+def pick_ups_for_step(ctx: StepContext, cand: Candidates, rng: np.random.Generator) -> StepPickUps:
+    """IK of the pick-ups, once per grasp (the start poses do not depend on the assembly pose);
+    at step 1 the holding grasps ranked by the room they leave the other hand."""
+    s = ctx.setting
+    add = pick_ups(s, ctx.adder, ctx.step.part, np.flatnonzero(cand.add), rng)
+    hold_idx = rng.permutation(np.flatnonzero(cand.hold))  # seeded: backtracking sees varied grasps
+    none = np.zeros((len(hold_idx), s.robot.dof))
+    hold = PickUps(hold_idx, none, none)
+    tiers = None
+    if ctx.k == 1:
+        hold = pick_ups(s, ctx.holding_arm, ctx.base, hold_idx, rng)
+        if len(s.task.steps) > 1 and len(hold.idx):
+            ranked = rank_holds(s, ctx.holding_arm, hold.idx, rng)
+            if ranked.blocked is not None:
+                reason = (
+                    f"no grasp of {ranked.blocked} that works in the assembly can be taken where it starts"
+                )
+                return StepPickUps("failed", reason, ranked.blocked)
+            order = ranked.order[
+                ranked.score[ranked.order] >= 0
+            ]  # the others leave some later part no way in
+            hold = PickUps(*(a[order] for a in hold))
+            if not len(hold.idx):
+                return StepPickUps(
+                    "failed", "no holding grasp leaves the other hand a way to every later part"
+                )
+            score = ranked.score[order]
+            best = np.flatnonzero(score == score.max())
+            if len(best) < len(hold.idx):  # the best holding grasps at every pose first
+                tiers = (best, np.arange(len(hold.idx)))
+    if not len(add.idx) or not len(hold.idx):
+        blocked = ctx.base if not len(hold.idx) else ctx.step.part
+        return StepPickUps("failed", "no grasp reachable at the start poses", blocked)
+    return StepPickUps("solved", "", None, add, hold, tiers or (np.arange(len(hold.idx)),))
+
+
+class PoseIk(NamedTuple):
+    """IK at one assembly pose: the rows of the holding grasps (of the tier) and of the
+    assembling grasps that reach it, and the configurations of every row."""
+
+    hold_rows: np.ndarray
+    add_rows: np.ndarray
+    q_hold: Array
+    """``(tier, dof)`` the holding arm at the pose."""
+    q_pre: Array
+    """``(add, dof)`` the assembling arm at the pre-insertion."""
+    q_ins: Array
+    """``(add, dof)`` the assembling arm at the insertion."""
+
+
+def pose_ik(
+    ctx: StepContext, p: int, hold_idx: np.ndarray, add_idx: np.ndarray, ik: IkCache, rng: np.random.Generator
+) -> PoseIk:
+    """IK of the holding grasps ``hold_idx`` and the assembling grasps ``add_idx`` at assembly
+    pose ``p``: the holding arm there with the sub-assembly (clear of the table, the other arm at
+    home), the other arm at the insertion (to the insertion's precision) and at the
+    pre-insertion (seeded from the insertion, no flip between them)."""
+    s = ctx.setting
+    G1, G2 = ctx.hold_grasps, ctx.add_grasps
+    T_asm = s.ga.assembly.T_world_asm[p]
+    T_asm_add, T_pre = ctx.T_asm_add, ctx.T_asm_pre
+    hold = ik.solve(
+        s.robot,
+        ctx.holding_arm,
+        ("hold", ctx.base, p),
+        G1,
+        hold_idx,
+        lambda g: T_asm @ G1.T_part_tcp[g],
+        rng,
+        config=s.config.screen_ik,
+    )
+    key = (ctx.step.part, p)
+    ins = ik.solve(
+        s.robot,
+        ctx.adder,
+        ("insert", *key),
+        G2,
+        add_idx,
+        lambda g: T_asm @ T_asm_add @ G2.T_part_tcp[g],
+        rng,
+        config=s.config.seat_ik,
+    )
+    pre = ik.solve(
+        s.robot,
+        ctx.adder,
+        ("pre", *key),
+        G2,
+        add_idx,
+        lambda g: T_asm @ T_pre @ T_asm_add @ G2.T_part_tcp[g],
+        rng,
+        seed=lambda g: ik.q(ctx.adder, ("insert", *key), g),
+        config=s.config.screen_ik,
+    )
+    h_ok = np.flatnonzero(hold.success)
+    if len(h_ok):  # the holding arm gets there first, the other arm still at home
+        h_ok = h_ok[
+            ctx.scenes.alone.valid(
+                hold.q[h_ok], ctx.T_tcp_held(hold_idx[h_ok]), {ctx.holding_arm: G1.width[hold_idx[h_ok]]}
+            )
+        ]
+    no_flip = np.abs(pre.q - ins.q).max(axis=1) < s.config.max_insert_flip
+    a_ok = np.flatnonzero(ins.success & pre.success & no_flip)
+    return PoseIk(h_ok, a_ok, hold.q, pre.q, ins.q)
+
+
+class PairSet(NamedTuple):
+    """Candidate pairs at a pose: row ``r`` pairs holding grasp ``g1[r]`` with assembling grasp
+    ``g2[r]``; configurations of both arms at the pre-insertion, at the insertion and with the
+    other arm at its stand-off; the carried parts in each hand."""
+
+    i: np.ndarray
+    j: np.ndarray
+    g1: np.ndarray
+    g2: np.ndarray
+    q: Array
+    q_off: Array
+    q_ins: Array
+    T_load: Array
+    """``(pairs, placed + 1, 4, 4)``: the placed parts in the holding hand, then the added part."""
+
+
+def pair_set(
+    ctx: StepContext, p: int, pik: PoseIk, hold_idx: np.ndarray, add: PickUps, bad: set[tuple[int, int, int]]
+) -> PairSet:
+    """Every pair of a reaching holding grasp and a reaching assembling grasp at pose ``p``, but
+    the ``bad`` (pose, hold grasp, add grasp) triples."""
+    robot = ctx.setting.robot
+    i, j = (a.ravel() for a in np.meshgrid(pik.hold_rows, pik.add_rows, indexing="ij"))
+    if bad:
+        keep = np.array(
+            [(int(p), int(a), int(b)) not in bad for a, b in zip(hold_idx[i], add.idx[j], strict=True)],
+            dtype=bool,
+        )
+        i, j = i[keep], j[keep]
+    g1, g2 = hold_idx[i], add.idx[j]
+    cols = robot.arm_columns[ctx.adder]
+    q = pik.q_hold[i].copy()
+    q[:, cols] = pik.q_pre[j][:, cols]
+    q_ins = q.copy()
+    q_ins[:, cols] = pik.q_ins[j][:, cols]
+    q_off = pik.q_hold[i].copy()
+    q_off[:, cols] = add.q_pre[j][:, cols]
+    from ..geometry import invert
+
+    T_load = np.concatenate([ctx.T_tcp_held(g1), invert(ctx.add_grasps.T_part_tcp[g2])[:, None]], axis=1)
+    return PairSet(i, j, g1, g2, q, q_off, q_ins, T_load)
+
+
+def pairs_ok(ctx: StepContext, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
+    """The ``rows`` whose pair is valid at the pre-insertion (both arms carrying, the jaws at the
+    grasps' widths), with the other arm at its stand-off (jaws open by the approach margin), and
+    at the insertion."""
+    both, fetching, inserting = ctx.scenes.both, ctx.scenes.fetching, ctx.scenes.inserting
+    holder, adder = ctx.holding_arm, ctx.adder
+    w_hold, w_add = ctx.hold_grasps.width[pairs.g1], ctx.add_grasps.width[pairs.g2]
+    ok = both.valid(pairs.q[rows], pairs.T_load[rows], {holder: w_hold[rows], adder: w_add[rows]})
+    r = rows[ok]
+    ok[ok] = fetching.valid(
+        pairs.q_off[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN}
+    )
+    r = rows[ok]
+    ok[ok] = inserting.valid(pairs.q_ins[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r]})
+    return rows[ok]
+
+
+def valid_pairs(ctx: StepContext, pairs: PairSet) -> tuple[np.ndarray, int]:
+    """The valid rows by the configured selection order, and how many pairs were checked.
+    Order 2 checks every pair at once; order 1 takes the holding grasps one at a time, each
+    against every assembling grasp, and stops at the first that has a partner. Both find the
+    same first pair; they differ in the work done."""
+    if ctx.setting.config.order == 2:
+        rows = np.arange(len(pairs.i))
+        return pairs_ok(ctx, pairs, rows), len(rows)
+    tried = 0
+    for h in np.unique(pairs.i):
+        rows = np.flatnonzero(pairs.i == h)
+        tried += len(rows)
+        ok = pairs_ok(ctx, pairs, rows)
+        if len(ok):
+            return ok, tried
+    return np.zeros(0, dtype=np.int64), tried
