@@ -51,7 +51,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
         xyz = " ".join(f"{v:.3f}" for v in p.T_table_start[:3, 3])
         parts.add_row(
             p.name,
-            p.builder or p.mesh_file.name,
+            p.builder or (p.mesh_file.name if p.mesh_file else ""),
             f"{p.part.mass:.3f}",
             size,
             f"{p.part.volume * 1e6:.1f}",

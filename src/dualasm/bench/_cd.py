@@ -57,7 +57,7 @@ def bench_cd(robot: Robot, task_name: str, n: int, n_exact: int, runs: int, seed
     t = time.perf_counter()
     e = exact.collision_free(q[:n_exact])
     exact_time = time.perf_counter() - t
-    f = f[:n_exact]
+    f = fast.collision_free(q[:n_exact])
     fast_rate = n / statistics.median(times)
     exact_rate = n_exact / exact_time
     return {

@@ -15,7 +15,7 @@ from ..robot import Robot
 def pinocchio_fk(robot: Robot):
     """A per-configuration pinocchio loop: ``q (n, dof)`` -> ``(n, n_links, 4, 4)``."""
     try:
-        import pinocchio as pin
+        import pinocchio as pin  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
     except ImportError:
         raise DualasmError("pinocchio is needed for this benchmark: pip install 'dualasm[bench]'") from None
     model = pin.buildModelFromUrdf(str(robot.config.urdf))

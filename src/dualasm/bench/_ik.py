@@ -14,7 +14,7 @@ from ..robot import IkConfig, Robot, solve_ik
 
 def _pinocchio_arm(robot: Robot, side: str):
     try:
-        import pinocchio as pin
+        import pinocchio as pin  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
     except ImportError:
         raise DualasmError("pinocchio is needed for this benchmark: pip install 'dualasm[bench]'") from None
     model = pin.buildModelFromUrdf(str(robot.config.urdf))

@@ -40,6 +40,7 @@ def rejection_fractions(queries: Queries, n: int, seed: int) -> tuple[float, flo
     projected onto it that still do."""
     rng = np.random.default_rng(seed)
     g = queries.gravity
+    assert g is not None, "rejection fractions need a gravity constraint"
     raw = np.array([queries.check.sample(rng) for _ in range(n)])
     projected = [g.project(q) for q in raw]
     after = np.array([q is None or not g.ok(q[None])[0] for q in projected])

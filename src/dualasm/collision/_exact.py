@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import coal
+import coal  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
 import numpy as np
 
 from ..geometry import Array

@@ -5,10 +5,10 @@ joints: its margins, their Jacobian, and a projection of joint samples onto the 
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..geometry import Array
-from ..robot import ArmChain, Robot
-from ..robot._chain import chain_tcp_jacobian
+from ..robot import ArmChain, Robot, chain_tcp_jacobian
 from ._constraint import GRAVITY
 
 
@@ -21,8 +21,8 @@ class HeldGravity:
         robot: Robot,
         side: str,
         T_tcp_asm: Array,
-        removals: Array,
-        thresholds_deg: Array,
+        removals: ArrayLike,
+        thresholds_deg: ArrayLike,
         q_base: Array | None = None,
     ):
         self.robot, self.side = robot, side

@@ -67,7 +67,7 @@ def ompl_plan(
     si.setup()
     s, g = si.allocState(), si.allocState()
     for i in range(d):
-        s[i], g[i] = float(start[i]), float(goal[i])
+        s[i], g[i] = float(start[i]), float(goal[i])  # pyright: ignore[reportIndexIssue]
     pdef = ob.ProblemDefinition(si)
     pdef.setStartAndGoalStates(s, g)
     p = getattr(og, planner)(si)
@@ -81,5 +81,6 @@ def ompl_plan(
     if not exact:
         return PathResult("failed", f"OMPL {planner}: {solved}", np.zeros((0, d)), stats)
     path = pdef.getSolutionPath()
-    q = np.array([[path.getState(k)[i] for i in range(d)] for k in range(path.getStateCount())])
+    states = path.getState, path.getStateCount  # pyright: ignore[reportAttributeAccessIssue]
+    q = np.array([[states[0](k)[i] for i in range(d)] for k in range(states[1]())])
     return PathResult("solved", "", q, stats)

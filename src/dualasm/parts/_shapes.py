@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
+from numpy.typing import ArrayLike
 
 from ..geometry import Array
 
@@ -25,7 +26,7 @@ def prism(polygon: Array, z0: float, z1: float, T: Array | None = None) -> trime
     return mesh
 
 
-def box(lo: Array, hi: Array) -> trimesh.Trimesh:
+def box(lo: ArrayLike, hi: ArrayLike) -> trimesh.Trimesh:
     """Axis-aligned box between corners ``lo`` and ``hi`` [m]."""
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     return trimesh.creation.box(

@@ -43,13 +43,13 @@ def _solid_points(mesh: trimesh.Trimesh, spacing: float) -> np.ndarray:
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     inside = grid[mesh.contains(grid)] if mesh.is_watertight else grid[:0]
     n_surface = int(np.ceil(mesh.area / spacing**2)) + 1
-    surface, _ = trimesh.sample.sample_surface(mesh, n_surface, seed=0)
+    surface = trimesh.sample.sample_surface(mesh, n_surface, seed=0)[0]
     return np.vstack([inside, surface, mesh.vertices])
 
 
 def _grow_to_cover(mesh: trimesh.Trimesh, centres: np.ndarray, radii: np.ndarray, spacing: float):
     n = int(np.ceil(4.0 * mesh.area / spacing**2)) + 1
-    surface, _ = trimesh.sample.sample_surface(mesh, n, seed=1)
+    surface = trimesh.sample.sample_surface(mesh, n, seed=1)[0]
     check = np.vstack([surface, mesh.vertices])
     d = np.linalg.norm(check[:, None] - centres[None], axis=-1)
     outside = np.all(d > radii[None], axis=1)

@@ -62,6 +62,11 @@ class Mover:
         self.deadline = deadline
         self.seconds: dict[int, dict[str, float]] = {}
 
+    def _stream(self) -> np.random.Generator:
+        """A stream of its own for each query: a motion does not change with the numbers the
+        motions before it drew."""
+        return self.rng.spawn(1)[0]
+
     def _spent(self, step: int, kind: str, t: float) -> float:
         now = time.perf_counter()
         per = self.seconds.setdefault(step, {"rrt": 0.0, "smooth": 0.0, "linear": 0.0})
@@ -141,7 +146,7 @@ class Mover:
             path = shortcut(
                 r.path,
                 check=check,
-                rng=self.rng,
+                rng=self._stream(),
                 resolution=rrt.resolution,
                 attempts=smooth.attempts,
                 patience=smooth.patience,
@@ -155,9 +160,15 @@ class Mover:
         if self.config.planner == "dualasm":
             project = gravity.project if gravity is not None else None
             return rrt_connect(
-                start, goal, check=check, sample=check.sample, rng=self.rng, config=config, project=project
+                start,
+                goal,
+                check=check,
+                sample=check.sample,
+                rng=self._stream(),
+                config=config,
+                project=project,
             )
-        seed = int(self.rng.integers(2**31))
+        seed = int(self._stream().integers(2**31))
         return ompl_plan(
             start,
             goal,
@@ -200,7 +211,7 @@ class Mover:
             arm,
             state.q,
             T_goal,
-            rng=self.rng,
+            rng=self._stream(),
             check=check,
             step=self.config.line_step,
             max_joint_jump=self.config.max_joint_jump,

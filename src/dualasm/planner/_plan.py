@@ -56,8 +56,8 @@ class _Tally:
 
     def __init__(self) -> None:
         self.t0 = time.perf_counter()
-        self.first = dict.fromkeys(PROCESSES, 0.0)
-        self.rest = dict.fromkeys(PROCESSES, 0.0)
+        self.first: dict[str, float] = dict.fromkeys(PROCESSES, 0.0)
+        self.rest: dict[str, float] = dict.fromkeys(PROCESSES, 0.0)
         self.counts: dict = {"poses_tried": 0, "pairs_tried": 0, "attempts": 0, "regrasps": []}
 
     def choice(self, c: StepChoice) -> None:  # every step choice made, kept or not
@@ -94,7 +94,8 @@ def plan_task(
     ``reason``. ``progress(text)`` hears what the planner is doing."""
     config = config or PlanConfig()
     say = progress or (lambda _text: None)
-    rng = np.random.default_rng(seed)
+    # independent streams: the choices, the regrasps and the motions
+    select_rng, regrasp_rng, motion_rng = np.random.default_rng(seed).spawn(3)
     tally = _Tally()
     deadline = tally.t0 + config.time_limit
     say("grasps and assembly poses (G-A space)")
@@ -108,8 +109,9 @@ def plan_task(
         assembly_poses=len(ga.assembly),
         assembly_poses_per_step=[len(setting.allowed_poses(s.index, limit=False)) for s in task.steps],
     )
-    mover = Mover(task, robot, model, config.sequence, rng, deadline)
-    choices, motion, reason = _search(setting, mover, config, rng, deadline, tally, say)
+    mover = Mover(task, robot, model, config.sequence, motion_rng, deadline)
+    streams = (select_rng, regrasp_rng)
+    choices, motion, reason = _search(setting, mover, config, streams, deadline, tally, say)
     if motion is None:
         return Plan(task, robot, seed, "failed", reason, choices, [], config, tally.stats())
     tally.motions(mover.seconds)
@@ -123,10 +125,12 @@ def plan_task(
 
 
 def _search(
-    setting: Setting, mover: Mover, config: PlanConfig, rng, deadline: float, tally: _Tally, say
+    setting: Setting, mover: Mover, config: PlanConfig, streams, deadline: float, tally: _Tally, say
 ) -> tuple[list[StepChoice], Motion | None, str]:
     """Rounds of choice and motion. Returns the last round's choices, the motion (``None`` when
-    the plan failed) and the reason it failed."""
+    the plan failed) and the reason it failed. ``streams``: the random streams of the choices
+    and of the regrasps."""
+    rng, regrasp_rng = streams
     start = WorldState.at_start(setting.task, setting.robot)
     hops: list[Hop] = []
     stuck: list[str] = []
@@ -143,7 +147,7 @@ def _search(
             tried.add(blocked)  # no grasp of it can be taken where it rests: turn it over first
             say(f"regrasping {blocked} through its stable placements")
             t = time.perf_counter()
-            found = plan_regrasps(setting, rng, config.sequence.lift, config.regrasp, parts=[blocked])
+            found = plan_regrasps(setting, regrasp_rng, config.sequence.lift, config.regrasp, parts=[blocked])
             tally.first["regrasp"] += time.perf_counter() - t
             setting = setting.with_layout(found.layout)
             hops += found.hops

@@ -44,12 +44,11 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
         if not len(takeable):
             return unranked._replace(blocked=part)
         add = np.isin(np.arange(len(add)), takeable)
+        T_hold, w_hold = grasps.T_part_tcp[idx], grasps.width[idx]
         clear = np.array(
             [
-                clear_of_hold(
-                    gripper, s.task, part, G2, add, grasps.T_part_tcp[g], grasps.width[g], s.config.along
-                ).sum()
-                for g in idx
+                clear_of_hold(gripper, s.task, part, G2, add, T, float(w), s.config.along).sum()
+                for T, w in zip(T_hold, w_hold, strict=True)
             ]
         )
         room += np.where(clear > 0, 1 + (10 * clear) // max(1, int(add.sum())), -100)

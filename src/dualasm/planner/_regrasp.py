@@ -69,11 +69,7 @@ def plan_regrasps(
             stuck.append(name)
             continue
         hops += found
-        T_to = found[-1].T_to.copy()
-        T_to[2, 3] = (
-            T_to[2, 3] - setting.table_height
-        ) + setting.table_height  # TEMP: as via the table frame
-        setting = setting.with_layout({**setting.layout, name: T_to})
+        setting = setting.with_layout({**setting.layout, name: found[-1].T_to})
     return Regrasps(dict(setting.layout), hops, stuck)
 
 

@@ -130,7 +130,8 @@ def select_step(
     """Choose pose, grasps and configurations for step ``k`` (1-based) with ``holding_arm``
     holding the base; from step 2 on the holding grasp is given (``hold_grasp``). What
     ``exclude`` names is not tried. Past ``deadline`` (``time.perf_counter()``) the search gives
-    up with that reason."""
+    up with that reason. Each call draws from its own streams spawned from ``rng`` (so a call's
+    choice does not depend on how many numbers earlier calls drew)."""
     ctx, clock, ik = StepContext(setting, k, holding_arm), _Clock(), ik or IkCache()
     ex_hold, ex_add, bad_pairs = (exclude or Exclusions()).for_step(holding_arm, k)
 
@@ -150,7 +151,8 @@ def select_step(
     if not len(poses):
         n = len(setting.ga.assembly)
         return fail(
-            f"no assembly pose keeps the placed parts seated (their gravity thresholds exclude every orientation of the {n} poses)"
+            "no assembly pose keeps the placed parts seated "
+            f"(their gravity thresholds exclude every orientation of the {n} poses)"
         )
     t = time.perf_counter()
     cand = grasp_candidates(ctx, ex_hold, ex_add, hold_grasp)
@@ -159,7 +161,8 @@ def select_step(
     if cand.status == "failed":
         return fail(cand.reason, counts if len(cand.hold) else StepCounts(), cand.blocked)
     t = time.perf_counter()
-    picks = pick_ups_for_step(ctx, cand, rng)
+    pick_rng, pose_rng = rng.spawn(2)  # the poses' IK draws do not shift with the pick-ups'
+    picks = pick_ups_for_step(ctx, cand, pick_rng)
     clock.add("ik", t)
     if picks.status == "failed" or picks.add is None or picks.hold is None:
         return fail(picks.reason, counts, picks.blocked)
@@ -172,7 +175,7 @@ def select_step(
             poses_tried += 1
             counts = StepCounts(counts.hold_grasps, counts.add_grasps, poses_tried, pairs_tried)
             t = time.perf_counter()
-            pik = pose_ik(ctx, int(p), hold_idx, picks.add.idx, ik, rng)
+            pik = pose_ik(ctx, int(p), hold_idx, picks.add.idx, ik, pose_rng)
             t = clock.add("ik", t)
             if not len(pik.hold_rows) or not len(pik.add_rows):
                 clock.add("cd", t)

@@ -47,7 +47,7 @@ def grasp_candidates(
         before = hold.any()
         hold &= clear_of_insertions(task, gripper, ctx.hold_grasps, s.config.along)
         if before and not hold.any():
-            reason = f"every holding grasp of {ctx.base} free at the start is in the way of a later part's insertion"
+            reason = f"every holding grasp of {ctx.base} free at the start is in the way of a later insertion"
             return Candidates("failed", reason)
         hold[sorted(exclude_hold)] = False
     else:

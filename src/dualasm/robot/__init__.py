@@ -1,6 +1,7 @@
 """Robots: a standard URDF plus a robot config; batched forward kinematics."""
 
 from ._chain import ArmChain as ArmChain
+from ._chain import chain_tcp_jacobian as chain_tcp_jacobian
 from ._config import ARMS as ARMS
 from ._config import ArmConfig as ArmConfig
 from ._config import GripperConfig as GripperConfig

@@ -110,8 +110,11 @@ def _arm(r: Reader, side: str) -> ArmConfig:
 
     g = r.sub("gripper")
     g.check_keys({"stroke", "palm_size", "finger_size", "finger_tip", "joints"})
+    stroke = g.number("stroke", positive=True)
+    if stroke is None:
+        raise g.error("stroke", "nothing", "the jaws' stroke [m], a positive number")
     gripper = GripperConfig(
-        g.number("stroke", positive=True),
+        stroke,
         g.vector("palm_size"),
         g.vector("finger_size"),
         g.number("finger_tip", 0.01, lo=-1.0, hi=1.0),

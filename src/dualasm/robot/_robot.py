@@ -95,7 +95,7 @@ class Robot:
     def arm(self, side: str) -> ArmConfig:
         return self.config.arms[side]
 
-    def full_q(self, q: Array, opening: Mapping[str, float] | None = None) -> Array:
+    def full_q(self, q: Array, opening: Mapping[str, float | Array] | None = None) -> Array:
         """Planned joint vectors ``(n, dof)`` -> the URDF's full joint vectors; ``opening`` sets
         a gripper's jaw opening [m] (each of its joints at half of it) where the URDF models
         the jaws, instead of the config's fixed values."""
@@ -111,7 +111,7 @@ class Robot:
                 full[:, self.tree.joint_index(j)] = width / 2
         return full
 
-    def fk(self, q: Array, opening: Mapping[str, float] | None = None) -> Array:
+    def fk(self, q: Array, opening: Mapping[str, float | Array] | None = None) -> Array:
         """World poses of every link ``(n, n_links, 4, 4)`` for planned configurations ``q (n, dof)``
         (jaws as ``opening`` says, see :meth:`full_q`)."""
         return self.tree.fk(self.full_q(q, opening))

@@ -3,14 +3,19 @@ what is accepted."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from types import EllipsisType
+from typing import TypeVar, overload
 
 import numpy as np
 
 from ..errors import DualasmError, did_you_mean
 from ..geometry import Array, pose_from_xyz_rpy
+
+T = TypeVar("T")
 
 _TYPE_NAMES = {
     str: "a string",
@@ -43,9 +48,9 @@ class Reader:
                     f"{self.file}: {self.path(key)}: unknown key; {did_you_mean(key, allowed)}"
                 )
 
-    def get(self, key: str, kind: type, default: object = ...):
+    def get(self, key: str, kind: type[T], default: T | EllipsisType = ...) -> T:
         if key not in self.table:
-            if default is ...:
+            if isinstance(default, EllipsisType):
                 raise DualasmError(f"{self.file}: {self.path(key)}: missing; expected {_TYPE_NAMES[kind]}")
             return default
         value = self.table[key]
@@ -53,8 +58,28 @@ class Reader:
             value = float(value)
         if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
             raise self.error(key, value, _TYPE_NAMES[kind])
-        return value
+        return value  # type: ignore[return-value]  # checked above: an instance of kind
 
+    @overload
+    def number(
+        self,
+        key: str,
+        default: float,
+        *,
+        lo: float | None = ...,
+        hi: float | None = ...,
+        positive: bool = ...,
+    ) -> float: ...
+    @overload
+    def number(
+        self,
+        key: str,
+        default: None = None,
+        *,
+        lo: float | None = ...,
+        hi: float | None = ...,
+        positive: bool = ...,
+    ) -> float | None: ...
     def number(
         self,
         key: str,
@@ -64,22 +89,27 @@ class Reader:
         hi: float | None = None,
         positive: bool = False,
     ) -> float | None:
+        """A finite number (an integer is taken as one); ``None`` when absent without a default."""
         if key not in self.table and default is None:
             return None
-        value = self.get(key, float, default)
+        value = self.get(key, float, ... if default is None else default)
+        if not math.isfinite(value):
+            raise self.error(key, value, "a finite number")
         if positive and not value > 0:
             raise self.error(key, value, "a positive number")
         if (lo is not None and value < lo) or (hi is not None and value > hi):
             raise self.error(key, value, f"a number in [{lo}, {hi}]")
         return value
 
-    def vector(self, key: str, n: int = 3, default: object = ...) -> Array:
+    def vector(self, key: str, n: int = 3, default: list | EllipsisType = ...) -> Array:
         value = self.get(key, list, default)
-        if len(value) != n or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value):
-            raise self.error(key, value, f"an array of {n} numbers")
+        if len(value) != n or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in value
+        ):
+            raise self.error(key, value, f"an array of {n} finite numbers")
         return np.asarray(value, dtype=float)
 
-    def sub(self, key: str, default: object = ...) -> Reader:
+    def sub(self, key: str, default: dict | EllipsisType = ...) -> Reader:
         return Reader(self.file, self.path(key), self.get(key, dict, default))
 
     def items(self, key: str) -> list[Reader]:
