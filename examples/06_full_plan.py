@@ -1,5 +1,6 @@
-"""Plan a built-in task with the library, write each plan's bundle and re-check it with the exact
-checker (what `dualasm plan` and `dualasm check` do, for several seeds in one process):
+"""The whole planner from the library: plan a built-in task for several seeds in one process,
+write each plan's bundle and re-check it with the exact checker (what `dualasm plan` and
+`dualasm check` do):
 
     python examples/06_full_plan.py rings 0 1 2 3 4
 """

@@ -1,11 +1,23 @@
+"""Fixtures shared by the tests: the robot, its sphere model, and the scenes the collision and
+motion tests run in (a task's parts on the table with a part in each hand; the holding arm
+carrying a base with its first part placed, between states that keep that part seated)."""
+
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from dualasm.collision import Attachment, FastChecker, Obstacle, SphereModel
+from dualasm.geometry import invert, make_pose, rpy_to_matrix
+from dualasm.gravity import HeldGravity
+from dualasm.motion import ArmCheck
+from dualasm.planner import SelectConfig, Setting, StepContext, grasp_candidates
 from dualasm.robot import Robot
+from dualasm.space import GASpace
+from dualasm.task import load_task
 
 
 @pytest.fixture
@@ -16,6 +28,91 @@ def rng() -> np.random.Generator:
 @pytest.fixture(scope="session")
 def nextage() -> Robot:
     return Robot.load("nextage")
+
+
+@pytest.fixture(scope="session")
+def model(nextage) -> SphereModel:
+    return SphereModel.for_robot(nextage)
+
+
+@pytest.fixture(scope="session")
+def task_scene(nextage):
+    """``scene(task_name, rng) -> (obstacles, attached)``: the table and a task's parts but the
+    first two at their start poses, the base in the left hand and the next part in the right,
+    each held at a random orientation just past the TCP."""
+
+    def scene(task_name: str, rng: np.random.Generator):
+        task = load_task(task_name)
+        h = nextage.config.table.height
+        obstacles = [Obstacle.table(nextage.config.table)]
+        obstacles += [Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts[2:]]
+
+        def held(part):
+            R = rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3))
+            return make_pose(R, np.array([0.02, 0.0, 0.0]) - R @ part.mesh.bounds.mean(axis=0))
+
+        first, second = task.parts[0].part, task.parts[1].part
+        return obstacles, [Attachment("left", first, held(first)), Attachment("right", second, held(second))]
+
+    return scene
+
+
+@pytest.fixture(scope="session")
+def random_configurations(nextage):
+    """``configurations(n, rng) -> (n, dof)``: half near home (the arms close to each other, the
+    body and the table), half uniform in the limits, the waist within ±0.3 rad."""
+
+    def configurations(n: int, rng: np.random.Generator) -> np.ndarray:
+        near = nextage.home + rng.normal(0.0, 0.5, (n // 2, nextage.dof))
+        q = np.vstack([near, nextage.sample(n - n // 2, rng)])
+        q[:, 0] = rng.uniform(-0.3, 0.3, n)
+        return np.clip(q, nextage.lower, nextage.upper)
+
+    return configurations
+
+
+@dataclass(frozen=True, eq=False)
+class HeldScene:
+    """The left arm holding a task's base (by a holding grasp the planner could choose at step 1)
+    with the first part placed on it, the other parts on the table."""
+
+    check: ArmCheck
+    gravity: HeldGravity
+    """The first part's constraint."""
+    starts: np.ndarray
+    goals: np.ndarray
+    """``(n, 7)`` arm states that keep the first part seated."""
+
+
+@pytest.fixture(scope="session")
+def held_scene(nextage, model):
+    """``scene(task_name, n, seed) -> HeldScene``."""
+
+    def scene(task_name: str, n: int, seed: int) -> HeldScene:
+        rng = np.random.default_rng(seed)
+        task = load_task(task_name)
+        ga = GASpace.build(task, nextage.arm("left").gripper)
+        setting = Setting.at_start(task, nextage, model, ga, SelectConfig())
+        holdable = grasp_candidates(StepContext(setting, 1, "left"), set(), set(), None).hold
+        grasps = setting.grasps[task.base.name]
+        T_tcp_asm = invert(grasps.T_part_tcp[rng.choice(np.flatnonzero(holdable))])
+        first = task.steps[0]
+        attached = [
+            Attachment("left", task.base.part, T_tcp_asm),
+            Attachment("left", task.part(first.part).part, T_tcp_asm @ first.T_asm_part),
+        ]
+        resting = [Obstacle.part(p.part, setting.layout[p.name]) for p in task.parts[2:]]
+        checker = FastChecker(nextage, model, [setting.table, *resting], attached)
+        gravity = HeldGravity(nextage, "left", T_tcp_asm, first.removal[None], [first.threshold_deg])
+        check = ArmCheck(checker, "left", nextage.home, gravity)
+        states = []
+        while len(states) < 2 * n:
+            q = gravity.project(check.sample(rng), target=0.05)
+            if q is not None and check(q[None])[0] == 0:
+                states.append(q)
+        return HeldScene(check, gravity, np.array(states[:n]), np.array(states[n:]))
+
+    return scene
 
 
 MINIMAL_TASK = """\

@@ -33,3 +33,58 @@ def test_grasps_writes_the_grasps_of_a_part(capsys, tmp_path, monkeypatch):
     assert "ring1" in capsys.readouterr().out
     assert main(["grasps", "rings", "--part", "rng1"]) == 2
     assert "did you mean 'ring1'" in capsys.readouterr().err
+
+
+def test_every_plan_knob_is_a_flag_with_its_default_and_unit(capsys):
+    import dataclasses
+
+    import pytest
+
+    from dualasm.planner import PlanConfig
+
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for flag in ("--rrt-max-iterations", "--screen-ik-restarts", "--pick-ik-restarts", "--max-backtracks"):
+        assert flag in text
+    assert "--insert-margin M" in text and "(default: 0.003)" in text  # unit from the field's docstring
+    assert "--regrasp-yaws-deg DEG" in text and "--no-gravity" in text
+
+    # every field of every nested config has a flag (counted from the dataclasses themselves)
+    def leaves(cls):
+        for f in dataclasses.fields(cls):
+            default = getattr(cls(), f.name)
+            yield from leaves(type(default)) if dataclasses.is_dataclass(default) else [f.name]
+
+    assert text.count(" --") >= len(list(leaves(PlanConfig)))
+
+
+def test_plan_flags_reach_the_config(tmp_path):
+    import argparse
+
+    from dualasm._flags import add_config_flags, config_from_args
+    from dualasm.planner import PlanConfig
+
+    parser = argparse.ArgumentParser()
+    add_config_flags(parser, PlanConfig)
+    args = parser.parse_args(
+        ["--rrt-step", "0.2", "--pick-ik-restarts", "9", "--along", "0", "1", "--no-gravity"]
+    )
+    assert config_from_args(parser.parse_args([]), PlanConfig) == PlanConfig()  # no flags: the defaults
+    config = config_from_args(args, PlanConfig)
+    assert config.sequence.rrt.step == 0.2 and config.select.pick_ik.restarts == 9
+    assert config.select.along == (0.0, 1.0) and config.gravity is False
+    assert config.select.screen_ik == PlanConfig().select.screen_ik  # the rest at its defaults
+
+
+def test_a_bad_knob_names_its_flag(capsys, tmp_path):
+    for flags, expected in (
+        (["--spacing", "-0.01"], "--spacing -0.01: expected a number > 0"),
+        (["--time-limit", "nan"], "--time-limit nan: expected a finite number"),
+        (["--rrt-goal-bias", "1.5"], "--rrt-goal-bias 1.5: expected a fraction in [0, 1]"),
+        (["--orientations", "cubes"], "--orientations cubes: expected one of"),
+    ):
+        assert main(["plan", "rings", "--out", str(tmp_path / "p"), *flags]) == 2
+        err = capsys.readouterr().err
+        assert expected in err and err.count("\n") == 1, err
+    assert not (tmp_path / "p").exists()  # refused before any planning

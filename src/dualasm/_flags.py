@@ -31,17 +31,17 @@ class _Flag:
         return "cfg__" + "__".join(self.path)
 
 
-def _fields(
-    cls: type, prefix: str = "", path: tuple[str, ...] = ()
-) -> Iterator[_Flag | tuple[str, type, list]]:
+def _fields(cls: type, prefix: str = "", path: tuple[str, ...] = (), defaults: Any = None) -> Iterator:
+    """The flags of a config, and ``(name, class, flags)`` for each config nested in it, with the
+    defaults of ``defaults`` (an instance: a nested config's defaults are its parent's)."""
     hints = typing.get_type_hints(cls)
     docs = field_docs(cls)
-    defaults = cls()
+    defaults = cls() if defaults is None else defaults
     for f in dataclasses.fields(cls):
         hint, default = hints[f.name], getattr(defaults, f.name)
         if dataclasses.is_dataclass(hint):
             inner = f.metadata.get("prefix", f"{f.name.replace('_', '-')}-")
-            yield (f.name, hint, list(_fields(hint, prefix + inner, (*path, f.name))))  # type: ignore[arg-type]
+            yield (f.name, hint, list(_fields(hint, prefix + inner, (*path, f.name), default)))  # type: ignore[arg-type]
             continue
         flag = f.metadata.get("flag", prefix + f.name.replace("_", "-"))
         yield _Flag((*path, f.name), flag, hint, default, docs.get(f.name, ""))

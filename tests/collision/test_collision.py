@@ -2,17 +2,11 @@ import numpy as np
 import pytest
 import trimesh
 
-from dualasm.bench._cd import configurations, scene
 from dualasm.collision import ExactChecker, FastChecker, Obstacle, SphereModel, interpolate
 from dualasm.collision._geometry import link_shapes
 from dualasm.geometry import transform_points
 from dualasm.parts import cover_cylinder, cover_with_spheres
 from dualasm.task import builtin_tasks
-
-
-@pytest.fixture(scope="module")
-def model(nextage) -> SphereModel:
-    return SphereModel.for_robot(nextage)
 
 
 def _inside_some_sphere(points, centres, radii):
@@ -63,21 +57,15 @@ def test_disabled_pairs_are_adjacent_or_touching_at_home(nextage, model):
     assert frozenset(("CHEST_JOINT0_Link", "LARM_JOINT3_Link")) not in pairs
 
 
-def _scene(nextage, task_name, rng):
-    return scene(nextage, task_name, rng)
-
-
-def _configs(nextage, n, rng):
-    return configurations(nextage, n, rng)
-
-
 @pytest.mark.parametrize("task_name", sorted(builtin_tasks()))
-def test_fast_checker_has_no_false_negatives(nextage, model, task_name, rng):
+def test_fast_checker_has_no_false_negatives(
+    nextage, model, task_name, rng, task_scene, random_configurations
+):
     """2,000 configurations per built-in task scene (10,000 in all): fast free implies exact free."""
-    obstacles, attached = _scene(nextage, task_name, rng)
+    obstacles, attached = task_scene(task_name, rng)
     fast = FastChecker(nextage, model, obstacles, attached)
     exact = ExactChecker(nextage, model, obstacles, attached)
-    q = _configs(nextage, 2000, rng)
+    q = random_configurations(2000, rng)
     f, e = fast.collision_free(q), exact.collision_free(q)
     assert not np.any(f & ~e), f"{np.sum(f & ~e)} false negatives"
     assert e.any() and (~e).any()  # the scene exercises both outcomes
@@ -86,9 +74,9 @@ def test_fast_checker_has_no_false_negatives(nextage, model, task_name, rng):
     print(f"{task_name}: exact free {e.mean():.1%}, false positives {false_positive_rate:.1%} of free")  # noqa: T201
 
 
-def test_margin_only_adds_caution(nextage, model, rng):
-    obstacles, attached = _scene(nextage, "rings", rng)
-    q = _configs(nextage, 500, rng)
+def test_margin_only_adds_caution(nextage, model, rng, task_scene, random_configurations):
+    obstacles, attached = task_scene("rings", rng)
+    q = random_configurations(500, rng)
     plain = FastChecker(nextage, model, obstacles, attached).collision_free(q)
     wide = FastChecker(nextage, model, obstacles, attached, margin=0.02).collision_free(q)
     assert not np.any(wide & ~plain)

@@ -3,7 +3,6 @@ import itertools
 import numpy as np
 import pytest
 
-from dualasm.bench._queries import held_queries
 from dualasm.collision import ExactChecker
 from dualasm.motion import (
     RrtConfig,
@@ -56,13 +55,13 @@ def test_rrt_connect_goes_around_an_obstacle():
 
 
 @pytest.fixture(scope="module")
-def rings():
-    return held_queries("rings", 4, 0)
+def rings(held_scene):
+    return held_scene("rings", 4, 0)
 
 
 @pytest.fixture(scope="module")
-def blocks():
-    return held_queries("blocks", 4, 1)
+def blocks(held_scene):
+    return held_scene("blocks", 4, 1)
 
 
 def _exactly_valid(queries, path):

@@ -1,17 +1,12 @@
 import numpy as np
 import pytest
 
-from dualasm.collision import Attachment, ExactChecker, Obstacle, SphereModel
+from dualasm.collision import Attachment, ExactChecker, Obstacle
 from dualasm.geometry import invert
 from dualasm.gravity import gravity_ok
 from dualasm.planner import SelectConfig, Setting, select_all, select_step
 from dualasm.space import GASpace
 from dualasm.task import load_task
-
-
-@pytest.fixture(scope="module")
-def model(nextage):
-    return SphereModel.for_robot(nextage)
 
 
 def _setting(task, robot, model, **config) -> Setting:

@@ -95,3 +95,23 @@ def test_limit_margin_is_respected(nextage, rng):
     assert np.all(res.q[:, cols] <= nextage.upper[cols] - 0.05 + 1e-12)
     with pytest.raises(DualasmError, match="limit_margin"):
         solve_ik(nextage, "left", T, rng=rng, config=IkConfig(limit_margin=10.0))
+
+
+def test_targets_and_seeds_of_the_wrong_shape_are_refused(nextage, rng):
+    _, T = _reachable_targets(nextage, "left", 12, rng)
+    assert solve_ik(nextage, "left", T[0], rng=rng).success.shape == (1,)  # one pose is a batch of one
+    with pytest.raises(DualasmError, match=r"expected \(4, 4\) or \(n, 4, 4\)"):
+        solve_ik(nextage, "left", T.reshape(4, 3, 4, 4), rng=rng)  # not silently flattened
+    with pytest.raises(DualasmError, match="seed of shape"):
+        solve_ik(nextage, "left", T, rng=rng, seed=nextage.home[:3])
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("pos_tol", 0.0), ("rot_tol", float("nan")), ("restarts", -1), ("max_step", float("inf"))],
+)
+def test_ik_config_refuses_bad_values(field, value):
+    from dualasm.config import ConfigError
+
+    with pytest.raises(ConfigError, match=field):
+        IkConfig(**{field: value})

@@ -210,7 +210,8 @@ def run_bench(args: argparse.Namespace) -> int:
             def show(seed, row, name=name):
                 extra = f" check {row['check']}" if "check" in row else ""
                 console.print(
-                    f"  {name} seed {seed}: {row['status']} in {row['wall_s']:.2f} s{extra} {row['reason']}"
+                    f"  {name} seed {seed}: {row['status']} in {row['wall_s']:.2f} s, plan {row['digest']}"
+                    f"{extra} {row['reason']}"
                 )
 
             task = load_planned_task(args, name)

@@ -35,6 +35,7 @@ def bench_plan(
         row = {
             "seed": seed,
             "status": plan.status,
+            "digest": plan.digest(),
             "reason": plan.reason,
             "wall_s": wall,
             "first": plan.stats["process_s_first_step"],

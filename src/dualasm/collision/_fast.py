@@ -329,7 +329,7 @@ def _separation(planes, lo, hi, x, y, z):  # pragma: no cover
     return sep
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _clear_of_link(T, W, GW, g, S, P, lo, hi, margin):  # pragma: no cover
     """Do group g's spheres (world centres W, group centres GW) clear every convex piece of
     ``P`` in ``lo..hi`` (a link's) at pose T?"""

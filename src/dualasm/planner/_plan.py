@@ -4,6 +4,7 @@ it was planned for and the next round chooses again."""
 
 from __future__ import annotations
 
+import hashlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -49,6 +50,20 @@ class Plan:
     stats: dict
     """``wall_s``, ``process_s`` (seconds per process, also ``process_s_first_step`` and
     ``process_s_later_steps``) and ``counts``."""
+
+    def digest(self) -> str:
+        """A short hash of what the plan does (status, reason, every step's choice, every
+        segment's waypoints and times): equal digests, the same plan."""
+        h = hashlib.sha256(f"{self.status}|{self.reason}".encode())
+        for c in self.choices:
+            ch = c.chosen
+            picked = (ch.pose, ch.hold_grasp, ch.add_grasp) if ch is not None else ()
+            h.update(f"{c.step}|{c.holding_arm}|{c.status}|{picked}".encode())
+        for s in self.segments:
+            h.update(s.segment.name.encode())
+            h.update(np.ascontiguousarray(s.q).tobytes())
+            h.update(np.ascontiguousarray(s.t).tobytes())
+        return h.hexdigest()[:12]
 
 
 class _Tally:

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -17,7 +18,16 @@ from ..geometry import Array
 from ..robot import ARMS
 from ._context import Setting, StepContext
 from ._ikcache import IkCache
-from ._stages import Status, grasp_candidates, pair_set, pick_ups_for_step, pose_ik, valid_pairs
+from ._stages import (
+    PairSet,
+    Status,
+    StepPickUps,
+    grasp_candidates,
+    pair_set,
+    pick_ups_for_step,
+    pose_ik,
+    valid_pairs,
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,19 +111,46 @@ class Exclusions:
 
 
 class _Clock:
-    """Seconds per process of one step choice."""
+    """Seconds per process of one step choice, and the results that carry them."""
 
-    def __init__(self) -> None:
+    def __init__(self, k: int, holding_arm: str) -> None:
+        self.k, self.holding_arm = k, holding_arm
         self.t0 = time.perf_counter()
         self.seconds = {"cd": 0.0, "ik": 0.0}
 
-    def add(self, kind: str, since: float) -> float:
-        now = time.perf_counter()
-        self.seconds[kind] += now - since
-        return now
+    @contextmanager
+    def timing(self, kind: str) -> Iterator[None]:
+        t = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[kind] += time.perf_counter() - t
 
-    def done(self) -> dict[str, float]:
+    def _done(self) -> dict[str, float]:
         return {**self.seconds, "total": time.perf_counter() - self.t0}
+
+    def failed(self, reason: str, counts=StepCounts(), blocked: str | None = None, retry=False) -> StepChoice:
+        return StepChoice(
+            status="failed",
+            reason=f"step {self.k} ({self.holding_arm} arm holding): {reason}",
+            step=self.k,
+            holding_arm=self.holding_arm,
+            counts=counts,
+            seconds=self._done(),
+            blocked=blocked,
+            retry=retry,
+        )
+
+    def solved(self, chosen: Chosen, counts: StepCounts) -> StepChoice:
+        return StepChoice(
+            status="solved",
+            reason="",
+            step=self.k,
+            holding_arm=self.holding_arm,
+            chosen=chosen,
+            counts=counts,
+            seconds=self._done(),
+        )
 
 
 def select_step(
@@ -132,90 +169,70 @@ def select_step(
     ``exclude`` names is not tried. Past ``deadline`` (``time.perf_counter()``) the search gives
     up with that reason. Each call draws from its own streams spawned from ``rng`` (so a call's
     choice does not depend on how many numbers earlier calls drew)."""
-    ctx, clock, ik = StepContext(setting, k, holding_arm), _Clock(), ik or IkCache()
+    ctx, clock = StepContext(setting, k, holding_arm), _Clock(k, holding_arm)
     ex_hold, ex_add, bad_pairs = (exclude or Exclusions()).for_step(holding_arm, k)
-
-    def fail(reason: str, counts=StepCounts(), blocked=None, retry=False) -> StepChoice:
-        return StepChoice(
-            status="failed",
-            reason=f"step {k} ({holding_arm} arm holding): {reason}",
-            step=k,
-            holding_arm=holding_arm,
-            counts=counts,
-            seconds=clock.done(),
-            blocked=blocked,
-            retry=retry,
-        )
-
     poses = setting.allowed_poses(k)
     if not len(poses):
         n = len(setting.ga.assembly)
-        return fail(
+        return clock.failed(
             "no assembly pose keeps the placed parts seated "
             f"(their gravity thresholds exclude every orientation of the {n} poses)"
         )
-    t = time.perf_counter()
-    cand = grasp_candidates(ctx, ex_hold, ex_add, hold_grasp)
-    clock.add("cd", t)
+    with clock.timing("cd"):
+        cand = grasp_candidates(ctx, ex_hold, ex_add, hold_grasp)
     counts = StepCounts(hold_grasps=int(cand.hold.sum()), add_grasps=int(cand.add.sum()))
     if cand.status == "failed":
-        return fail(cand.reason, counts if len(cand.hold) else StepCounts(), cand.blocked)
-    t = time.perf_counter()
+        return clock.failed(cand.reason, counts, cand.blocked)
     pick_rng, pose_rng = rng.spawn(2)  # the poses' IK draws do not shift with the pick-ups'
-    picks = pick_ups_for_step(ctx, cand, pick_rng)
-    clock.add("ik", t)
-    if picks.status == "failed" or picks.add is None or picks.hold is None:
-        return fail(picks.reason, counts, picks.blocked)
-    poses_tried = pairs_tried = 0
-    for tier in picks.tiers:
-        hold_idx = picks.hold.idx[tier]
-        for p in poses:
-            if time.perf_counter() > deadline:
-                return fail("out of time choosing the assembly pose", counts)
-            poses_tried += 1
-            counts = StepCounts(counts.hold_grasps, counts.add_grasps, poses_tried, pairs_tried)
-            t = time.perf_counter()
-            pik = pose_ik(ctx, int(p), hold_idx, picks.add.idx, ik, pose_rng)
-            t = clock.add("ik", t)
-            if not len(pik.hold_rows) or not len(pik.add_rows):
-                clock.add("cd", t)
-                continue
-            pairs = pair_set(ctx, int(p), pik, hold_idx, picks.add, bad_pairs)
-            ok, tried = valid_pairs(ctx, pairs)
-            clock.add("cd", t)
-            pairs_tried += tried
-            counts = StepCounts(counts.hold_grasps, counts.add_grasps, poses_tried, pairs_tried)
-            if len(ok):
-                return _solved(ctx, int(p), pairs, ok[0], picks, tier, counts, clock)
-    return fail(f"no assembly pose of {len(poses)} works for both hands", counts, retry=True)
+    with clock.timing("ik"):
+        picks = pick_ups_for_step(ctx, cand, pick_rng)
+    if picks.status == "failed":
+        return clock.failed(picks.reason, counts, picks.blocked)
+    search = _PoseSearch(ctx, picks, bad_pairs, ik or IkCache(), pose_rng, clock)
+    return search.run(poses, deadline, counts)
 
 
-def _solved(
-    ctx: StepContext, p: int, pairs, f: int, picks, tier: np.ndarray, counts: StepCounts, clock: _Clock
-) -> StepChoice:
-    first = ctx.k == 1
-    row = pairs.i[f]
-    chosen = Chosen(
-        pose=p,
-        T_world_asm=ctx.setting.ga.assembly.T_world_asm[p],
-        hold_grasp=int(pairs.g1[f]),
-        add_grasp=int(pairs.g2[f]),
-        q_assembly=pairs.q[f],
-        q_insert=pairs.q_ins[f],
-        q_pick_add=picks.add.q_pick[pairs.j[f]],
-        q_pre_add=picks.add.q_pre[pairs.j[f]],
-        q_pick_hold=picks.hold.q_pick[tier][row] if first else None,
-        q_pre_hold=picks.hold.q_pre[tier][row] if first else None,
-    )
-    return StepChoice(
-        status="solved",
-        reason="",
-        step=ctx.k,
-        holding_arm=ctx.holding_arm,
-        chosen=chosen,
-        counts=counts,
-        seconds=clock.done(),
-    )
+class _PoseSearch:
+    """The assembly poses of a step in turn (each tier of holding grasps over every pose): IK at
+    the pose, then the pairs, until one is valid."""
+
+    def __init__(self, ctx: StepContext, picks: StepPickUps, bad_pairs, ik: IkCache, rng, clock: _Clock):
+        assert picks.add is not None and picks.hold is not None
+        self.ctx, self.add, self.hold, self.tiers = ctx, picks.add, picks.hold, picks.tiers
+        self.bad_pairs, self.ik, self.rng, self.clock = bad_pairs, ik, rng, clock
+
+    def run(self, poses: np.ndarray, deadline: float, counts: StepCounts) -> StepChoice:
+        for tier in self.tiers:
+            for p in poses:
+                if time.perf_counter() > deadline:
+                    return self.clock.failed("out of time choosing the assembly pose", counts)
+                counts = replace(counts, poses_tried=counts.poses_tried + 1)
+                with self.clock.timing("ik"):
+                    pik = pose_ik(self.ctx, int(p), self.hold.idx[tier], self.add.idx, self.ik, self.rng)
+                if not len(pik.hold_rows) or not len(pik.add_rows):
+                    continue
+                with self.clock.timing("cd"):
+                    pairs = pair_set(self.ctx, int(p), pik, self.hold.idx[tier], self.add, self.bad_pairs)
+                    ok, tried = valid_pairs(self.ctx, pairs)
+                counts = replace(counts, pairs_tried=counts.pairs_tried + tried)
+                if len(ok):
+                    return self.clock.solved(self._chosen(int(p), pairs, int(ok[0]), tier), counts)
+        return self.clock.failed(f"no assembly pose of {len(poses)} works for both hands", counts, retry=True)
+
+    def _chosen(self, p: int, pairs: PairSet, f: int, tier: np.ndarray) -> Chosen:
+        first, row = self.ctx.k == 1, pairs.i[f]
+        return Chosen(
+            pose=p,
+            T_world_asm=self.ctx.setting.ga.assembly.T_world_asm[p],
+            hold_grasp=int(pairs.g1[f]),
+            add_grasp=int(pairs.g2[f]),
+            q_assembly=pairs.q[f],
+            q_insert=pairs.q_ins[f],
+            q_pick_add=self.add.q_pick[pairs.j[f]],
+            q_pre_add=self.add.q_pre[pairs.j[f]],
+            q_pick_hold=self.hold.q_pick[tier][row] if first else None,
+            q_pre_hold=self.hold.q_pre[tier][row] if first else None,
+        )
 
 
 def select_all(

@@ -76,10 +76,19 @@ def solve_ik(
 ) -> IkResult:
     """Solve ``T_world_tcp (n, 4, 4)`` for one arm. ``seed`` is a planned configuration ``(dof,)``
     or one per target ``(n, dof)`` (default: home); joints other than the arm's keep its values."""
-    T = np.ascontiguousarray(np.asarray(T_world_tcp, dtype=float).reshape(-1, 4, 4))
+    T = np.asarray(T_world_tcp, dtype=float)
+    if T.shape == (4, 4):
+        T = T[None]
+    if T.ndim != 3 or T.shape[1:] != (4, 4):
+        raise DualasmError(f"solve_ik: targets of shape {T.shape}; expected (4, 4) or (n, 4, 4) poses")
+    T = np.ascontiguousarray(T)
     n = len(T)
     chain = chain or ArmChain.from_robot(robot, side)
     seed = robot.home if seed is None else np.asarray(seed, dtype=float)
+    if seed.shape not in ((robot.dof,), (n, robot.dof)):
+        raise DualasmError(
+            f"solve_ik: seed of shape {seed.shape}; expected ({robot.dof},) or ({n}, {robot.dof})"
+        )
     seeds = np.ascontiguousarray(np.broadcast_to(seed, (n, robot.dof)), dtype=float)
     lo = chain.lower + config.limit_margin
     hi = chain.upper - config.limit_margin
