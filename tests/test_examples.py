@@ -22,7 +22,11 @@ EXAMPLES = Path(__file__).parents[1] / "examples"
 )
 def test_example_runs(script, args, expected):
     done = subprocess.run(
-        [sys.executable, str(EXAMPLES / script), *args], capture_output=True, text=True, timeout=600
+        [sys.executable, str(EXAMPLES / script), *args],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
     )
     assert done.returncode == 0, done.stderr[-2000:]
     assert expected in done.stdout, done.stdout
