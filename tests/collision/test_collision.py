@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from dualasm.collision import ExactChecker, FastChecker, Obstacle, SphereModel, interpolate
-from dualasm.collision._geometry import link_shapes
+from dualasm.collision import ExactChecker, FastChecker, Obstacle, SphereModel, interpolate, link_shapes
 from dualasm.geometry import transform_points
 from dualasm.parts import cover_cylinder, cover_with_spheres
 from dualasm.task import builtin_tasks
@@ -116,3 +115,18 @@ def test_cache_round_trip(nextage, model, tmp_path, monkeypatch):
     assert len(list(tmp_path.glob("spheres-*.npz"))) == 1
     assert np.array_equal(built.radius, again.radius) and built.disabled == again.disabled
     assert np.array_equal(built.radius, model.radius)
+
+
+def test_a_checker_given_a_new_scene_checks_as_one_built_for_it(
+    nextage, model, rng, task_scene, random_configurations
+):
+    obstacles, attached = task_scene("blocks", rng)
+    q = random_configurations(1000, rng)
+    built = FastChecker(nextage, model, obstacles, attached, opening={"left": 0.03})
+    reused = FastChecker(nextage, model).with_scene(obstacles, attached, opening={"left": 0.03})
+    free = built.collision_free(q)
+    assert np.array_equal(reused.collision_free(q), free)
+    assert free.any() and (~free).any()
+    # and back to the empty scene: the carried parts and the table are gone again
+    bare = reused.with_scene([], [])
+    assert bare.collision_free(q).sum() > free.sum()

@@ -45,7 +45,7 @@ def test_ga_space_free_grasps(nextage):
 def test_halton_points_equal_scipys():
     from scipy.stats import qmc
 
-    from dualasm.space._assembly import halton
+    from dualasm.space import halton
 
     for d in (1, 2, 3):
         assert np.array_equal(halton(200, d), qmc.Halton(d=d, scramble=False).random(200))

@@ -175,11 +175,16 @@ class FastChecker:
         self._world_pieces = Pieces.of(self.world)
 
     def with_scene(
-        self, obstacles: Sequence[Obstacle] | None = None, attached: Sequence[Attachment] | None = None
+        self,
+        obstacles: Sequence[Obstacle] | None = None,
+        attached: Sequence[Attachment] | None = None,
+        opening: Mapping[str, float] | None = None,
     ) -> FastChecker:
-        """The same robot, margin and skipped links with other obstacles or other carried parts
-        (``None`` keeps this checker's); the robot's spheres and pieces are shared, not rebuilt."""
+        """The same robot, margin and skipped links with other obstacles, carried parts or jaw
+        openings (``None`` keeps this checker's); the robot's spheres and pieces are shared."""
         out = copy.copy(self)
+        if opening is not None:
+            out.opening = dict(opening)
         if attached is not None:
             out._set_loads(list(attached))
         if obstacles is not None:

@@ -8,13 +8,12 @@ import hashlib
 import itertools
 import json
 import logging
-import os
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from ..cache import cache_dir
 from ..geometry import Array, transform_points
 from ..parts import cover_cylinder, cover_with_spheres
 from ..robot import Robot
@@ -23,11 +22,6 @@ from ._hand import ConvexSet
 
 log = logging.getLogger(__name__)
 MODEL_VERSION = 3
-
-
-def cache_dir() -> Path:
-    """``$DUALASM_CACHE`` or ``~/.cache/dualasm``."""
-    return Path(os.environ.get("DUALASM_CACHE", Path.home() / ".cache" / "dualasm"))
 
 
 @dataclass(frozen=True, eq=False)

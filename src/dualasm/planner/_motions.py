@@ -61,6 +61,7 @@ class Mover:
         self.task, self.robot, self.model, self.config, self.rng = task, robot, model, config, rng
         self.deadline = deadline
         self.seconds: dict[int, dict[str, float]] = {}
+        self._bare: dict[tuple[int, ...], FastChecker] = {}
 
     def _stream(self) -> np.random.Generator:
         """A stream of its own for each query: a motion does not change with the numbers the
@@ -98,9 +99,10 @@ class Mover:
             for n, T in parts.items()
             if n not in skip_loads
         ]
-        return FastChecker(
-            self.robot, self.model, obstacles, loads, skip_links=skip_links, opening=state.opening
-        )
+        key = tuple(skip_links)
+        if key not in self._bare:  # the robot's tables, built once per set of skipped links
+            self._bare[key] = FastChecker(self.robot, self.model, skip_links=key)
+        return self._bare[key].with_scene(obstacles, loads, opening=state.opening)
 
     def hand_scene(self, state: WorldState, arm: str, skip_loads: tuple[str, ...]) -> ConvexSet:
         """Everything the moving hand can touch, as convex pieces in the world: the table, the

@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal, NamedTuple
 
@@ -254,14 +255,15 @@ def pairs_ok(ctx: StepContext, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
     return rows[ok]
 
 
-def valid_pairs(ctx: StepContext, pairs: PairSet) -> tuple[np.ndarray, int]:
-    """The valid rows by the configured selection order, and how many pairs were checked.
-    Order 2 checks every pair at once; order 1 takes the holding grasps one at a time, each
-    against every assembling grasp, and stops at the first that has a partner. Both find the
-    same first pair; they differ in the work done."""
-    if ctx.setting.config.order == 2:
-        rows = np.arange(len(pairs.i))
-        return pairs_ok(ctx, pairs, rows), len(rows)
+def all_pairs_at_once(ctx: StepContext, pairs: PairSet) -> tuple[np.ndarray, int]:
+    """Selection order 2: every feasible pair at the pose in one vectorised check."""
+    rows = np.arange(len(pairs.i))
+    return pairs_ok(ctx, pairs, rows), len(rows)
+
+
+def one_hold_at_a_time(ctx: StepContext, pairs: PairSet) -> tuple[np.ndarray, int]:
+    """Selection order 1: the holding grasps one at a time, each against every assembling
+    grasp, up to the first that has a partner."""
     tried = 0
     for h in np.unique(pairs.i):
         rows = np.flatnonzero(pairs.i == h)
@@ -270,3 +272,16 @@ def valid_pairs(ctx: StepContext, pairs: PairSet) -> tuple[np.ndarray, int]:
         if len(ok):
             return ok, tried
     return np.zeros(0, dtype=np.int64), tried
+
+
+#: The selection orders: which pairs are checked, and how many at a time. Both find the same
+#: first pair; they differ in the work done.
+SELECTION_ORDERS: dict[int, Callable[[StepContext, PairSet], tuple[np.ndarray, int]]] = {
+    1: one_hold_at_a_time,
+    2: all_pairs_at_once,
+}
+
+
+def valid_pairs(ctx: StepContext, pairs: PairSet) -> tuple[np.ndarray, int]:
+    """The valid rows by the configured selection order, and how many pairs were checked."""
+    return SELECTION_ORDERS[ctx.setting.config.order](ctx, pairs)

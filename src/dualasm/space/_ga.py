@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from ..cache import cache_dir
 from ..collision import ConvexSet, Obstacle, hands_free
-from ..collision._model import cache_dir
 from ..geometry import Array
 from ..grasps import GraspConfig, GraspSet, parallel_grasps
 from ..placements import Placements, stable_placements
