@@ -77,7 +77,7 @@ class HeldScene:
     with the first part placed on it, the other parts on the table."""
 
     check: ArmCheck
-    gravity: HeldGravity
+    gravity: HeldGravity | None
     """The first part's constraint."""
     starts: np.ndarray
     goals: np.ndarray

@@ -208,13 +208,16 @@ def add_plan_flags(p: argparse.ArgumentParser) -> None:
 def _cmd_plan(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from .plan import write_bundle
+    from .plan import check_out_folder, task_inputs, write_bundle
     from .planner import plan_task
     from .robot import Robot
 
+    if args.seed < 0:
+        raise DualasmError(f"--seed {args.seed}: expected an integer >= 0")
     console = Console(stderr=True)
     task = load_planned_task(args)
     config = plan_config(args)
+    check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
     robot = Robot.load(task.robot)
     with console.status(f"planning {task.name} (seed {args.seed})") as status:
         plan = plan_task(
@@ -225,7 +228,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             progress=lambda text: status.update(f"planning {task.name} (seed {args.seed}): {text}"),
         )
         status.update(f"writing the bundle to {args.out}")
-        path = write_bundle(plan, args.out)
+        path = write_bundle(plan, args.out, force=args.force)
     print_plan_summary(Console(), plan, path)
     return 0 if plan.status == "solved" else 1
 
@@ -282,16 +285,21 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from rich.progress import Progress
     from rich.table import Table
 
-    from .plan import check_bundle, read_bundle
-    from .plan._check import CHECKS
+    from .plan import CHECKS, MAX_JOINT_STEP, check_bundle, read_bundle
 
+    step = MAX_JOINT_STEP if args.max_joint_step is None else args.max_joint_step
+    if not step > 0 or step == float("inf"):
+        raise DualasmError(f"--max-joint-step {args.max_joint_step}: expected a positive number of radians")
     console = Console()
     bundle = read_bundle(args.bundle)
     total = sum(len(s.q) for s in bundle.segments)
     with Progress(console=Console(stderr=True), transient=True) as progress:
         bar = progress.add_task("checking waypoints", total=total)
         report = check_bundle(
-            bundle, collisions=not args.no_collisions, progress=lambda n: progress.advance(bar, n)
+            bundle,
+            collisions=not args.no_collisions,
+            max_joint_step=step,
+            progress=lambda n: progress.advance(bar, n),
         )
     table = Table(
         "check", "items", "result", title=f"{args.bundle}: {bundle.data['task']} seed {bundle.data['seed']}"
@@ -362,7 +370,14 @@ def build_parser() -> argparse.ArgumentParser:
         "plan is written too, with its reason; the exit status is then 1.",
     )
     p.add_argument("task", metavar="TASK_OR_FILE", help="built-in task name or path to a task .toml")
-    p.add_argument("--out", required=True, metavar="DIR", help="folder for the plan bundle (created)")
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="folder for the plan bundle: new, empty, or a bundle to replace with --force (never a folder "
+        "holding the task's own files)",
+    )
+    p.add_argument("--force", action="store_true", help="replace the bundle already in --out")
     p.add_argument(
         "--seed", type=int, default=0, metavar="N", help="seed of every random choice (default: 0)"
     )
@@ -380,6 +395,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("bundle", metavar="DIR", help="a folder written by `dualasm plan`")
     p.add_argument("--no-collisions", action="store_true", help="skip the (slowest) collision check")
+    p.add_argument(
+        "--max-joint-step",
+        type=float,
+        default=None,
+        metavar="RAD",
+        help="largest joint change allowed between waypoints [rad] (default: the planner's promise, 0.02, "
+        "whatever the bundle states)",
+    )
     p.set_defaults(func=_cmd_check)
 
     from .bench import add_bench_parser
@@ -398,6 +421,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except DualasmError as exc:
         print(f"dualasm: error: {exc}", file=sys.stderr)  # noqa: T201
         return 2
+    except KeyboardInterrupt:
+        print("dualasm: interrupted (nothing half-written is left behind)", file=sys.stderr)  # noqa: T201
+        return 130
 
 
 if __name__ == "__main__":

@@ -1,3 +1,4 @@
+import dataclasses
 import itertools
 
 import numpy as np
@@ -5,6 +6,7 @@ import pytest
 
 from dualasm.collision import ExactChecker
 from dualasm.motion import (
+    ArmCheck,
     RrtConfig,
     cartesian_line,
     densify,
@@ -157,16 +159,31 @@ def test_projection_lands_on_the_constraint(blocks, rng):
 
 
 def test_ompl_backend_paths_are_valid(rings):
-    r = ompl_plan(
-        rings.starts[0],
-        rings.goals[0],
-        check=rings.check,
-        lower=rings.check.lower,
-        upper=rings.check.upper,
-        seed=0,
+    # OMPL samples uniformly (no projection onto the gravity constraint): collisions only here
+    free = dataclasses.replace(
+        rings, check=ArmCheck(rings.check.checker, "left", rings.check.q_base), gravity=None
     )
-    assert r.solved
-    _exactly_valid(rings, r.path)
+    r = ompl_plan(
+        free.starts[0],
+        free.goals[0],
+        check=free.check,
+        lower=free.check.lower,
+        upper=free.check.upper,
+        seed=0,
+        config=DETERMINISTIC,  # a budget of state checks, not of seconds: the same under load
+    )
+    assert r.solved, r.reason
+    _exactly_valid(free, r.path)
+    again = ompl_plan(
+        free.starts[0],
+        free.goals[0],
+        check=free.check,
+        lower=free.check.lower,
+        upper=free.check.upper,
+        seed=0,
+        config=DETERMINISTIC,
+    )
+    assert np.array_equal(again.path, r.path)  # seeded and bounded by counts: the same path
 
 
 def test_linear_move_follows_the_line(nextage, rng):

@@ -112,8 +112,9 @@ def test_check_catches_a_stricter_gravity_threshold(bundle):
     )
     strict = dataclasses.replace(bundle, task=dataclasses.replace(bundle.task, steps=steps))
     report = check_bundle(strict, collisions=False)
-    assert {f.check for f in report.findings} == {"gravity"}
-    assert "ring1" in report.findings[0].message
+    # the plan kept 90 deg: the threshold is broken, and plan.json disagrees with the task
+    assert {f.check for f in report.findings} == {"gravity", "task"}
+    assert "ring1" in report.failed("gravity")[0].message
 
 
 def test_check_catches_a_collision(bundle):

@@ -75,7 +75,14 @@ def ompl_plan(
         p.setRange(config.step)
     p.setProblemDefinition(pdef)
     p.setup()
-    solved = p.solve(float(config.time_limit))
+    # bounded by a count as well as by the clock: about max_iterations extensions' worth of state
+    # checks, so a loaded machine stops the same query at the same place
+    budget = config.max_iterations * max(1, round(config.step / config.resolution))
+    stop = ob.plannerOrTerminationCondition(
+        ob.timedPlannerTerminationCondition(float(config.time_limit)),
+        ob.PlannerTerminationCondition(lambda: counts["checks"] >= budget),
+    )
+    solved = p.solve(stop)
     exact = bool(solved) and pdef.hasExactSolution()
     stats = RrtStats(samples=counts["checks"], check_s=counts["check_s"], total_s=time.perf_counter() - t0)
     if not exact:

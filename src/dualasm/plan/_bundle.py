@@ -15,10 +15,12 @@ import numpy as np
 import tomli_w
 
 from ..errors import DualasmError
+from ..files import read_json
 from ..geometry import Array, matrix_to_rpy
 from ..planner import Plan
 from ..robot import ARMS, Robot
 from ..task import Task, load_task
+from ._output import check_out_folder, task_inputs, write_atomically
 from ._schema import FORMAT, validate
 
 
@@ -56,24 +58,31 @@ class Bundle:
         return float(self.data["max_joint_step"])
 
 
-def write_bundle(plan: Plan, folder: str | Path) -> Path:
-    """Write ``plan`` as a bundle into ``folder`` (created; files of an earlier bundle replaced)
-    and return the path of ``plan.json``."""
-    folder = Path(folder)
-    try:
-        (folder / "parts").mkdir(parents=True, exist_ok=True)
-        (folder / "robot").mkdir(exist_ok=True)
-    except OSError as exc:
-        raise DualasmError(f"--out {folder}: cannot create the bundle folder ({exc})") from None
-    task, robot = plan.task, plan.robot
-    urdf, config = _write_robot(robot, folder / "robot")
-    for p in task.parts:
-        p.part.mesh.export(folder / "parts" / f"{p.name}.stl")
-    (folder / "task.toml").write_text(_task_toml(task, config))
-    data = plan_json(plan, urdf, config)
-    out = folder / "plan.json"
-    out.write_text(json.dumps(data, indent=1))
-    return out
+def write_bundle(plan: Plan, folder: str | Path, *, force: bool = False) -> Path:
+    """Write ``plan`` as a bundle to ``folder`` and return the path of its ``plan.json``. The
+    folder must be new or empty, or hold a bundle to replace (``force``), and must not hold the
+    task's own inputs (see :func:`check_out_folder`); the bundle appears whole or not at all."""
+    target = check_out_folder(folder, force=force, inputs=task_inputs(plan.task))
+    data = plan_json(plan)
+    try:  # before writing anything: JSON has no NaN or infinity
+        json.dumps(data, allow_nan=False)
+    except ValueError:
+        raise DualasmError(
+            f"{plan.task.name}: the plan holds a number that is not finite; not written"
+        ) from None
+
+    def write(tmp: Path) -> None:
+        (tmp / "parts").mkdir()
+        (tmp / "robot").mkdir()
+        urdf, config = _write_robot(plan.robot, tmp / "robot")
+        for p in plan.task.parts:
+            p.part.mesh.export(tmp / "parts" / f"{p.name}.stl")
+        (tmp / "task.toml").write_text(_task_toml(plan.task, config), encoding="utf-8")
+        data["robot"].update(urdf=urdf, config=config)
+        (tmp / "plan.json").write_text(json.dumps(data, indent=1, allow_nan=False), encoding="utf-8")
+
+    write_atomically(target, write)
+    return target / "plan.json"
 
 
 def plan_json(plan: Plan, urdf: str = "robot/robot.urdf", config: str = "robot/robot.toml") -> dict:
@@ -162,10 +171,9 @@ def read_bundle(folder: str | Path) -> Bundle:
     path = folder / "plan.json"
     if not path.is_file():
         raise DualasmError(f"{folder}: no plan.json here (expected a folder written by `dualasm plan`)")
-    try:
-        data = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise DualasmError(f"{path}: not valid JSON ({exc})") from None
+    data = read_json(path)
+    if not isinstance(data, dict):
+        raise DualasmError(f"{path}: found {type(data).__name__}; expected a JSON object (a plan)")
     validate(data, path)
     for key in ("urdf", "config"):
         if not (folder / data["robot"][key]).is_file():

@@ -15,10 +15,25 @@ from ..collision import Attachment, ExactChecker, Obstacle, SphereModel
 from ..geometry import Array, invert, rotation_angle
 from ..geometry.tolerances import JOINT_ATOL, POSE_POS_TOL, POSE_ROT_TOL
 from ..gravity import removal_angles
+from ..planner import PlanConfig
 from ..robot import ARMS
 from ._bundle import Bundle
 
-CHECKS = ("status", "limits", "continuity", "time", "hand-over", "collision", "gravity", "final poses")
+CHECKS = (
+    "status",
+    "finite",
+    "task",
+    "limits",
+    "continuity",
+    "time",
+    "hand-over",
+    "collision",
+    "gravity",
+    "final poses",
+)
+#: The joint step the planner promises between waypoints [rad]; a bundle is judged by it, not by
+#: the ``max_joint_step`` it states.
+MAX_JOINT_STEP = PlanConfig().max_joint_step
 
 
 @dataclass(frozen=True)
@@ -47,11 +62,15 @@ def check_bundle(
     bundle: Bundle,
     *,
     collisions: bool = True,
+    max_joint_step: float = MAX_JOINT_STEP,
     progress: Callable[[int], None] | None = None,
     max_findings: int = 20,
 ) -> CheckReport:
-    """Check every waypoint of ``bundle``; ``progress(n)`` is called after each segment with its
-    number of waypoints. A check stops reporting after ``max_findings`` findings."""
+    """Check every waypoint of ``bundle``, trusting none of its numbers: joints move at most
+    ``max_joint_step`` [rad] between waypoints (whatever the bundle states), every number is
+    finite, masses and thresholds agree with the bundle's task. ``progress(n)`` is called after
+    each segment with its number of waypoints. A check stops reporting after ``max_findings``
+    findings."""
     report = CheckReport()
     robot, task = bundle.robot, bundle.task
 
@@ -64,6 +83,12 @@ def check_bundle(
 
     if bundle.status != "solved":
         find("status", "plan.json", f"the plan failed: {bundle.data.get('reason', 'no reason given')}")
+    for where, message in _not_finite(bundle):
+        find("finite", where, message)
+    count("finite", len(bundle.segments))
+    for where, message in _disagreements(bundle):
+        find("task", where, message)
+    count("task", len(bundle.data["parts"]) + len(bundle.data["steps"]))
     h = float(bundle.data["table_height"])
     world = {p.name: task.T_world_start(p.name, h) for p in task.parts}
     for name, entry in bundle.data["parts"].items():
@@ -88,18 +113,18 @@ def check_bundle(
         chain = q if previous_q is None else np.vstack([previous_q[None], q])
         steps_q = np.abs(np.diff(chain, axis=0)).max(axis=1) if len(chain) > 1 else np.zeros(0)
         count("continuity", len(steps_q))
-        bad = np.flatnonzero(steps_q > bundle.max_joint_step + JOINT_ATOL)
+        bad = np.flatnonzero(~(steps_q <= max_joint_step + JOINT_ATOL))  # NaN fails too
         if len(bad):
             i = int(bad[0]) - (previous_q is not None)
             find(
                 "continuity",
                 f"{where}[{i}]" if i >= 0 else f"{where} start",
-                f"joints move {steps_q[bad[0]]:.4f} rad in one step (max_joint_step {bundle.max_joint_step})",
+                f"joints move {steps_q[bad[0]]:.4f} rad in one step (at most {max_joint_step} allowed)",
             )
         times = np.concatenate([[previous_t], t])
         count("time", len(t))
-        if np.any(np.diff(times) < 0):
-            find("time", where, "t decreases")
+        if not np.all(np.diff(times) >= 0):  # NaN fails too
+            find("time", where, "t decreases (or is not a number)")
         # where every part is: carried parts by forward kinematics, the others where they were left
         Ts = robot.fk(q, seg.opening)
         carried = {}
@@ -183,6 +208,52 @@ def _allowed(seg, steps: dict, task) -> frozenset[frozenset[str]]:
     if seg.kind == "retreat":
         return frozenset({frozenset((added, f"{adder} hand"))})
     return frozenset()
+
+
+def _not_finite(bundle: Bundle) -> list[tuple[str, str]]:
+    """Every segment's times, joints and carried-part poses, and every part's poses and mass,
+    must be finite numbers."""
+    out = []
+    for seg in bundle.segments:
+        arrays = {"t": seg.t, "q": seg.q} | {
+            f"attached.{side}.{n}": T for side, parts in seg.attached.items() for n, T in parts.items()
+        }
+        out += [
+            (seg.name, f"{key} holds a number that is not finite")
+            for key, a in arrays.items()
+            if not np.isfinite(a).all()
+        ]
+    for name, entry in bundle.data["parts"].items():
+        for key in ("mass", "com", "T_world_start", "T_asm_part"):
+            if not np.isfinite(np.asarray(entry[key], dtype=float)).all():
+                out.append((f"parts.{name}.{key}", "not a finite number"))
+    return out
+
+
+def _disagreements(bundle: Bundle) -> list[tuple[str, str]]:
+    """Masses and gravity thresholds in plan.json that differ from the bundle's task.toml."""
+    task, out = bundle.task, []
+    for name, entry in bundle.data["parts"].items():
+        mass = task.part(name).part.mass
+        if not np.isclose(float(entry["mass"]), mass, rtol=1e-9):
+            out.append((f"parts.{name}.mass", f"{entry['mass']} kg, task.toml says {mass} kg"))
+    thresholds = {s.part: s.threshold_deg for s in task.steps}
+    for s in bundle.data["steps"]:
+        if s["added"] in thresholds and not np.isclose(s["threshold_deg"], thresholds[s["added"]]):
+            out.append(
+                (
+                    f"steps[{s['index']}].threshold_deg",
+                    f"{s['threshold_deg']}, task.toml says {thresholds[s['added']]}",
+                )
+            )
+    ordered = [s.threshold_deg for s in task.steps]
+    for seg in bundle.segments:
+        stated = (seg.gravity or {}).get("threshold_deg", [])
+        if stated and not np.allclose(stated, ordered[: len(stated)]):
+            out.append(
+                (f"{seg.name}.gravity", f"thresholds {stated} deg, task.toml says {ordered[: len(stated)]}")
+            )
+    return out
 
 
 def _pose_error(Ta: Array, Tb: Array) -> str | None:

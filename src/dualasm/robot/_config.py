@@ -3,12 +3,12 @@ points, grippers, home configuration and the table."""
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
 from ..errors import DualasmError, did_you_mean
+from ..files import read_toml
 from ..geometry import Array
 from ..task import Reader
 
@@ -67,10 +67,7 @@ class RobotConfig:
     @classmethod
     def load(cls, name_or_path: str | Path) -> RobotConfig:
         path = resolve_robot(name_or_path)
-        try:
-            data = tomllib.loads(path.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise DualasmError(f"{path}: not valid TOML ({exc})") from exc
+        data = read_toml(path)
         top = Reader(path, "", data)
         top.check_keys({"name", "urdf", "waist", "arms", "table", "fixed"})
         waist = top.sub("waist", {})

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import tomllib
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import DualasmError, did_you_mean
+from ..files import read_toml
 from ..geometry import tolerances
 from ..parts import DEFAULT_DENSITY, Part
 from ._checks import check_no_overlap, check_stable, settle
@@ -46,11 +46,7 @@ def resolve_task(name_or_path: str | Path) -> Path:
 def load_task(name_or_path: str | Path) -> Task:
     """Read and validate a task file (or a built-in task by name)."""
     path = resolve_task(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise DualasmError(f"{path}: not valid TOML ({exc})") from exc
-    return parse_task(data, path)
+    return parse_task(read_toml(path), path)
 
 
 def parse_task(data: dict, path: Path) -> Task:
