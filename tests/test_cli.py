@@ -88,3 +88,16 @@ def test_a_bad_knob_names_its_flag(capsys, tmp_path):
         err = capsys.readouterr().err
         assert expected in err and err.count("\n") == 1, err
     assert not (tmp_path / "p").exists()  # refused before any planning
+
+
+def test_outputs_and_sizes_are_checked_before_any_work(tmp_path, capsys):
+    import pytest
+
+    assert main(["grasps", "rings", "--out", str(tmp_path / "missing" / "g.npz")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["plan", "peg", "--out", str(tmp_path / "p"), "--positions", "2000000"]) == 2
+    err = capsys.readouterr().err
+    assert "1,008,000,000 poses" in err and "GiB" in err and err.count("\n") == 1
+    with pytest.raises(SystemExit) as exited:  # argparse refuses a count below 1: exit 2
+        main(["bench", "fk", "--configs", "-5"])
+    assert exited.value.code == 2 and "expected a whole number >= 1" in capsys.readouterr().err

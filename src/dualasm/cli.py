@@ -31,9 +31,12 @@ def _cmd_show(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from .task import load_task
+    from .robot import Robot
+    from .task import check_on_table, load_task
 
     task = load_task(args.task)
+    robot = Robot.load(task.robot)  # an unknown or broken robot is an error here too
+    check_on_table(task, robot.config.table.center, robot.config.table.size, robot.config.name)
     console = Console()
     console.print(f"[bold]{task.name}[/]: {task.description}  (robot {task.robot}, file {task.source})")
     parts = Table(
@@ -93,6 +96,8 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
     from .space import GASpace
     from .task import load_task
 
+    if args.out:
+        check_grasps_out(args.out)  # before any work
     task = load_task(args.task)
     robot = Robot.load(task.robot)
     names = [p.name for p in task.parts]
@@ -134,14 +139,32 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
     return 0
 
 
-def write_grasps(path: str, grasps: dict) -> None:
-    """Grasps per part as JSON (readable) or NPZ (arrays), by the file's suffix."""
-    import json
+def check_grasps_out(path: str):
+    """Where ``dualasm grasps --out`` may write: a .json or .npz name in an existing folder."""
     from pathlib import Path
 
-    from .errors import DualasmError
-
     out = Path(path)
+    if out.suffix not in (".npz", ".json"):
+        raise DualasmError(f"--out {path}: expected a .json or .npz file name")
+    if not out.parent.is_dir():
+        raise DualasmError(f"--out {path}: the folder {out.parent} does not exist; expected an existing one")
+    if out.is_dir():
+        raise DualasmError(f"--out {path}: is a folder; expected a file name")
+    return out
+
+
+def write_grasps(path: str, grasps: dict) -> None:
+    """Grasps per part as JSON (readable) or NPZ (arrays), by the file's suffix."""
+    out = check_grasps_out(path)
+    try:
+        _write_grasps(out, grasps)
+    except OSError as exc:
+        raise DualasmError(f"--out {path}: could not write ({exc.strerror or exc})") from None
+
+
+def _write_grasps(out, grasps: dict) -> None:
+    import json
+
     if out.suffix == ".npz":
         np.savez_compressed(
             out,
@@ -164,8 +187,6 @@ def write_grasps(path: str, grasps: dict) -> None:
                 }
             )
         )
-    else:
-        raise DualasmError(f"--out {path}: expected a .json or .npz file name")
 
 
 def plan_config(args: argparse.Namespace):

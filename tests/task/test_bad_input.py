@@ -53,6 +53,31 @@ BAD = {
         r"threshold_deg: found 200.0; expected a number in \[0.0, 180.0\]",
     ),
     "base as step": (('part = "block"', 'part = "plate"'), r"steps\[0\]\.part.*other than the base"),
+    "fractional sides": (
+        ('builder = "block"', 'builder = "ring"\nparams = { sides = 2.5 }'),
+        r"parts\[1\]\.builder.*sides: found 2.5; expected a whole number of sides from 3 to 256",
+    ),
+    "no sides": (
+        ('builder = "block"', 'builder = "bolt"\nparams = { sides = 0 }'),
+        r"parts\[1\]\.builder.*sides: found 0",
+    ),
+    "zero radius": (
+        ('builder = "block"', 'builder = "bolt"\nparams = { shank_radius = 0.0 }'),
+        r"parts\[1\]\.builder.*shank_radius: found 0.0; expected a size in metres",
+    ),
+    "negative size": (
+        ('builder = "block"', 'builder = "block"\nparams = { size = [0.03, -0.03, 0.03] }'),
+        r"size: found \[0.03, -0.03, 0.03\]; expected 3 sizes in metres",
+    ),
+    "huge density": (('builder = "block"', 'builder = "block"\ndensity = 1e308'), r"density: found 1e\+308"),
+    "nan in a step pose": (
+        ("xyz = [0.0, 0.0, 0.012]", "xyz = [0.0, nan, 0.012]"),
+        r"steps\[0\]\.pose\.xyz.*finite",
+    ),
+    "huge insertion": (
+        ("removal = [0.0, 0.0, 1.0]", "removal = [0.0, 0.0, 1.0]\ninsert_distance = 1e308"),
+        r"insert_distance: found 1e\+308; expected a positive number <= 0.5",
+    ),
 }
 
 
@@ -89,6 +114,32 @@ def test_mesh_part_in_millimetres(write_task, tmp_path):
     assert np.isclose(block.part.volume, 0.03**3)
     # the box is centred on its origin: settling lifts it by half its height
     assert np.isclose(block.T_table_start[2, 3], 0.015)
+
+
+def test_a_mesh_in_millimetres_without_a_scale_says_so(write_task, tmp_path):
+    trimesh.creation.box((30.0, 30.0, 30.0)).export(tmp_path / "cube_mm.stl")
+    path = write_task(('builder = "block"', 'mesh = "cube_mm.stl"'))
+    with pytest.raises(DualasmError, match=r"parts\[1\]\.mesh.*30 m across.*mesh_scale = 0\.001"):
+        load_task(path)
+
+
+def test_a_start_pose_off_the_table_is_refused(write_task, capsys):
+    from dualasm.cli import main
+
+    path = write_task(("xyz = [0.30, -0.15, 0.0]", "xyz = [1.25, -0.15, 0.0]"))
+    assert main(["show", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "parts[1].start: block at xy [1.25, -0.15] m reaches off the table" in err, err
+
+
+def test_show_loads_the_robot_too(write_task, tmp_path, capsys):
+    from dualasm.cli import main
+
+    assert main(["show", str(write_task(('robot = "nextage"', 'robot = "nextag"')))]) == 2
+    assert "nextag" in capsys.readouterr().err
+    (tmp_path / "broken.toml").write_text('name = "broken"\nurdf = "nowhere.urdf"\n')
+    assert main(["show", str(write_task(('robot = "nextage"', 'robot = "broken.toml"')))]) == 2
+    assert "broken.toml" in capsys.readouterr().err
 
 
 def test_missing_step_for_a_part(write_task):

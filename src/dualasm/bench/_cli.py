@@ -9,6 +9,37 @@ from rich.console import Console
 from ._machine import machine_report
 
 
+def _count(text: str) -> int:
+    """A count flag: a whole number >= 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number >= 1") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{n}: expected a whole number >= 1")
+    return n
+
+
+def _seed(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number >= 0") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"{n}: expected a whole number >= 0")
+    return n
+
+
+def _seconds(text: str) -> float:
+    try:
+        t = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected seconds > 0") from None
+    if not 0 < t < float("inf"):
+        raise argparse.ArgumentTypeError(f"{t}: expected seconds > 0")
+    return t
+
+
 def add_bench_parser(sub, handler) -> None:
     bench = sub.add_parser("bench", help="benchmarks (speed against reference libraries)")
     which = bench.add_subparsers(dest="bench", required=True, metavar="BENCH")
@@ -21,9 +52,11 @@ def add_bench_parser(sub, handler) -> None:
     fk.add_argument(
         "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
     )
-    fk.add_argument("--configs", type=int, default=10_000, help="configurations per batch (default: 10000)")
-    fk.add_argument("--runs", type=int, default=7, help="timed runs; the median is reported (default: 7)")
-    fk.add_argument("--seed", type=int, default=0, help="seed of the random configurations (default: 0)")
+    fk.add_argument(
+        "--configs", type=_count, default=10_000, help="configurations per batch (default: 10000)"
+    )
+    fk.add_argument("--runs", type=_count, default=7, help="timed runs; the median is reported (default: 7)")
+    fk.add_argument("--seed", type=_seed, default=0, help="seed of the random configurations (default: 0)")
     fk.set_defaults(func=handler)
     ik = which.add_parser(
         "ik",
@@ -34,15 +67,15 @@ def add_bench_parser(sub, handler) -> None:
     ik.add_argument(
         "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
     )
-    ik.add_argument("--targets", type=int, default=1000, help="targets per arm (default: 1000)")
+    ik.add_argument("--targets", type=_count, default=1000, help="targets per arm (default: 1000)")
     ik.add_argument(
         "--reference-targets",
-        type=int,
+        type=_count,
         default=200,
         help="targets per arm for the (slow) pinocchio loop (default: 200)",
     )
-    ik.add_argument("--runs", type=int, default=5, help="timed runs; the median is reported (default: 5)")
-    ik.add_argument("--seed", type=int, default=0, help="seed of the targets and restarts (default: 0)")
+    ik.add_argument("--runs", type=_count, default=5, help="timed runs; the median is reported (default: 5)")
+    ik.add_argument("--seed", type=_seed, default=0, help="seed of the targets and restarts (default: 0)")
     ik.set_defaults(func=handler)
     cd = which.add_parser(
         "cd",
@@ -58,16 +91,18 @@ def add_bench_parser(sub, handler) -> None:
         "--task", default="rings", help="built-in task or task file for the scene (default: rings)"
     )
     cd.add_argument(
-        "--configs", type=int, default=10_000, help="configurations for the fast check (default: 10000)"
+        "--configs", type=_count, default=10_000, help="configurations for the fast check (default: 10000)"
     )
     cd.add_argument(
         "--exact-configs",
-        type=int,
+        type=_count,
         default=2000,
         help="configurations for coal's (slow) check (default: 2000)",
     )
-    cd.add_argument("--runs", type=int, default=7, help="timed runs of the fast check; median (default: 7)")
-    cd.add_argument("--seed", type=int, default=0, help="seed of the configurations and grips (default: 0)")
+    cd.add_argument(
+        "--runs", type=_count, default=7, help="timed runs of the fast check; median (default: 7)"
+    )
+    cd.add_argument("--seed", type=_seed, default=0, help="seed of the configurations and grips (default: 0)")
     cd.set_defaults(func=handler)
     gr = which.add_parser(
         "grasps",
@@ -78,10 +113,10 @@ def add_bench_parser(sub, handler) -> None:
     )
     gr.add_argument("--task", default="rings", help="built-in task or task file (default: rings)")
     gr.add_argument(
-        "--exact-poses", type=int, default=3000, help="hand poses for coal's loop (default: 3000)"
+        "--exact-poses", type=_count, default=3000, help="hand poses for coal's loop (default: 3000)"
     )
-    gr.add_argument("--runs", type=int, default=5, help="timed runs; the median is reported (default: 5)")
-    gr.add_argument("--seed", type=int, default=0, help="seed of the poses (default: 0)")
+    gr.add_argument("--runs", type=_count, default=5, help="timed runs; the median is reported (default: 5)")
+    gr.add_argument("--seed", type=_seed, default=0, help="seed of the poses (default: 0)")
     gr.set_defaults(func=handler)
     rr = which.add_parser(
         "rrt",
@@ -93,9 +128,9 @@ def add_bench_parser(sub, handler) -> None:
     rr.add_argument(
         "--tasks", default="rings,blocks", help="comma-separated built-in tasks (default: rings,blocks)"
     )
-    rr.add_argument("--queries", type=int, default=20, help="start/goal pairs per setting (default: 20)")
-    rr.add_argument("--time-limit", type=float, default=2.0, help="per query [s] (default: 2)")
-    rr.add_argument("--seed", type=int, default=0, help="seed of the queries and planners (default: 0)")
+    rr.add_argument("--queries", type=_count, default=20, help="start/goal pairs per setting (default: 20)")
+    rr.add_argument("--time-limit", type=_seconds, default=2.0, help="per query [s] (default: 2)")
+    rr.add_argument("--seed", type=_seed, default=0, help="seed of the queries and planners (default: 0)")
     rr.set_defaults(func=handler)
     pl = which.add_parser(
         "plan",

@@ -212,12 +212,41 @@ def build(name: str, params: Mapping[str, object] | None = None) -> Built:
     fn = BUILDERS[name]
     params = dict(params or {})
     accepted = inspect.signature(fn).parameters
-    for key in params:
+    for key, value in params.items():
         if key not in accepted:
             raise DualasmError(
                 f"builder {name!r}: parameter {key!r} is unknown; {did_you_mean(key, accepted)}"
             )
+        _check_param(name, key, value, accepted[key].default)
     try:
         return fn(**params)
-    except (TypeError, ValueError) as exc:
-        raise DualasmError(f"builder {name!r}: bad parameters {params}: {exc}") from exc
+    except Exception as exc:  # a geometry library's own error for parameters that fit no solid
+        raise DualasmError(f"builder {name!r}: parameters {params} make no solid ({exc})") from None
+
+
+#: Sizes a builder takes, in metres: positive and at most this.
+MAX_SIZE = 1.0
+
+
+def _check_param(builder: str, key: str, value: object, default: object) -> None:
+    """A size (a number or a vector of numbers, like its default) must be finite, positive and
+    at most ``MAX_SIZE`` metres; a number of sides an integer from 3 to 256."""
+    where = f"builder {builder!r}: {key}"
+
+    def number(v: object) -> bool:
+        return isinstance(v, int | float) and not isinstance(v, bool)
+
+    if isinstance(default, bool):
+        return
+    if isinstance(default, int):
+        if not (isinstance(value, int) and not isinstance(value, bool) and 3 <= value <= 256):
+            raise DualasmError(f"{where}: found {value!r}; expected a whole number of sides from 3 to 256")
+    elif isinstance(default, float):
+        if not (number(value) and 0 < value <= MAX_SIZE):  # type: ignore[operator]
+            raise DualasmError(f"{where}: found {value!r}; expected a size in metres in (0, {MAX_SIZE}]")
+    elif isinstance(default, tuple) and all(isinstance(d, float) for d in default):
+        ok = isinstance(value, list | tuple) and len(value) == len(default)
+        if not (ok and all(number(v) and 0 < v <= MAX_SIZE for v in value)):  # type: ignore[union-attr,operator]
+            raise DualasmError(
+                f"{where}: found {value!r}; expected {len(default)} sizes in metres, each in (0, {MAX_SIZE}]"
+            )

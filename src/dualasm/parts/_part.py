@@ -82,13 +82,21 @@ class Part:
         mass: float | None = None,
         density: float = DEFAULT_DENSITY,
         decompose_threshold: float = 0.05,
+        max_extent: float | None = None,
     ) -> Part:
         """A part from an STL/OBJ/PLY file; ``scale`` converts file units to metres (0.001 for mm).
 
         A convex mesh is its own single piece; otherwise it is decomposed with CoACD
-        (concavity threshold ``decompose_threshold``, relative to the part's size).
+        (concavity threshold ``decompose_threshold``, relative to the part's size). A mesh more
+        than ``max_extent`` [m] across (when given) is refused before anything else.
         """
         mesh = load_mesh(path, scale=scale)
+        size = float(np.max(mesh.extents))
+        if max_extent is not None and size > max_extent:  # before any slow work on a mesh in mm
+            hint = " (is the file in millimetres? then mesh_scale = 0.001)" if scale == 1.0 else ""
+            raise DualasmError(
+                f"{path}: found a part {size:.3g} m across; expected at most {max_extent} m, in metres{hint}"
+            )
         _check_watertight(mesh, str(path))  # before decomposing: CoACD cannot mend an open mesh
         pieces = [mesh] if mesh.is_convex else decompose(mesh, decompose_threshold)
         return cls.from_trimesh(name, mesh, pieces, mass=mass, density=density, source=str(path))

@@ -15,7 +15,7 @@ from ..collision import SphereModel
 from ..motion import time_path
 from ..robot import Robot
 from ..space import GASpace
-from ..task import Task
+from ..task import Task, check_on_table
 from ._config import PlanConfig
 from ._context import Setting
 from ._ikcache import IkCache
@@ -108,6 +108,8 @@ def plan_task(
     """Plan ``task`` on ``robot``; a plan that fails still comes back, with ``status`` and
     ``reason``. ``progress(text)`` hears what the planner is doing."""
     config = config or PlanConfig()
+    table = robot.config.table
+    check_on_table(task, table.center, table.size, robot.config.name)  # bad input: an error, not a plan
     say = progress or (lambda _text: None)
     # independent streams: the choices, the regrasps and the motions
     select_rng, regrasp_rng, motion_rng = np.random.default_rng(seed).spawn(3)

@@ -78,8 +78,11 @@ class RobotConfig:
         arms = {side: _arm(arms_r.sub(side), side) for side in ARMS}
         tr = top.sub("table")
         tr.check_keys({"height", "center", "size", "thickness"})
+        height = tr.number("height", lo=-2.0, hi=2.0)
+        if height is None:
+            raise tr.error("height", "nothing", "the table top's z in the world frame [m], in [-2, 2]")
         table = TableConfig(
-            tr.get("height", float),
+            height,
             tr.vector("center", 2),
             tr.vector("size", 2),
             tr.number("thickness", 0.03, positive=True),

@@ -8,9 +8,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config import check_fields, config_error
-from ..geometry import DIRECTION_SETS, Array, make_pose, orientation_set
+from ..errors import DualasmError
+from ..geometry import DIRECTION_SETS, Array, directions, make_pose, orientation_set
 from ..gravity import gravity_ok
 from ..task import Task
+
+#: The most assembly poses a space may hold, and what each costs in memory as the planner uses it
+#: (the pose, and the IK of two arms for a few hundred grasps) [bytes].
+MAX_POSES = 200_000
+_BYTES_PER_POSE = 128 + 2 * 300 * 15 * 8
 
 
 @dataclass(frozen=True)
@@ -66,7 +72,15 @@ class AssemblySpace:
 
     @classmethod
     def for_task(cls, task: Task, config: SpaceConfig = SpaceConfig()) -> AssemblySpace:
-        """Poses that put the assembled product's bounding-box centre at each position."""
+        """Poses that put the assembled product's bounding-box centre at each position; more than
+        ``MAX_POSES`` are refused up front, with what they would take."""
+        n = config.positions * len(directions(config.orientations)) * config.spins
+        if n > MAX_POSES:
+            d, gib = len(directions(config.orientations)), n * _BYTES_PER_POSE / 2**30
+            raise DualasmError(
+                f"assembly space: {config.positions} positions x {d} directions x {config.spins} spins = "
+                f"{n:,} poses (about {gib:.1f} GiB with their IK); expected at most {MAX_POSES:,}"
+            )
         R = orientation_set(config.orientations, config.spins)
         P = positions(config)
         centre = assembled_centre(task)

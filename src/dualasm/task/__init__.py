@@ -1,5 +1,6 @@
 """Tasks: the TOML task file, its validation, and the built-in tasks."""
 
+from ._checks import check_on_table as check_on_table
 from ._load import builtin_tasks as builtin_tasks
 from ._load import load_task as load_task
 from ._load import parse_task as parse_task

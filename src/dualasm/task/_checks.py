@@ -9,8 +9,9 @@ import numpy as np
 import trimesh
 
 from ..errors import DualasmError
-from ..geometry import Array, axis_angle_to_matrix, matrix_to_rpy, tolerances
+from ..geometry import Array, axis_angle_to_matrix, matrix_to_rpy, tolerances, transform_points
 from ..parts import Part
+from ._model import Task
 
 log = logging.getLogger(__name__)
 
@@ -65,3 +66,18 @@ def check_no_overlap(parts: list[Part], poses: list[Array], where: str, what: st
                 f"{where}: parts {parts[i].name!r} and {parts[j].name!r} overlap {what} by "
                 f"{volume * 1e9:.1f} mm^3; expected them apart (touching is fine)"
             )
+
+
+def check_on_table(task: Task, center: Array, size: Array, robot_name: str) -> None:
+    """Every part's start pose within the table top (``center`` and ``size``, xy [m])."""
+    lo, hi = np.asarray(center) - np.asarray(size) / 2, np.asarray(center) + np.asarray(size) / 2
+    for i, p in enumerate(task.parts):
+        xy = transform_points(p.T_table_start, p.part.mesh.vertices)[:, :2]
+        if np.all(xy >= lo) and np.all(xy <= hi):
+            continue
+        at = np.round(p.T_table_start[:2, 3], 3).tolist()
+        raise DualasmError(
+            f"{task.source}: parts[{i}].start: {p.name} at xy {at} m reaches off the table; expected it "
+            f"within the table of robot {robot_name} (x in [{lo[0]:.2f}, {hi[0]:.2f}], "
+            f"y in [{lo[1]:.2f}, {hi[1]:.2f}] m)"
+        )

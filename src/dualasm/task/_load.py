@@ -19,6 +19,12 @@ TOP_KEYS = {"name", "robot", "description", "holding_arm", "gravity", "parts", "
 PART_KEYS = {"name", "mesh", "mesh_scale", "builder", "params", "mass", "density", "start"}
 STEP_KEYS = {"part", "pose", "removal", "insert_distance", "threshold_deg"}
 DEFAULT_INSERT_DISTANCE = 0.04
+#: What a part of a product a two-armed robot assembles can be: mass [kg], density [kg/m^3]
+#: (osmium is 22,600), size [m], insertion length [m].
+MAX_MASS = 50.0
+MAX_DENSITY = 25_000.0
+MAX_PART_SIZE = 1.0
+MAX_INSERT_DISTANCE = 0.5
 
 
 def builtin_tasks() -> dict[str, Path]:
@@ -103,15 +109,17 @@ def _parse_parts(top: Reader, folder: Path) -> list[TaskPart]:
         name = r.get("name", str)
         if any(p.name == name for p in out):
             raise r.error("name", name, "a name no other part has (names must be unique)")
-        mass = r.number("mass", positive=True)
-        density = r.number("density", DEFAULT_DENSITY, positive=True)
+        mass = r.number("mass", positive=True, hi=MAX_MASS)
+        density = r.number("density", DEFAULT_DENSITY, positive=True, hi=MAX_DENSITY)
         if ("mesh" in r.table) == ("builder" in r.table):
             raise r.error("mesh", r.table.get("mesh"), "exactly one of mesh = FILE or builder = NAME")
         try:
             if "mesh" in r.table:
                 mesh_file = (folder / r.get("mesh", str)).resolve()
                 scale = r.number("mesh_scale", 1.0, positive=True)
-                part = Part.from_mesh(name, mesh_file, scale=scale, mass=mass, density=density)
+                part = Part.from_mesh(
+                    name, mesh_file, scale=scale, mass=mass, density=density, max_extent=MAX_PART_SIZE
+                )
                 entry = {"mesh_file": mesh_file, "mesh_scale": scale}
             else:
                 builder = r.get("builder", str)
@@ -121,6 +129,7 @@ def _parse_parts(top: Reader, folder: Path) -> list[TaskPart]:
         except DualasmError as exc:
             key = "mesh" if "mesh" in r.table else "builder"
             raise DualasmError(f"{top.file}: {r.path(key)}: {exc}") from None
+
         T = settle(part, r.pose("start"), f"{top.file}: {r.path('start')}")
         check_stable(part, T, f"{top.file}: {r.path('start')}")
         out.append(TaskPart(part=part, T_table_start=T, **entry))
@@ -142,16 +151,20 @@ def _parse_steps(top: Reader, names: list[str], threshold: float) -> list[Step]:
         if any(s.part == part for s in steps):
             raise r.error("part", part, "each part added by one step only")
         removal = r.vector("removal")
-        norm = float(np.linalg.norm(removal))
-        if not np.isfinite(norm) or norm < tolerances.MIN_VECTOR_NORM:
+        largest = float(np.abs(removal).max())
+        if largest < tolerances.MIN_VECTOR_NORM:
             raise r.error("removal", removal.tolist(), "a non-zero direction (it is normalised)")
+        removal = removal / largest  # then normalised without overflow, however large the entries
+        norm = float(np.linalg.norm(removal))
         steps.append(
             Step(
                 index=i,
                 part=part,
                 T_asm_part=r.pose("pose"),
                 removal=removal / norm,
-                insert_distance=r.number("insert_distance", DEFAULT_INSERT_DISTANCE, positive=True),
+                insert_distance=r.number(
+                    "insert_distance", DEFAULT_INSERT_DISTANCE, positive=True, hi=MAX_INSERT_DISTANCE
+                ),
                 threshold_deg=r.number("threshold_deg", threshold, lo=0.0, hi=180.0),
             )
         )

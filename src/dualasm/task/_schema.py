@@ -98,7 +98,12 @@ class Reader:
         if positive and not value > 0:
             raise self.error(key, value, "a positive number")
         if (lo is not None and value < lo) or (hi is not None and value > hi):
-            raise self.error(key, value, f"a number in [{lo}, {hi}]")
+            span = (
+                f"in [{lo}, {hi}]"
+                if lo is not None and hi is not None
+                else (f">= {lo}" if hi is None else f"<= {hi}")
+            )
+            raise self.error(key, value, f"a {'positive ' if positive else ''}number {span}")
         return value
 
     def vector(self, key: str, n: int = 3, default: list | EllipsisType = ...) -> Array:
