@@ -83,6 +83,11 @@ def test_a_bad_knob_names_its_flag(capsys, tmp_path):
         (["--time-limit", "nan"], "--time-limit nan: expected a finite number"),
         (["--rrt-goal-bias", "1.5"], "--rrt-goal-bias 1.5: expected a fraction in [0, 1]"),
         (["--orientations", "cubes"], "--orientations cubes: expected one of"),
+        (["--spacing", "0"], "--spacing 0.0: expected a number > 0"),
+        (["--spacing", "nan"], "--spacing nan: expected a finite number"),
+        (["--max-per-facet", "0"], "--max-per-facet 0: expected a number > 0"),
+        (["--approaches", "0"], "--approaches 0: expected a number > 0"),
+        (["--max-com-distance", "-1"], "--max-com-distance -1.0: expected a number > 0"),
     ):
         assert main(["plan", "rings", "--out", str(tmp_path / "p"), *flags]) == 2
         err = capsys.readouterr().err

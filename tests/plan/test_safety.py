@@ -235,6 +235,31 @@ def test_numbers_in_a_task_must_be_finite(write_task, old, new, capsys):
     assert "finite" in err and err.count("\n") == 1, err
 
 
+def test_a_part_mesh_that_is_a_folder(peg_bundle, capsys):
+    (peg_bundle / "parts" / "peg.stl").unlink()
+    (peg_bundle / "parts" / "peg.stl").mkdir()
+    assert main(["check", str(peg_bundle)]) == 2
+    assert "peg.stl: is a folder; expected a mesh file" in capsys.readouterr().err
+
+
+def test_a_robot_config_with_an_absurd_table(tmp_path, capsys):
+    from importlib import resources
+
+    data = resources.files("dualasm.robot") / "data"
+    text = (data / "nextage.toml").read_text().replace("height = -0.08", "height = 1e308")
+    (tmp_path / "robot.toml").write_text(
+        text.replace('urdf = "nextage.urdf"', f'urdf = "{data / "nextage.urdf"}"')
+    )
+    task = tmp_path / "task.toml"
+    task.write_text(
+        CUBE_TASK.replace('robot = "nextage"', 'robot = "robot.toml"').replace(
+            'mesh = "parts/cube.stl"\nmesh_scale = 0.001', 'builder = "block"'
+        )
+    )
+    assert main(["show", str(task)]) == 2
+    assert "table.height: found 1e+308; expected a number in [-2.0, 2.0]" in capsys.readouterr().err
+
+
 def test_seed_must_not_be_negative(tmp_path, capsys):
     assert main(["plan", "peg", "--seed", "-1", "--out", str(tmp_path / "p")]) == 2
     assert "--seed -1: expected an integer >= 0" in capsys.readouterr().err

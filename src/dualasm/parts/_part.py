@@ -145,6 +145,8 @@ def load_mesh(path: str | Path, *, scale: float = 1.0) -> trimesh.Trimesh:
             f"{path}: mesh format {path.suffix!r} is not supported; expected one of "
             f"{', '.join(MESH_SUFFIXES)}"
         )
+    if path.is_dir():
+        raise DualasmError(f"{path}: is a folder; expected a mesh file")
     if not path.is_file():
         raise DualasmError(f"{path}: mesh file not found")
     if not scale > 0:
