@@ -27,9 +27,10 @@ class RrtConfig:
     goal_bias: float = 0.05
     """Fraction of samples that are the other tree's root."""
     max_iterations: int = 20_000
-    """Extensions per query at most."""
-    time_limit: float = 5.0
-    """Wall time per query [s] (the search's own limit shortens it when less is left)."""
+    """Extensions per query at most: the bound of a query, the same on a quiet or a busy machine."""
+    time_limit: float = 60.0
+    """Wall time per query [s]: an outer guard only (the search's own limit shortens it when
+    less is left)."""
 
     def __post_init__(self) -> None:
         check_fields(self, positive=("step", "resolution", "max_iterations", "time_limit"))

@@ -119,8 +119,9 @@ class PlanConfig:
     """Successive waypoints differ by at most this in every joint [rad]."""
     acceleration: float = 1.0
     """Joint acceleration limit for timing [rad/s^2]."""
-    time_limit: float = 60.0
-    """Wall time for the whole search [s]; past it the plan fails with that reason."""
+    time_limit: float = 600.0
+    """Wall time for the whole search [s]: an outer guard only (the search is bounded by counts:
+    rounds, backtracks, poses, iterations); past it the plan fails with that reason."""
     attempts: int = 8
     """Rounds of choice and motion: a motion that fails excludes what it was planned for."""
 
