@@ -336,6 +336,35 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0 if report.ok else 1
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from rich.console import Console
+
+    from .plan import read_bundle
+
+    out = Path(args.out)
+    if out.exists():
+        raise DualasmError(f"--out {args.out}: exists already; expected a new path (nothing is overwritten)")
+    if not out.parent.is_dir():
+        raise DualasmError(
+            f"--out {args.out}: the folder {out.parent} does not exist; expected an existing one"
+        )
+    bundle = read_bundle(args.bundle)
+    if args.format == "csv":
+        from .export import write_csv
+
+        n = write_csv(bundle, out)
+        what = f"{n} waypoints"
+    else:
+        from .export import write_ros2_bag
+
+        n = write_ros2_bag(bundle, out, storage="mcap" if args.format == "mcap" else "sqlite3")
+        what = f"{n} messages ({len(bundle.segments)} trajectories and gripper states)"
+    Console().print(f"wrote {out}: {what}")
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_bench
 
@@ -425,6 +454,22 @@ def build_parser() -> argparse.ArgumentParser:
         "whatever the bundle states)",
     )
     p.set_defaults(func=_cmd_check)
+
+    p = sub.add_parser(
+        "export",
+        help="write a plan for a robot: ROS 2 JointTrajectory bag (SQLite or MCAP) or CSV",
+        description="One trajectory_msgs/JointTrajectory per segment on /dualasm/trajectory (joint names "
+        "of the bundle's robot, time from the segment's start [s], positions [rad], velocities [rad/s]) "
+        "and the jaw openings [m] as a sensor_msgs/JointState on /dualasm/gripper, in a ROS 2 bag "
+        "(ros2-bag: SQLite storage; mcap: MCAP storage), written without ROS; or CSV with one row per "
+        "waypoint (t [s], step, segment, kind, every joint, both jaw openings).",
+    )
+    p.add_argument("bundle", metavar="DIR", help="a folder written by `dualasm plan`")
+    p.add_argument(
+        "--format", choices=("ros2-bag", "mcap", "csv"), default="ros2-bag", help="(default: ros2-bag)"
+    )
+    p.add_argument("--out", required=True, metavar="PATH", help="the bag folder or CSV file to write (new)")
+    p.set_defaults(func=_cmd_export)
 
     from .bench import add_bench_parser
 

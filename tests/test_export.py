@@ -1,0 +1,86 @@
+"""The plan exported for a robot reads back as it was planned: every waypoint of every segment
+within 1e-9, the joint names and the times, with the reader of the same library (rosbags)."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from dualasm.cli import main
+from dualasm.export import TOPICS, trajectories
+from dualasm.plan import read_bundle, write_bundle
+from dualasm.planner import plan_task
+from dualasm.task import load_task
+
+
+@pytest.fixture(scope="module")
+def rings_bundle(nextage, tmp_path_factory):
+    plan = plan_task(load_task("rings"), nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    folder = tmp_path_factory.mktemp("export") / "rings"
+    write_bundle(plan, folder)
+    return read_bundle(folder)
+
+
+def _read_bag(path):
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    types = get_typestore(Stores.ROS2_HUMBLE)
+    out = {topic: [] for topic in TOPICS}
+    with Reader(path) as reader:
+        assert {c.topic: c.msgtype for c in reader.connections} == TOPICS
+        for conn, stamp, raw in reader.messages():
+            out[conn.topic].append((stamp, types.deserialize_cdr(raw, conn.msgtype)))
+    return out
+
+
+@pytest.mark.parametrize("fmt", ["ros2-bag", "mcap"])
+def test_a_bag_round_trips_every_waypoint(rings_bundle, tmp_path, fmt, capsys):
+    out = tmp_path / "plan_bag"
+    assert main(["export", str(rings_bundle.folder), "--format", fmt, "--out", str(out)]) == 0
+    assert "messages" in capsys.readouterr().out
+    read = _read_bag(out)
+    segments = rings_bundle.segments
+    assert len(read["/dualasm/trajectory"]) == len(read["/dualasm/gripper"]) == len(segments)
+    for (stamp, msg), seg in zip(read["/dualasm/trajectory"], segments, strict=True):
+        assert msg.joint_names == rings_bundle.data["robot"]["joints"] and msg.header.frame_id == seg.name
+        assert abs(stamp * 1e-9 - seg.t[0]) < 1e-9
+        q = np.array([p.positions for p in msg.points])
+        t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
+        assert q.shape == seg.q.shape and np.abs(q - seg.q).max() <= 1e-9
+        assert np.abs(t + seg.t[0] - seg.t).max() <= 1e-9
+        v = np.array([p.velocities for p in msg.points])
+        assert np.all(v[0] == 0) and np.all(v[-1] == 0)  # each segment starts and ends at rest
+    for (_, msg), seg in zip(read["/dualasm/gripper"], segments, strict=True):
+        assert msg.name == ["left_gripper", "right_gripper"]
+        assert np.allclose(msg.position, [seg.opening.get("left", 0.085), seg.opening.get("right", 0.085)])
+    # a second export to the same path is refused: nothing is overwritten
+    assert main(["export", str(rings_bundle.folder), "--format", fmt, "--out", str(out)]) == 2
+
+
+def test_velocities_follow_the_waypoints(rings_bundle):
+    seg = max(trajectories(rings_bundle), key=lambda s: len(s.positions))
+    t, q, v = seg.time_from_start, seg.positions, seg.velocities
+    # integrated over the segment, the velocities give back the distance each joint travels
+    travel = q[-1] - q[0]
+    assert np.abs(travel).max() > 0.1
+    assert np.allclose(np.trapezoid(v, t, axis=0), travel, atol=0.05 * np.abs(travel).max())
+    assert np.all(np.abs(v) <= rings_bundle.robot.velocity + 1e-6)  # within the joints' speed limits
+
+
+def test_csv_has_one_row_per_waypoint(rings_bundle, tmp_path, capsys):
+    out = tmp_path / "plan.csv"
+    assert main(["export", str(rings_bundle.folder), "--format", "csv", "--out", str(out)]) == 0
+    with out.open() as f:
+        rows = list(csv.reader(f))
+    joints = rings_bundle.data["robot"]["joints"]
+    assert rows[0] == ["t", "step", "segment", "kind", *joints, "left_gripper", "right_gripper"]
+    q = np.vstack([s.q for s in rings_bundle.segments])
+    t = np.concatenate([s.t for s in rings_bundle.segments])
+    assert len(rows) - 1 == len(q)
+    data = np.array([[float(x) for x in r[4 : 4 + len(joints)]] for r in rows[1:]])
+    assert (
+        np.abs(data - q).max() <= 1e-9 and np.abs(np.array([float(r[0]) for r in rows[1:]]) - t).max() <= 1e-9
+    )
+    assert rows[1][2] == rings_bundle.segments[0].name
