@@ -115,6 +115,27 @@ def held_scene(nextage, model):
     return scene
 
 
+@pytest.fixture(scope="session")
+def built_bundle(nextage, tmp_path_factory):
+    """``built(task_name) -> (plan, folder)``: a built-in task planned once per session (seed 0)
+    and its bundle; copy the folder before changing anything in it."""
+    from dualasm.plan import write_bundle
+    from dualasm.planner import plan_task
+
+    built: dict = {}
+
+    def build(name: str):
+        if name not in built:
+            plan = plan_task(load_task(name), nextage, seed=0)
+            assert plan.status == "solved", plan.reason
+            folder = tmp_path_factory.mktemp(name) / name
+            write_bundle(plan, folder)
+            built[name] = (plan, folder)
+        return built[name]
+
+    return build
+
+
 MINIMAL_TASK = """\
 name = "minimal"
 robot = "nextage"

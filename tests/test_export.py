@@ -8,18 +8,12 @@ import pytest
 
 from dualasm.cli import main
 from dualasm.export import TOPICS, trajectories
-from dualasm.plan import read_bundle, write_bundle
-from dualasm.planner import plan_task
-from dualasm.task import load_task
+from dualasm.plan import read_bundle
 
 
 @pytest.fixture(scope="module")
-def rings_bundle(nextage, tmp_path_factory):
-    plan = plan_task(load_task("rings"), nextage, seed=0)
-    assert plan.status == "solved", plan.reason
-    folder = tmp_path_factory.mktemp("export") / "rings"
-    write_bundle(plan, folder)
-    return read_bundle(folder)
+def rings_bundle(built_bundle):
+    return read_bundle(built_bundle("rings")[1])
 
 
 def _read_bag(path):

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 
 from dualasm._flags import add_config_flags, config_from_args
 from dualasm.errors import DualasmError
-from dualasm.plan import check_bundle, read_bundle, write_bundle
-from dualasm.planner import PlanConfig, plan_task
+from dualasm.plan import check_bundle, read_bundle
+from dualasm.planner import PlanConfig
 from dualasm.robot import Robot
 from dualasm.task import load_task
 
@@ -127,12 +127,8 @@ def test_a_flag_value_gives_a_config_or_names_the_flag(flag, value):
 
 
 @pytest.fixture(scope="module")
-def peg_bundle(nextage, tmp_path_factory):
-    plan = plan_task(load_task("peg"), nextage, seed=0)
-    assert plan.status == "solved", plan.reason
-    folder = tmp_path_factory.mktemp("fuzz") / "peg"
-    write_bundle(plan, folder)
-    return folder
+def peg_bundle(built_bundle):
+    return built_bundle("peg")[1]  # read only here: the mutations are written to copies
 
 
 @pytest.fixture(scope="module")

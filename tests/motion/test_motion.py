@@ -163,26 +163,13 @@ def test_ompl_backend_paths_are_valid(rings):
     free = dataclasses.replace(
         rings, check=ArmCheck(rings.check.checker, "left", rings.check.q_base), gravity=None
     )
-    r = ompl_plan(
-        free.starts[0],
-        free.goals[0],
-        check=free.check,
-        lower=free.check.lower,
-        upper=free.check.upper,
-        seed=0,
-        config=DETERMINISTIC,  # a budget of state checks, not of seconds: the same under load
-    )
+    c = free.check
+    # a budget of state checks, not of seconds: the same under load
+    kwargs = dict(check=c, lower=c.lower, upper=c.upper, seed=0, config=DETERMINISTIC)
+    r = ompl_plan(free.starts[0], free.goals[0], **kwargs)
     assert r.solved, r.reason
     _exactly_valid(free, r.path)
-    again = ompl_plan(
-        free.starts[0],
-        free.goals[0],
-        check=free.check,
-        lower=free.check.lower,
-        upper=free.check.upper,
-        seed=0,
-        config=DETERMINISTIC,
-    )
+    again = ompl_plan(free.starts[0], free.goals[0], **kwargs)
     assert np.array_equal(again.path, r.path)  # seeded and bounded by counts: the same path
 
 

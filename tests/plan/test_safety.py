@@ -10,8 +10,6 @@ import pytest
 from dualasm.cli import main
 from dualasm.errors import DualasmError
 from dualasm.plan import check_bundle, read_bundle, write_bundle
-from dualasm.planner import plan_task
-from dualasm.task import load_task
 
 CUBE_TASK = """\
 name = "cube"
@@ -39,11 +37,9 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-@pytest.fixture(scope="module")
-def peg_plan(nextage):
-    plan = plan_task(load_task("peg"), nextage, seed=0)
-    assert plan.status == "solved", plan.reason
-    return plan
+@pytest.fixture
+def peg_plan(built_bundle):
+    return built_bundle("peg")[0]
 
 
 @pytest.fixture
@@ -135,9 +131,9 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path, monkeypatch, capsys):
 
 
 @pytest.fixture
-def peg_bundle(peg_plan, tmp_path):
+def peg_bundle(built_bundle, tmp_path):
     out = tmp_path / "peg"
-    write_bundle(peg_plan, out)
+    shutil.copytree(built_bundle("peg")[1], out)
     return out
 
 

@@ -9,25 +9,22 @@ from rich.console import Console
 from ._machine import machine_report
 
 
-def _count(text: str) -> int:
-    """A count flag: a whole number >= 1."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number >= 1") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"{n}: expected a whole number >= 1")
-    return n
+def _whole(least: int):
+    """An argparse type: a whole number >= ``least``."""
+
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            n = None
+        if n is None or n < least:
+            raise argparse.ArgumentTypeError(f"{text}: expected a whole number >= {least}")
+        return n
+
+    return parse
 
 
-def _seed(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number >= 0") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"{n}: expected a whole number >= 0")
-    return n
+_count, _seed = _whole(1), _whole(0)
 
 
 def _seconds(text: str) -> float:
