@@ -365,6 +365,37 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_render(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from rich.console import Console
+
+    from .plan import read_bundle
+
+    out = Path(args.out)
+    if out.suffix not in (".png", ".gif", ".mp4"):
+        raise DualasmError(
+            f"--out {args.out}: expected a .png (key poses), .gif or .mp4 (the whole plan) file"
+        )
+    if not out.parent.is_dir():
+        raise DualasmError(
+            f"--out {args.out}: the folder {out.parent} does not exist; expected an existing one"
+        )
+    for flag, value, lo, hi in (("--width", args.width, 16, 4096), ("--height", args.height, 16, 4096)):
+        if not lo <= value <= hi:
+            raise DualasmError(f"{flag} {value}: expected pixels from {lo} to {hi}")
+    for flag, value in (("--fps", args.fps), ("--speed", args.speed)):
+        if not 0 < value < float("inf"):
+            raise DualasmError(f"{flag} {value}: expected a positive number")
+    bundle = read_bundle(args.bundle)
+    from .viz import render_file
+
+    with Console(stderr=True).status(f"rendering {out.name}"):
+        n = render_file(bundle, out, width=args.width, height=args.height, fps=args.fps, speed=args.speed)
+    Console().print(f"wrote {out}: {n} images of {args.width} x {args.height} pixels")
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_bench
 
@@ -470,6 +501,24 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", required=True, metavar="PATH", help="the bag folder or CSV file to write (new)")
     p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser(
+        "render",
+        help="render a plan headless: key poses as a PNG, or the whole plan as GIF or MP4",
+        description="The bundle's robot, table and parts (each in its own colour) rendered with MuJoCo's "
+        "offscreen renderer (MUJOCO_GL=egl: the CPU, no display) from a fixed camera in front of the robot. "
+        "FILE.png: a contact sheet of each step's assembly pose and the finished product; FILE.gif or "
+        "FILE.mp4: the whole plan.",
+    )
+    p.add_argument("bundle", metavar="DIR", help="a folder written by `dualasm plan`")
+    p.add_argument("--out", required=True, metavar="FILE", help="FILE.png, FILE.gif or FILE.mp4")
+    p.add_argument("--width", type=int, default=640, metavar="PX", help="image width [pixels] (default: 640)")
+    p.add_argument(
+        "--height", type=int, default=480, metavar="PX", help="image height [pixels] (default: 480)"
+    )
+    p.add_argument("--fps", type=float, default=15.0, help="video frames per second (default: 15)")
+    p.add_argument("--speed", type=float, default=4.0, help="video time per plan time (default: 4, faster)")
+    p.set_defaults(func=_cmd_render)
 
     from .bench import add_bench_parser
 

@@ -95,8 +95,10 @@ def test_a_folder_that_is_not_a_bundle_is_refused(peg_plan, tmp_path):
     (tmp_path / "file").write_text("x")
     with pytest.raises(DualasmError, match="is a file"):
         write_bundle(peg_plan, tmp_path / "file")
-    with pytest.raises(DualasmError, match="does not exist"):
-        write_bundle(peg_plan, tmp_path / "missing" / "bundle")
+    with pytest.raises(DualasmError, match="is a file; expected folders"):
+        write_bundle(peg_plan, tmp_path / "file" / "bundle")
+    write_bundle(peg_plan, tmp_path / "new" / "folders" / "bundle")  # the folders on the way are made
+    assert (tmp_path / "new" / "folders" / "bundle" / "plan.json").is_file()
     assert (tmp_path / "notes.txt").read_text() == "mine"
 
 

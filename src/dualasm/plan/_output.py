@@ -50,9 +50,10 @@ def check_out_folder(folder: str | Path, *, force: bool = False, inputs: Iterabl
                 "(the bundle would replace its own inputs)"
             )
     if not target.exists():
-        if not target.parent.is_dir():
+        ancestor = next(a for a in target.parents if a.exists())  # the folders below it are created
+        if not ancestor.is_dir():
             raise DualasmError(
-                f"--out {folder}: {target.parent} does not exist; expected an existing parent folder"
+                f"--out {folder}: {ancestor} is a file; expected folders on the way to the bundle"
             )
         return target
     if not target.is_dir():
@@ -74,6 +75,7 @@ def write_atomically(target: Path, write: Callable[[Path], None]) -> None:
     complete). On any failure or interruption the temporary folder is removed and ``target``
     is left as it was."""
     try:
+        target.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent))
     except OSError as exc:
         raise DualasmError(f"--out {target}: cannot write beside it ({exc.strerror})") from None

@@ -1,0 +1,169 @@
+"""Still images and videos of a bundle, headless: the bundle's URDF loaded into MuJoCo (its
+offscreen renderer works on the CPU with ``MUJOCO_GL=egl``), the table and every part (in its
+own colour) posed at each waypoint, seen from a fixed camera in front of the robot."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import DualasmError
+from ..geometry import Array
+from ..plan import Bundle
+from ._poses import Waypoint, pose_array, waypoints
+
+#: Part colours (RGBA) in the order of the task's parts.
+PALETTE = (
+    (0.85, 0.22, 0.18, 1.0),
+    (0.18, 0.65, 0.28, 1.0),
+    (0.18, 0.42, 0.90, 1.0),
+    (0.95, 0.75, 0.12, 1.0),
+    (0.65, 0.28, 0.80, 1.0),
+    (0.10, 0.75, 0.80, 1.0),
+)
+#: The camera: where it is and what it looks at, world frame [m].
+EYE, TARGET = np.array([0.98, -0.42, 0.36]), np.array([0.33, 0.0, 0.03])
+
+
+def _mujoco() -> Any:
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen on the CPU, no display needed
+    try:
+        import mujoco
+    except ImportError:
+        raise DualasmError("rendering needs mujoco and imageio: pip install 'dualasm[viz]'") from None
+    return mujoco
+
+
+def _look_at(eye: Array, target: Array) -> Array:
+    """MuJoCo's ``xyaxes`` of a camera at ``eye`` looking at ``target`` (z up in the image)."""
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    x = np.cross(forward, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    return np.concatenate([x, np.cross(x, forward)])
+
+
+class Scene:
+    """The bundle's robot, table and parts in MuJoCo, rendered at ``width`` × ``height`` pixels."""
+
+    def __init__(self, bundle: Bundle, width: int = 640, height: int = 480):
+        mj = _mujoco()
+        self.mj, self.bundle, self.width, self.height = mj, bundle, width, height
+        robot, task = bundle.robot, bundle.task
+        spec = mj.MjSpec.from_file(str(robot.config.urdf))
+        spec.compiler.discardvisual = False  # the URDF importer drops geoms that do not collide
+        spec.visual.global_.offwidth, spec.visual.global_.offheight = max(width, 640), max(height, 480)
+        world = spec.worldbody
+        world.add_light(pos=[0.4, -0.3, 1.6], dir=[0.0, 0.2, -1.0], diffuse=[0.8, 0.8, 0.8])
+        world.add_light(pos=[1.2, 0.6, 1.0], dir=[-0.7, -0.4, -0.5], diffuse=[0.4, 0.4, 0.4])
+        table = robot.config.table
+        world.add_geom(
+            type=mj.mjtGeom.mjGEOM_BOX,
+            size=[table.size[0] / 2, table.size[1] / 2, table.thickness / 2],
+            pos=[table.center[0], table.center[1], table.height - table.thickness / 2],
+            rgba=[0.55, 0.5, 0.45, 1.0],
+        )
+        world.add_camera(name="front", pos=EYE.tolist(), xyaxes=_look_at(EYE, TARGET).tolist(), fovy=45.0)
+        for i, p in enumerate(task.parts):
+            mesh = p.part.mesh
+            spec.add_mesh(name=f"part_{p.name}", uservert=mesh.vertices.ravel(), userface=mesh.faces.ravel())
+            body = world.add_body(name=f"part_{p.name}", mocap=True)
+            body.add_geom(
+                type=mj.mjtGeom.mjGEOM_MESH,
+                meshname=f"part_{p.name}",
+                rgba=list(PALETTE[i % len(PALETTE)]),
+                contype=0,
+                conaffinity=0,
+            )
+        self.model = spec.compile()
+        self.data = mj.MjData(self.model)
+        self._qpos = np.array([self.model.joint(j).qposadr[0] for j in robot.tree.joints])
+        self._mocap = {p.name: self.model.body(f"part_{p.name}").mocapid[0] for p in task.parts}
+        self._renderer = mj.Renderer(self.model, height, width)
+
+    def pose(self, w: Waypoint) -> None:
+        """Put the robot and the parts where waypoint ``w`` has them."""
+        self.data.qpos[self._qpos] = self.bundle.robot.full_q(w.q[None], w.opening)[0]
+        for name, T in w.parts.items():
+            pos, quat = pose_array(T)
+            self.data.mocap_pos[self._mocap[name]], self.data.mocap_quat[self._mocap[name]] = pos, quat
+        self.mj.mj_forward(self.model, self.data)
+
+    def render(self, w: Waypoint) -> np.ndarray:
+        """``(height, width, 3) uint8`` image of waypoint ``w``."""
+        self.pose(w)
+        self._renderer.update_scene(self.data, camera="front")
+        return self._renderer.render().copy()
+
+    def project(self, point: Array) -> tuple[float, float]:
+        """Pixel (column, row) where the world ``point`` [m] appears."""
+        cam = self.model.camera("front").id
+        pos, R = self.data.cam_xpos[cam], self.data.cam_xmat[cam].reshape(3, 3)
+        p = R.T @ (np.asarray(point, dtype=float) - pos)  # camera frame: looks along -z
+        f = 0.5 * self.height / np.tan(np.radians(self.model.cam_fovy[cam]) / 2)
+        return self.width / 2 + f * p[0] / -p[2], self.height / 2 - f * p[1] / -p[2]
+
+
+def key_waypoints(bundle: Bundle) -> list[Waypoint]:
+    """Each step's assembly pose (the end of its insertion) and the finished product."""
+    every = list(waypoints(bundle))
+    last_of = {}
+    for w in every:
+        last_of[w.segment] = w
+    keys = [last_of[i] for i, s in enumerate(bundle.segments) if s.kind == "insert"]
+    return [*keys, every[-1]] if every else []
+
+
+def contact_sheet(images: list[np.ndarray], columns: int = 3) -> np.ndarray:
+    """Images of one size tiled in rows of ``columns`` (white where a row is short)."""
+    h, w, _ = images[0].shape
+    columns = min(columns, len(images))
+    rows = -(-len(images) // columns)
+    sheet = np.full((rows * h, columns * w, 3), 255, dtype=np.uint8)
+    for k, image in enumerate(images):
+        r, c = divmod(k, columns)
+        sheet[r * h : (r + 1) * h, c * w : (c + 1) * w] = image
+    return sheet
+
+
+def frames_at(bundle: Bundle, fps: float, speed: float) -> list[Waypoint]:
+    """The waypoints shown by a video at ``fps`` frames per second, ``speed`` times real time
+    (the last waypoint at or before each frame's time, and the final one)."""
+    every = list(waypoints(bundle))
+    t = np.array([w.t for w in every])
+    times = np.arange(0.0, t[-1], speed / fps)
+    idx = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(every) - 1)
+    return [every[i] for i in idx] + [every[-1]]
+
+
+def render_file(
+    bundle: Bundle,
+    out: str | Path,
+    *,
+    width: int = 640,
+    height: int = 480,
+    fps: float = 15.0,
+    speed: float = 4.0,
+) -> int:
+    """Write ``out``: a PNG contact sheet of the key poses, or a GIF/MP4 of the whole plan at
+    ``speed`` times real time. Returns the number of images rendered."""
+    import imageio.v2 as imageio
+
+    out = Path(out)
+    if not bundle.segments:
+        raise DualasmError(
+            f"{bundle.folder}: the plan has no motion to render ({bundle.data.get('reason', '')})"
+        )
+    scene = Scene(bundle, width, height)
+    if out.suffix == ".png":
+        images = [scene.render(w) for w in key_waypoints(bundle)]
+        imageio.imwrite(out, contact_sheet(images))
+        return len(images)
+    frames: list[Any] = [scene.render(w) for w in frames_at(bundle, fps, speed)]
+    if out.suffix == ".gif":
+        imageio.mimwrite(out, frames, duration=1000.0 / fps, loop=0)
+    else:
+        imageio.mimwrite(out, frames, fps=fps, macro_block_size=1)
+    return len(frames)
