@@ -12,7 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..collision import Attachment, FastChecker, Obstacle, SphereModel, gripper_links
-from ..geometry import Array
+from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
 from ..grasps import GraspSet
 from ..robot import ARMS, Robot, solve_ik
@@ -219,8 +219,6 @@ class StepContext:
     def T_tcp_held(self, hold_grasps: np.ndarray) -> Array:
         """``(n, placed, 4, 4)``: the placed parts in the holding hand, per holding grasp."""
         task, G1 = self.setting.task, self.hold_grasps
-        from ..geometry import invert
-
         return np.stack(
             [invert(G1.T_part_tcp[hold_grasps]) @ task.T_asm_part(n) for n in self.placed], axis=1
         )

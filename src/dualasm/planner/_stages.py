@@ -11,7 +11,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from ..geometry import Array
+from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
 from ._context import PickUps, StepContext, pick_ups
 from ._ikcache import IkCache
@@ -232,8 +232,6 @@ def pair_set(
     q_ins[:, cols] = pik.q_ins[j][:, cols]
     q_off = pik.q_hold[i].copy()
     q_off[:, cols] = add.q_pre[j][:, cols]
-    from ..geometry import invert
-
     T_load = np.concatenate([ctx.T_tcp_held(g1), invert(ctx.add_grasps.T_part_tcp[g2])[:, None]], axis=1)
     return PairSet(i, j, g1, g2, q, q_off, q_ins, T_load)
 
