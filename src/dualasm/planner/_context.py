@@ -94,11 +94,13 @@ class Setting:
         return poses[: self.config.max_poses] if limit and self.config.max_poses else poses
 
     @cached_property
-    def _bare(self) -> FastChecker:
+    def robot_checker(self) -> FastChecker:
+        """The robot alone: give it a scene with :meth:`FastChecker.with_scene`."""
         return FastChecker(self.robot, self.model)
 
     @cached_property
-    def _bare_but_gripper(self) -> dict[str, FastChecker]:
+    def checker_but_gripper(self) -> dict[str, FastChecker]:
+        """Per arm, the robot alone with that arm's gripper left out (checked as boxes)."""
         return {
             arm: FastChecker(self.robot, self.model, skip_links=sorted(gripper_links(self.robot, arm)))
             for arm in ARMS
@@ -148,10 +150,10 @@ def pick_ups(
     scene = [setting.table, *setting.resting(but=(name,))]
     ok = pre.success.copy()
     if ok.any():
-        free = setting._bare.with_scene(obstacles=scene)
+        free = setting.robot_checker.with_scene(obstacles=scene)
         ok[ok] = free.valid(pre.q[ok], None, {arm: grasps.width[idx[ok]] + 2 * OPEN_MARGIN})
     if ok.any():
-        reach = setting._bare_but_gripper[arm].with_scene(
+        reach = setting.checker_but_gripper[arm].with_scene(
             obstacles=[*scene, Obstacle.part(setting.task.part(name).part, T_part)]
         )
         ok[ok] = reach.valid(q_pick[ok])
