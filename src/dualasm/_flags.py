@@ -136,3 +136,30 @@ def _build(args: argparse.Namespace, cls: type, items: list) -> Any:
             raise
         shown = " ".join(map(str, exc.found)) if isinstance(exc.found, tuple) else exc.found
         raise DualasmError(f"--{f.flag} {shown}: expected {exc.expected}") from None
+
+
+def whole(least: int, most: int | None = None):
+    """An argparse type: a whole number from ``least`` (to ``most``)."""
+
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            n = None
+        if n is None or n < least or (most is not None and n > most):
+            span = f">= {least}" if most is None else f"from {least} to {most}"
+            raise argparse.ArgumentTypeError(f"{text}: expected a whole number {span}")
+        return n
+
+    return parse
+
+
+def positive(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    try:
+        x = float(text)
+    except ValueError:
+        x = float("nan")
+    if not 0 < x < float("inf"):
+        raise argparse.ArgumentTypeError(f"{text}: expected a finite number > 0")
+    return x

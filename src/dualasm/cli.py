@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._flags import add_config_flags, config_from_args
+from ._flags import add_config_flags, config_from_args, positive, whole
 from .errors import DualasmError
 
 
@@ -97,7 +97,7 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
     from .task import load_task
 
     if args.out:
-        check_grasps_out(args.out)  # before any work
+        check_out_file(args.out, (".npz", ".json"))  # before any work
     task = load_task(args.task)
     robot = Robot.load(task.robot)
     names = [p.name for p in task.parts]
@@ -139,15 +139,18 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
     return 0
 
 
-def check_grasps_out(path: str):
-    """Where ``dualasm grasps --out`` may write: a .json or .npz name in an existing folder."""
+def check_out_file(path: str, suffixes: tuple[str, ...] = (), *, new: bool = False):
+    """Where an ``--out`` file (or bag folder) may go: a name ending in one of ``suffixes`` (when
+    given), in an existing folder, not a folder itself, and not there yet when ``new``."""
     from pathlib import Path
 
     out = Path(path)
-    if out.suffix not in (".npz", ".json"):
-        raise DualasmError(f"--out {path}: expected a .json or .npz file name")
+    if suffixes and out.suffix not in suffixes:
+        raise DualasmError(f"--out {path}: expected a {' or '.join(suffixes)} file name")
     if not out.parent.is_dir():
         raise DualasmError(f"--out {path}: the folder {out.parent} does not exist; expected an existing one")
+    if new and out.exists():
+        raise DualasmError(f"--out {path}: exists already; expected a new path (nothing is overwritten)")
     if out.is_dir():
         raise DualasmError(f"--out {path}: is a folder; expected a file name")
     return out
@@ -155,7 +158,7 @@ def check_grasps_out(path: str):
 
 def write_grasps(path: str, grasps: dict) -> None:
     """Grasps per part as JSON (readable) or NPZ (arrays), by the file's suffix."""
-    out = check_grasps_out(path)
+    out = check_out_file(path, (".npz", ".json"))
     try:
         _write_grasps(out, grasps)
     except OSError as exc:
@@ -337,19 +340,11 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from rich.console import Console
 
     from .plan import read_bundle
 
-    out = Path(args.out)
-    if out.exists():
-        raise DualasmError(f"--out {args.out}: exists already; expected a new path (nothing is overwritten)")
-    if not out.parent.is_dir():
-        raise DualasmError(
-            f"--out {args.out}: the folder {out.parent} does not exist; expected an existing one"
-        )
+    out = check_out_file(args.out, new=True)
     bundle = read_bundle(args.bundle)
     if args.format == "csv":
         from .export import write_csv
@@ -366,27 +361,11 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from rich.console import Console
 
     from .plan import read_bundle
 
-    out = Path(args.out)
-    if out.suffix not in (".png", ".gif", ".mp4"):
-        raise DualasmError(
-            f"--out {args.out}: expected a .png (key poses), .gif or .mp4 (the whole plan) file"
-        )
-    if not out.parent.is_dir():
-        raise DualasmError(
-            f"--out {args.out}: the folder {out.parent} does not exist; expected an existing one"
-        )
-    for flag, value, lo, hi in (("--width", args.width, 16, 4096), ("--height", args.height, 16, 4096)):
-        if not lo <= value <= hi:
-            raise DualasmError(f"{flag} {value}: expected pixels from {lo} to {hi}")
-    for flag, value in (("--fps", args.fps), ("--speed", args.speed)):
-        if not 0 < value < float("inf"):
-            raise DualasmError(f"{flag} {value}: expected a positive number")
+    out = check_out_file(args.out, (".png", ".gif", ".mp4"))
     bundle = read_bundle(args.bundle)
     from .viz import render_file
 
@@ -512,12 +491,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("bundle", metavar="DIR", help="a folder written by `dualasm plan`")
     p.add_argument("--out", required=True, metavar="FILE", help="FILE.png, FILE.gif or FILE.mp4")
-    p.add_argument("--width", type=int, default=640, metavar="PX", help="image width [pixels] (default: 640)")
     p.add_argument(
-        "--height", type=int, default=480, metavar="PX", help="image height [pixels] (default: 480)"
+        "--width", type=whole(16, 4096), default=640, metavar="PX", help="image width [pixels] (default: 640)"
     )
-    p.add_argument("--fps", type=float, default=15.0, help="video frames per second (default: 15)")
-    p.add_argument("--speed", type=float, default=4.0, help="video time per plan time (default: 4, faster)")
+    p.add_argument(
+        "--height",
+        type=whole(16, 4096),
+        default=480,
+        metavar="PX",
+        help="image height [pixels] (default: 480)",
+    )
+    p.add_argument("--fps", type=positive, default=15.0, help="video frames per second (default: 15)")
+    p.add_argument(
+        "--speed", type=positive, default=4.0, help="video time per plan time (default: 4, faster)"
+    )
     p.set_defaults(func=_cmd_render)
 
     from .bench import add_bench_parser

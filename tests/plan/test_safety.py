@@ -6,31 +6,18 @@ import shutil
 from pathlib import Path
 
 import pytest
+from conftest import MINIMAL_TASK  # tests/ is on sys.path (pytest puts conftest.py's folder there)
 
 from dualasm.cli import main
 from dualasm.errors import DualasmError
 from dualasm.plan import check_bundle, read_bundle, write_bundle
 
-CUBE_TASK = """\
-name = "cube"
-robot = "nextage"
-
-[[parts]]
-name = "plate"
-builder = "plate"
-start = { xyz = [0.30, 0.18, 0.0] }
-
-[[parts]]
-name = "cube"
-mesh = "parts/cube.stl"
-mesh_scale = 0.001
-start = { xyz = [0.30, -0.15, 0.0] }
-
-[[steps]]
-part = "cube"
-pose = { xyz = [0.0, 0.0, 0.0245] }
-removal = [0.0, 0.0, 1.0]
-"""
+#: The minimal task with the block as a user's mesh in millimetres beside the task file.
+CUBE_TASK = (
+    MINIMAL_TASK.replace('builder = "block"', 'mesh = "parts/cube.stl"\nmesh_scale = 0.001').replace(
+        "xyz = [0.0, 0.0, 0.012]", "xyz = [0.0, 0.0, 0.0245]"
+    )  # the cube is centred on its origin
+)
 
 
 def _snapshot(folder: Path) -> dict[str, bytes]:
@@ -240,7 +227,7 @@ def test_a_part_mesh_that_is_a_folder(peg_bundle, capsys):
     assert "peg.stl: is a folder; expected a mesh file" in capsys.readouterr().err
 
 
-def test_a_robot_config_with_an_absurd_table(tmp_path, capsys):
+def test_a_robot_config_with_an_absurd_table(tmp_path, write_task, capsys):
     from importlib import resources
 
     data = resources.files("dualasm.robot") / "data"
@@ -248,12 +235,7 @@ def test_a_robot_config_with_an_absurd_table(tmp_path, capsys):
     (tmp_path / "robot.toml").write_text(
         text.replace('urdf = "nextage.urdf"', f'urdf = "{data / "nextage.urdf"}"')
     )
-    task = tmp_path / "task.toml"
-    task.write_text(
-        CUBE_TASK.replace('robot = "nextage"', 'robot = "robot.toml"').replace(
-            'mesh = "parts/cube.stl"\nmesh_scale = 0.001', 'builder = "block"'
-        )
-    )
+    task = write_task(('robot = "nextage"', 'robot = "robot.toml"'))  # beside robot.toml
     assert main(["show", str(task)]) == 2
     assert "table.height: found 1e+308; expected a number in [-2.0, 2.0]" in capsys.readouterr().err
 

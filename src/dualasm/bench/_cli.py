@@ -6,35 +6,10 @@ import argparse
 
 from rich.console import Console
 
+from .._flags import positive, whole
 from ._machine import machine_report
 
-
-def _whole(least: int):
-    """An argparse type: a whole number >= ``least``."""
-
-    def parse(text: str) -> int:
-        try:
-            n = int(text)
-        except ValueError:
-            n = None
-        if n is None or n < least:
-            raise argparse.ArgumentTypeError(f"{text}: expected a whole number >= {least}")
-        return n
-
-    return parse
-
-
-_count, _seed = _whole(1), _whole(0)
-
-
-def _seconds(text: str) -> float:
-    try:
-        t = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected seconds > 0") from None
-    if not 0 < t < float("inf"):
-        raise argparse.ArgumentTypeError(f"{t}: expected seconds > 0")
-    return t
+_count, _seed, _seconds = whole(1), whole(0), positive
 
 
 def add_bench_parser(sub, handler) -> None:

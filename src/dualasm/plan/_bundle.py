@@ -53,9 +53,17 @@ class Bundle:
     def status(self) -> str:
         return self.data["status"]
 
-    @property
-    def max_joint_step(self) -> float:
-        return float(self.data["max_joint_step"])
+    def carried(self, seg: BundleSegment) -> dict[str, tuple[str, Array]]:
+        """Per part a hand carries through ``seg``: that hand, and the part's world poses
+        ``(m, 4, 4)`` at the segment's waypoints, by forward kinematics."""
+        robot = self.robot
+        Ts = robot.fk(seg.q, seg.opening)
+        out = {}
+        for side in ARMS:
+            T_tcp = Ts[:, robot.flange_index[side]] @ robot.arm(side).T_flange_tcp
+            for name, T in seg.attached[side].items():
+                out[name] = (side, T_tcp @ T)
+        return out
 
 
 def write_bundle(plan: Plan, folder: str | Path, *, force: bool = False) -> Path:
@@ -63,9 +71,9 @@ def write_bundle(plan: Plan, folder: str | Path, *, force: bool = False) -> Path
     folder must be new or empty, or hold a bundle to replace (``force``), and must not hold the
     task's own inputs (see :func:`check_out_folder`); the bundle appears whole or not at all."""
     target = check_out_folder(folder, force=force, inputs=task_inputs(plan.task))
-    data = plan_json(plan)
+    urdf, config = _robot_files(plan.robot)
     try:  # before writing anything: JSON has no NaN or infinity
-        json.dumps(data, allow_nan=False)
+        text = json.dumps(plan_json(plan, urdf, config), indent=1, allow_nan=False)
     except ValueError:
         raise DualasmError(
             f"{plan.task.name}: the plan holds a number that is not finite; not written"
@@ -74,12 +82,11 @@ def write_bundle(plan: Plan, folder: str | Path, *, force: bool = False) -> Path
     def write(tmp: Path) -> None:
         (tmp / "parts").mkdir()
         (tmp / "robot").mkdir()
-        urdf, config = _write_robot(plan.robot, tmp / "robot")
+        _write_robot(plan.robot, tmp / "robot")
         for p in plan.task.parts:
             p.part.mesh.export(tmp / "parts" / f"{p.name}.stl")
         (tmp / "task.toml").write_text(_task_toml(plan.task, config), encoding="utf-8")
-        data["robot"].update(urdf=urdf, config=config)
-        (tmp / "plan.json").write_text(json.dumps(data, indent=1, allow_nan=False), encoding="utf-8")
+        (tmp / "plan.json").write_text(text, encoding="utf-8")
 
     write_atomically(target, write)
     return target / "plan.json"
@@ -209,9 +216,16 @@ def read_bundle(folder: str | Path) -> Bundle:
     return Bundle(folder, data, task, robot, segments)
 
 
-def _write_robot(robot: Robot, folder: Path) -> tuple[str, str]:
+def _robot_files(robot: Robot) -> tuple[str, str]:
+    """The URDF and the robot config as the bundle holds them, relative to the bundle."""
+    if robot.config.source is None:
+        raise DualasmError(f"robot {robot.config.name}: no config file to write into the bundle")
+    return f"robot/{Path(robot.config.urdf).name}", f"robot/{Path(robot.config.source).stem}.toml"
+
+
+def _write_robot(robot: Robot, folder: Path) -> None:
     """Copy the URDF (and the mesh files it names by relative path) and the robot config, its
-    ``urdf`` key pointing at the copy; return both paths relative to the bundle."""
+    ``urdf`` key pointing at the copy, into ``folder`` (names of :func:`_robot_files`)."""
     src = Path(robot.config.urdf)
     shutil.copyfile(src, folder / src.name)
     for name in re.findall(r'filename="([^"]+)"', src.read_text()):
@@ -220,13 +234,9 @@ def _write_robot(robot: Robot, folder: Path) -> tuple[str, str]:
         target = folder / name
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(src.parent / name, target)
-    if robot.config.source is None:
-        raise DualasmError(f"robot {robot.config.name}: no config file to write into the bundle")
-    config = tomllib.loads(Path(robot.config.source).read_text())
+    config = tomllib.loads(Path(str(robot.config.source)).read_text())
     config["urdf"] = src.name
-    name = f"{Path(robot.config.source).stem}.toml"
-    (folder / name).write_text(tomli_w.dumps(config))
-    return f"robot/{src.name}", f"robot/{name}"
+    (folder / Path(_robot_files(robot)[1]).name).write_text(tomli_w.dumps(config))
 
 
 def _task_toml(task: Task, config: str) -> str:

@@ -126,12 +126,7 @@ def check_bundle(
         if not np.all(np.diff(times) >= 0):  # NaN fails too
             find("time", where, "t decreases (or is not a number)")
         # where every part is: carried parts by forward kinematics, the others where they were left
-        Ts = robot.fk(q, seg.opening)
-        carried = {}
-        for side in ARMS:
-            T_tcp = Ts[:, robot.flange_index[side]] @ robot.arm(side).T_flange_tcp
-            for name, T in seg.attached[side].items():
-                carried[name] = (side, T_tcp @ T)
+        carried = bundle.carried(seg)
         for name, (side, T_world) in carried.items():
             count("hand-over")
             err = _pose_error(T_world[0], world[name])

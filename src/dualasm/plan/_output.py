@@ -5,13 +5,13 @@ empty folder or (when asked to) another bundle, and never a folder holding its o
 
 from __future__ import annotations
 
-import json
 import shutil
 import tempfile
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from ..errors import DualasmError
+from ..files import read_json
 from ..task import Task
 from ._schema import FORMAT
 
@@ -20,9 +20,10 @@ def is_bundle(folder: Path) -> bool:
     """Whether ``folder`` holds a ``plan.json`` of this format (a bundle dualasm wrote)."""
     path = folder / "plan.json"
     try:
-        return path.is_file() and json.loads(path.read_text(encoding="utf-8")).get("format") == FORMAT
-    except (OSError, UnicodeDecodeError, ValueError, RecursionError, AttributeError):
+        data = read_json(path) if path.is_file() else None
+    except DualasmError:
         return False
+    return isinstance(data, dict) and data.get("format") == FORMAT
 
 
 def task_inputs(task: Task) -> list[Path]:

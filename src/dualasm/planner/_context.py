@@ -19,6 +19,7 @@ from ..robot import ARMS, Robot, solve_ik
 from ..space import GASpace
 from ..task import Step, Task
 from ._config import SelectConfig
+from ._insertion import clear_of_insertions
 
 
 def other_arm(side: str) -> str:
@@ -76,13 +77,39 @@ class Setting:
         """The parts on the table (but ``but``) where they rest."""
         return [Obstacle.part(p.part, self.layout[p.name]) for p in self.task.parts if p.name not in but]
 
+    @cached_property
+    def _known(self) -> dict[tuple, np.ndarray]:
+        """Grasp masks already computed: every step choice of a round asks for the same ones."""
+        return {}
+
+    def _mask(self, key: tuple, make) -> np.ndarray:
+        if key not in self._known:
+            self._known[key] = make()
+        return self._known[key].copy()  # callers narrow their copy in place
+
     def free_at_start(self, name: str) -> np.ndarray:
         """``(g,) bool`` of the flipped-extended grasps: clear of the table and the other parts
         where ``name`` rests."""
-        return np.tile(self.ga.free_at_start(name, self.table_height, self.layout), 2)
+        return self._mask(
+            ("start", name), lambda: np.tile(self.ga.free_at_start(name, self.table_height, self.layout), 2)
+        )
 
     def free_in_assembly(self, name: str, present: list[str]) -> np.ndarray:
-        return np.tile(self.ga.free_in_assembly(name, present), 2)
+        """``(g,) bool`` of the flipped-extended grasps: clear of the parts ``present`` at their
+        assembled poses."""
+        return self._mask(
+            ("assembly", name, *present), lambda: np.tile(self.ga.free_in_assembly(name, present), 2)
+        )
+
+    def clear_of_insertions(self, arm: str) -> np.ndarray:
+        """``(g,) bool``: holding grasps of the base whose ``arm``'s hand clears every later part
+        all along its insertion (see :func:`clear_of_insertions`)."""
+        gripper = self.robot.arm(arm).gripper
+        base = self.task.base.name
+        return self._mask(
+            ("insertions", arm),
+            lambda: clear_of_insertions(self.task, gripper, self.grasps[base], self.config.along),
+        )
 
     def allowed_poses(self, k: int, limit: bool = True) -> np.ndarray:
         """Indices of the assembly poses step ``k`` may use (the gravity filter, when on), at most

@@ -15,7 +15,7 @@ from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
 from ._context import PickUps, StepContext, pick_ups
 from ._ikcache import IkCache
-from ._insertion import clear_of_hold, clear_of_insertions
+from ._insertion import clear_of_hold
 from ._rank import rank_holds
 
 Status = Literal["solved", "failed"]
@@ -41,12 +41,11 @@ def grasp_candidates(
     where the part rests and in the sub-assembly, but ``exclude_add``; later steps: clear of the
     holding hand along the insertion)."""
     s, task = ctx.setting, ctx.setting.task
-    gripper = s.robot.arm(ctx.holding_arm).gripper
     hold = s.free_in_assembly(ctx.base, s.names)
     if ctx.k == 1:
         hold &= s.free_at_start(ctx.base)
         before = hold.any()
-        hold &= clear_of_insertions(task, gripper, ctx.hold_grasps, s.config.along)
+        hold &= s.clear_of_insertions(ctx.holding_arm)
         if before and not hold.any():
             reason = f"every holding grasp of {ctx.base} free at the start is in the way of a later insertion"
             return Candidates("failed", reason)

@@ -10,7 +10,6 @@ import numpy as np
 
 from ..geometry import Array
 from ..plan import Bundle
-from ..robot import ARMS
 
 
 class Waypoint(NamedTuple):
@@ -25,18 +24,12 @@ class Waypoint(NamedTuple):
 
 
 def waypoints(bundle: Bundle) -> Iterator[Waypoint]:
-    robot, task = bundle.robot, bundle.task
+    task = bundle.task
     h = float(bundle.data["table_height"])
     world = {p.name: task.T_world_start(p.name, h) for p in task.parts}
-    stroke = {side: robot.arm(side).gripper.stroke for side in ARMS}
     for i, seg in enumerate(bundle.segments):
-        opening = {side: float(seg.opening.get(side, stroke[side])) for side in ARMS}
-        Ts = robot.fk(seg.q, opening)
-        carried = {}
-        for side in ARMS:
-            T_tcp = Ts[:, robot.flange_index[side]] @ robot.arm(side).T_flange_tcp
-            for name, T in seg.attached[side].items():
-                carried[name] = T_tcp @ T
+        opening = dict(seg.opening)  # absent: the robot config's jaws
+        carried = {name: T for name, (_, T) in bundle.carried(seg).items()}
         for k in range(len(seg.q)):
             yield Waypoint(
                 float(seg.t[k]), i, seg.q[k], opening, {**world, **{n: T[k] for n, T in carried.items()}}
