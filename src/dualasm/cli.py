@@ -375,6 +375,44 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_view(args: argparse.Namespace) -> int:
+    import threading
+    from pathlib import Path
+
+    from rich.console import Console
+
+    from .plan import is_bundle, read_bundle
+
+    path = Path(args.source)
+    if path.is_dir() and not is_bundle(path):
+        raise DualasmError(f"{path}: no plan.json here (expected a bundle folder, a task file or a built-in)")
+    from .viz import Source, serve
+
+    if path.is_dir():
+        source = Source.of_bundle(read_bundle(path))
+    else:
+        from .robot import Robot
+        from .task import load_task
+
+        task = load_task(args.source)
+        source = Source.of_task(task, Robot.load(task.robot))
+    try:
+        server, viewer = serve(source, args.host, args.port)
+    except OSError as exc:
+        raise DualasmError(f"--host {args.host} --port {args.port}: cannot serve there ({exc})") from None
+    host = "localhost" if args.host in ("0.0.0.0", "::") else args.host
+    Console().print(f"viewing {source.task.name} at http://{host}:{server.get_port()} (Ctrl-C stops)")
+    stop = threading.Event()
+    try:
+        viewer.play(stop)  # returns when interrupted
+    except KeyboardInterrupt:
+        pass
+    finally:
+        stop.set()
+        server.stop()
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_bench
 
@@ -506,6 +544,20 @@ def build_parser() -> argparse.ArgumentParser:
         "--speed", type=positive, default=4.0, help="video time per plan time (default: 4, faster)"
     )
     p.set_defaults(func=_cmd_render)
+
+    p = sub.add_parser(
+        "view",
+        help="see a plan (or a task) in the browser: robot, parts, timeline, gravity margins",
+        description="Serves a page (viser) with the bundle's robot, the table and the parts in their own "
+        "colours; a timeline to scrub and play; the step and segment on show; each part seated on a carried "
+        "sub-assembly with its removal direction's angle to gravity against its threshold (arrows turn red "
+        "within 10 deg of it); on request a part's grasp candidates and the assembly poses that "
+        "pass the gravity filter. Given a task instead: the parts at rest and the product assembled.",
+    )
+    p.add_argument("source", metavar="DIR_OR_TASK", help="a bundle folder, a task file or a built-in task")
+    p.add_argument("--host", default="127.0.0.1", help="address to serve on (default: 127.0.0.1)")
+    p.add_argument("--port", type=whole(0, 65535), default=8080, help="port (default: 8080; 0: any free one)")
+    p.set_defaults(func=_cmd_view)
 
     from .bench import add_bench_parser
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from rich.console import Console
 
@@ -119,6 +120,29 @@ def add_bench_parser(sub, handler) -> None:
 
     add_plan_flags(pl)
     pl.set_defaults(func=handler)
+    vw = which.add_parser(
+        "view",
+        help="the browser viewer playing a plan: scene updates/s and the page's frames/s",
+        description="Serves a bundle (or a task planned first) in this process, loads the page in "
+        "headless Chromium (software WebGL), plays the plan and counts the scene updates the server sends "
+        "and the frames the page draws (requestAnimationFrame) per second.",
+    )
+    vw.add_argument("--task", default="blocks", help="built-in task or task file to plan (default: blocks)")
+    vw.add_argument("--bundle", metavar="DIR", help="a bundle to play instead of planning --task")
+    vw.add_argument("--seed", type=_seed, default=0, help="seed of the plan (default: 0)")
+    vw.add_argument(
+        "--seconds", type=_seconds, default=10.0, metavar="S", help="time to play [s] (default: 10)"
+    )
+    vw.add_argument(
+        "--speed", type=_seconds, default=1.0, metavar="X", help="plan time per real time (default: 1)"
+    )
+    vw.add_argument(
+        "--browser",
+        default="/usr/bin/chromium",
+        metavar="PATH",
+        help="Chromium's executable (default: /usr/bin/chromium)",
+    )
+    vw.set_defaults(func=handler)
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -230,7 +254,39 @@ def run_bench(args: argparse.Namespace) -> int:
             )
             for label, per in (("step 1", r["first_median"]), ("later steps", r["later_median"])):
                 console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))
+    elif args.bench == "view":
+        import tempfile
+
+        from ..plan import read_bundle
+        from ._view import bench_view
+
+        with tempfile.TemporaryDirectory() as tmp:
+            folder = args.bundle or _planned(args.task, args.seed, Path(tmp) / "bundle")
+            r = bench_view(read_bundle(folder), args.seconds, args.speed, args.browser)
+        console.print(
+            f"view {folder if args.bundle else f'{args.task} seed {args.seed}'}: {r['parts']} parts, "
+            f"{r['waypoints']} waypoints; served in {r['served_s']:.2f} s, page loaded in "
+            f"{r['loaded_s']:.2f} s\n  playing at {args.speed:g} x for {args.seconds:g} s: "
+            f"{r['updates_per_s']:.1f} scene updates/s, page {r['playing_fps']:.1f} frames/s "
+            f"(idle {r['idle_fps']:.1f})"
+        )
     return 0
+
+
+def _planned(task_name: str, seed: int, folder: Path) -> Path:
+    """A bundle of ``task_name`` planned with ``seed`` in ``folder``."""
+    from ..errors import DualasmError
+    from ..plan import write_bundle
+    from ..planner import plan_task
+    from ..robot import Robot
+    from ..task import load_task
+
+    task = load_task(task_name)
+    plan = plan_task(task, Robot.load(task.robot), seed=seed)
+    if plan.status != "solved":
+        raise DualasmError(f"{task_name} seed {seed} did not plan: {plan.reason}")
+    write_bundle(plan, folder)
+    return folder
 
 
 def _seeds(text: str) -> list[int]:

@@ -10,6 +10,7 @@ import shutil
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import tomli_w
@@ -17,6 +18,7 @@ import tomli_w
 from ..errors import DualasmError
 from ..files import read_json
 from ..geometry import Array, matrix_to_rpy
+from ..gravity import removal_angles
 from ..planner import Plan
 from ..robot import ARMS, Robot
 from ..task import Task, load_task
@@ -64,6 +66,34 @@ class Bundle:
             for name, T in seg.attached[side].items():
                 out[name] = (side, T_tcp @ T)
         return out
+
+    def loose(self, carried: dict[str, tuple[str, Array]]) -> list[LooseParts]:
+        """Where gravity matters in a segment whose carried parts are ``carried`` (see
+        :meth:`carried`): while a hand carries the base, the parts seated on it in that hand,
+        each with the angles [deg] ``(m,)`` of its removal direction to gravity at the segment's
+        waypoints, its threshold and its removal direction in the world ``(m, 3)``."""
+        base = self.task.base.name
+        holder = carried.get(base, (None,))[0]
+        if holder is None:
+            return []
+        R = carried[base][1][:, :3, :3]
+        out = []
+        for s in self.task.steps:
+            if s.part != base and carried.get(s.part, (None,))[0] == holder:
+                angles = removal_angles(R, s.removal[None])[:, 0]
+                out.append(LooseParts(s.part, angles, s.threshold_deg, R @ s.removal))
+        return out
+
+
+class LooseParts(NamedTuple):
+    """A part seated on a carried sub-assembly, at each waypoint of a segment."""
+
+    part: str
+    angle_deg: Array
+    """``(m,)`` removal direction to gravity [deg]."""
+    threshold_deg: float
+    removal_world: Array
+    """``(m, 3)`` the removal direction in the world."""
 
 
 def write_bundle(plan: Plan, folder: str | Path, *, force: bool = False) -> Path:

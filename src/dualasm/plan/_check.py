@@ -14,7 +14,6 @@ import numpy as np
 from ..collision import Attachment, ExactChecker, Obstacle, SphereModel
 from ..geometry import Array, invert, rotation_angle
 from ..geometry.tolerances import JOINT_ATOL, POSE_POS_TOL, POSE_ROT_TOL
-from ..gravity import removal_angles
 from ..planner import PlanConfig
 from ..robot import ARMS
 from ._bundle import Bundle
@@ -97,7 +96,6 @@ def check_bundle(
     steps = {s["index"]: s for s in bundle.data["steps"]}
     model = SphereModel.for_robot(robot) if collisions else None
     base = task.base.name
-    removal = {s.part: (s.removal, s.threshold_deg) for s in task.steps}
     previous_q, previous_t = None, -np.inf
     for seg in bundle.segments:
         where = seg.name
@@ -133,21 +131,16 @@ def check_bundle(
             if err is not None:
                 find("hand-over", f"{where}[0]", f"{name} jumps by {err} as the segment starts ({side} hand)")
         # gravity: every part seated on the base while the base is carried
-        holder = carried.get(base, (None,))[0]
-        seated = [n for n, (side, _) in carried.items() if side == holder and n != base] if holder else []
-        if seated:
-            R = carried[base][1][:, :3, :3]
-            dirs = np.array([removal[n][0] for n in seated])
-            limits = np.array([removal[n][1] for n in seated])
-            angles = removal_angles(R, dirs)
+        for loose in bundle.loose(carried):
             count("gravity", len(q))
-            bad = np.argwhere(angles <= limits[None])
+            bad = np.flatnonzero(~(loose.angle_deg > loose.threshold_deg))
             if len(bad):
-                i, k = (int(v) for v in bad[0])
+                i = int(bad[0])
                 find(
                     "gravity",
                     f"{where}[{i}]",
-                    f"{seated[k]}: removal at {angles[i, k]:.1f} deg from gravity, threshold {limits[k]:.1f}",
+                    f"{loose.part}: removal at {loose.angle_deg[i]:.1f} deg from gravity, "
+                    f"threshold {loose.threshold_deg:.1f}",
                 )
         if collisions:
             _check_collisions(bundle, seg, model, world, steps, find, count)

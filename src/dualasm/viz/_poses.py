@@ -21,6 +21,19 @@ class Waypoint(NamedTuple):
     opening: dict[str, float]
     parts: dict[str, Array]
     """Part name -> ``T_world_part``."""
+    loose: tuple[Seated, ...] = ()
+    """The parts seated on the carried base (empty while nothing carries it)."""
+
+
+class Seated(NamedTuple):
+    """A part seated on the carried sub-assembly, at one waypoint."""
+
+    part: str
+    removal_world: Array
+    """``(3,)`` its removal direction in the world."""
+    angle_deg: float
+    """Between that direction and gravity [deg]; it stays seated while above ``threshold_deg``."""
+    threshold_deg: float
 
 
 def waypoints(bundle: Bundle) -> Iterator[Waypoint]:
@@ -29,18 +42,24 @@ def waypoints(bundle: Bundle) -> Iterator[Waypoint]:
     world = {p.name: task.T_world_start(p.name, h) for p in task.parts}
     for i, seg in enumerate(bundle.segments):
         opening = dict(seg.opening)  # absent: the robot config's jaws
-        carried = {name: T for name, (_, T) in bundle.carried(seg).items()}
+        by_hand = bundle.carried(seg)
+        carried = {name: T for name, (_, T) in by_hand.items()}
+        loose = bundle.loose(by_hand)
         for k in range(len(seg.q)):
-            yield Waypoint(
-                float(seg.t[k]), i, seg.q[k], opening, {**world, **{n: T[k] for n, T in carried.items()}}
+            seated = tuple(
+                Seated(s.part, s.removal_world[k], float(s.angle_deg[k]), s.threshold_deg) for s in loose
             )
+            parts = {**world, **{n: T[k] for n, T in carried.items()}}
+            yield Waypoint(float(seg.t[k]), i, seg.q[k], opening, parts, seated)
         for name, T in carried.items():
             world[name] = T[-1]
 
 
 def pose_array(T: Array) -> tuple[Array, Array]:
-    """Position and ``wxyz`` quaternion of a pose (MuJoCo's order)."""
+    """Position and ``wxyz`` quaternion (MuJoCo's and viser's order) of a pose ``(4, 4)``, or of
+    poses ``(n, 4, 4)`` as ``(n, 3)`` and ``(n, 4)``."""
     from scipy.spatial.transform import Rotation
 
-    x, y, z, w = Rotation.from_matrix(T[:3, :3]).as_quat()
-    return T[:3, 3].copy(), np.array([w, x, y, z])
+    T = np.asarray(T, dtype=float)
+    xyzw = Rotation.from_matrix(T[..., :3, :3]).as_quat()
+    return T[..., :3, 3].copy(), np.roll(xyzw, 1, axis=-1)

@@ -1,0 +1,85 @@
+"""The viewer's speed: a bundle served in this process, its page loaded in headless Chromium,
+the plan played; how many scene updates the server sends per second, and how many frames per
+second the page draws meanwhile (``requestAnimationFrame`` callbacks)."""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+from ..errors import DualasmError
+from ..plan import Bundle
+
+#: Chromium's flags for a machine with no GPU, no display and a closed network.
+CHROMIUM_ARGS = (
+    "--no-sandbox",
+    "--use-gl=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+)
+
+_COUNT_FRAMES = """() => { window.__frames = 0;
+  const tick = () => { window.__frames += 1; requestAnimationFrame(tick); };
+  requestAnimationFrame(tick); }"""
+
+
+def bench_view(bundle: Bundle, seconds: float, speed: float, browser: str) -> dict:
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        raise DualasmError("bench view needs playwright: pip install playwright") from None
+    if not Path(browser).is_file():
+        raise DualasmError(f"--browser {browser}: no such file (Debian: apt-get install -y chromium)")
+    from ..viz import Source, serve
+
+    t0 = time.perf_counter()
+    source = Source.of_bundle(bundle)
+    server, viewer = serve(source, port=0)
+    served_s = time.perf_counter() - t0
+    updates = 0
+    show = viewer.show
+
+    def counted(t: float) -> None:
+        nonlocal updates
+        updates += 1
+        show(t)
+
+    viewer.show = counted
+    stop = threading.Event()
+    player = threading.Thread(target=viewer.play, args=(stop,), daemon=True)
+    player.start()
+    try:
+        with sync_playwright() as p:
+            b = p.chromium.launch(executable_path=browser, args=list(CHROMIUM_ARGS))
+            page = b.new_page(viewport={"width": 1280, "height": 800})
+            t1 = time.perf_counter()
+            page.goto(f"http://127.0.0.1:{server.get_port()}")
+            page.get_by_text(f"{bundle.task.name} · seed").wait_for(timeout=120_000)
+            loaded_s = time.perf_counter() - t1
+            page.evaluate(_COUNT_FRAMES)
+            time.sleep(2.0)
+            idle = page.evaluate("() => window.__frames") / 2.0
+            viewer.speed.value = speed
+            updates = 0
+            page.evaluate("() => { window.__frames = 0; }")
+            viewer.playing.value = True
+            time.sleep(seconds)
+            frames = page.evaluate("() => window.__frames")
+            played = updates
+            viewer.playing.value = False
+            b.close()
+    finally:
+        stop.set()
+        server.stop()
+    return {
+        "waypoints": len(source.frames),
+        "parts": len(bundle.task.parts),
+        "served_s": served_s,
+        "loaded_s": loaded_s,
+        "idle_fps": idle,
+        "playing_fps": frames / seconds,
+        "updates_per_s": played / seconds,
+    }
