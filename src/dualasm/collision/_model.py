@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-from ..cache import cache_dir
+from ..cache import cache_dir, save_arrays
 from ..geometry import Array, transform_points
 from ..parts import cover_cylinder, cover_with_spheres
 from ..robot import Robot
@@ -59,16 +59,15 @@ class SphereModel:
             )
         model = cls.build(robot)
         if use_cache:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(".tmp.npz")
-            np.savez(
-                tmp,
-                link=model.link,
-                centre=model.centre,
-                radius=model.radius,
-                disabled=np.array(model.disabled, dtype=str).reshape(-1, 3),
+            save_arrays(
+                path,
+                {
+                    "link": model.link,
+                    "centre": model.centre,
+                    "radius": model.radius,
+                    "disabled": np.array(model.disabled, dtype=str).reshape(-1, 3),
+                },
             )
-            tmp.replace(path)
         return model
 
     @classmethod

@@ -14,6 +14,7 @@ import trimesh
 from ..errors import DualasmError
 from ..geometry import Array
 from ._builders import build
+from ._mesh import decompose, load_mesh, mend
 from ._spheres import cover_with_spheres
 from ._stability import RestingFaces, resting_faces
 
@@ -21,7 +22,6 @@ log = logging.getLogger(__name__)
 
 #: Default density [kg/m^3] (a printed plastic part, as in the paper's sets).
 DEFAULT_DENSITY = 1200.0
-MESH_SUFFIXES = (".stl", ".obj", ".ply")
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,6 +97,10 @@ class Part:
             raise DualasmError(
                 f"{path}: found a part {size:.3g} m across; expected at most {max_extent} m, in metres{hint}"
             )
+        mended = mend(mesh)
+        if mended.steps:
+            log.warning("%s: mended the mesh: %s", path, "; ".join(mended.steps))
+        mesh = mended.mesh
         _check_watertight(mesh, str(path))  # before decomposing: CoACD cannot mend an open mesh
         pieces = [mesh] if mesh.is_convex else decompose(mesh, decompose_threshold)
         return cls.from_trimesh(name, mesh, pieces, mass=mass, density=density, source=str(path))
@@ -137,51 +141,15 @@ class Part:
         return float(self.mesh.volume)
 
 
-def load_mesh(path: str | Path, *, scale: float = 1.0) -> trimesh.Trimesh:
-    """Read a mesh file as one ``Trimesh`` in metres."""
-    path = Path(path)
-    if path.suffix.lower() not in MESH_SUFFIXES:
-        raise DualasmError(
-            f"{path}: mesh format {path.suffix!r} is not supported; expected one of "
-            f"{', '.join(MESH_SUFFIXES)}"
-        )
-    if path.is_dir():
-        raise DualasmError(f"{path}: is a folder; expected a mesh file")
-    if not path.is_file():
-        raise DualasmError(f"{path}: mesh file not found")
-    if not scale > 0:
-        raise DualasmError(f"{path}: mesh scale {scale}: expected a positive factor to metres")
-    try:
-        mesh = trimesh.load_mesh(path, process=True)
-    except Exception as exc:  # trimesh raises many types for unreadable files
-        raise DualasmError(f"{path}: could not read mesh ({exc})") from exc
-    if isinstance(mesh, trimesh.Scene):
-        mesh = mesh.to_mesh()
-    if len(mesh.faces) == 0:
-        raise DualasmError(f"{path}: mesh has no faces")
-    mesh.apply_scale(scale)
-    return mesh
-
-
-def decompose(mesh: trimesh.Trimesh, threshold: float = 0.05) -> list[trimesh.Trimesh]:
-    """Approximate convex decomposition with CoACD (seeded, so repeatable)."""
-    import coacd
-
-    coacd.set_log_level("error")
-    hulls = coacd.run_coacd(coacd.Mesh(mesh.vertices, mesh.faces), threshold=threshold, seed=0)
-    log.info("decomposed %d faces into %d convex pieces", len(mesh.faces), len(hulls))
-    return [trimesh.Trimesh(v, f).convex_hull for v, f in hulls]
-
-
 def _check_watertight(mesh: trimesh.Trimesh, where: str) -> None:
     if mesh.is_watertight and mesh.volume > 0:
         return
     if not mesh.is_watertight:
         open_edges = len(trimesh.grouping.group_rows(mesh.edges_sorted, require_count=1))
         raise DualasmError(
-            f"{where}: mesh is not watertight ({open_edges} open edges); expected a closed "
-            "surface: repair it (e.g. trimesh.repair.fill_holes, or MeshLab's "
-            "'Close Holes') and export again"
+            f"{where}: mesh is not watertight ({open_edges} open edges after merging vertices within "
+            "1 µm, dropping degenerate faces and uniting closed pieces); expected a closed surface: "
+            "close its holes (e.g. MeshLab's 'Close Holes') and export again"
         )
     raise DualasmError(
         f"{where}: mesh encloses volume {mesh.volume:.3g} m^3; expected a positive volume "

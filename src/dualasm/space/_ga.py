@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from ..cache import cache_dir
+from ..cache import cache_dir, save_arrays
 from ..collision import ConvexSet, Obstacle, hands_free
 from ..geometry import Array
 from ..grasps import GraspConfig, GraspSet, parallel_grasps
@@ -168,10 +168,7 @@ def _write(path: Path, grasps: dict[str, GraspSet], placements: dict[str, Placem
                 f"{name}/placement_grasps": pl.grasps,
             }
         )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez_compressed(tmp, **arrays)
-    tmp.replace(path)
+    save_arrays(path, arrays, compressed=True)
 
 
 def _read(path: Path, task: Task) -> tuple[dict[str, GraspSet], dict[str, Placements]]:

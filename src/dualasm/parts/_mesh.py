@@ -1,0 +1,155 @@
+"""Meshes as they come from CAD: read (STL/OBJ/PLY, in metres), mended where a seam is open,
+and split into convex pieces once per distinct mesh (cached by content and settings)."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from ..cache import cache_dir, content_key, save_arrays
+from ..errors import DualasmError
+
+log = logging.getLogger(__name__)
+
+MESH_SUFFIXES = (".stl", ".obj", ".ply")
+#: Vertices closer than this are one vertex when a mesh is mended [m].
+MERGE_M = 1e-6
+#: Bumped when the decomposition's settings or its post-processing change.
+DECOMPOSE_VERSION = 1
+
+_pieces_memo: dict[str, list[trimesh.Trimesh]] = {}
+
+
+def load_mesh(path: str | Path, *, scale: float = 1.0) -> trimesh.Trimesh:
+    """Read a mesh file as one ``Trimesh`` in metres."""
+    path = Path(path)
+    if path.suffix.lower() not in MESH_SUFFIXES:
+        raise DualasmError(
+            f"{path}: mesh format {path.suffix!r} is not supported; expected one of "
+            f"{', '.join(MESH_SUFFIXES)}"
+        )
+    if path.is_dir():
+        raise DualasmError(f"{path}: is a folder; expected a mesh file")
+    if not path.is_file():
+        raise DualasmError(f"{path}: mesh file not found")
+    if not scale > 0:
+        raise DualasmError(f"{path}: mesh scale {scale}: expected a positive factor to metres")
+    try:
+        mesh = trimesh.load_mesh(path, process=True)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise DualasmError(f"{path}: could not read mesh ({exc})") from exc
+    if isinstance(mesh, trimesh.Scene):
+        mesh = mesh.to_mesh()
+    if len(mesh.faces) == 0:
+        raise DualasmError(f"{path}: mesh has no faces")
+    mesh.apply_scale(scale)
+    return mesh
+
+
+@dataclass(frozen=True)
+class Mended:
+    """A mesh after :func:`mend`, and what was done to it."""
+
+    mesh: trimesh.Trimesh
+    steps: tuple[str, ...]
+    """What changed, in words (empty: nothing needed mending)."""
+
+
+def mend(mesh: trimesh.Trimesh) -> Mended:
+    """A closed version of ``mesh`` where that takes only what CAD exports usually need: vertices
+    within :data:`MERGE_M` merged, degenerate and duplicate faces dropped, normals made
+    consistent, and closed pieces that overlap united (manifold3d). A mesh that is still open
+    comes back as it is (the caller says so)."""
+    if mesh.is_watertight and mesh.volume > 0:
+        return Mended(mesh, ())
+    steps = []
+    m = mesh.copy()
+    n_vertices, n_faces = len(m.vertices), len(m.faces)
+    m.merge_vertices(digits_vertex=max(int(-np.log10(MERGE_M)), 0))
+    m.update_faces(m.nondegenerate_faces(height=MERGE_M / 10))
+    m.update_faces(m.unique_faces())
+    m.remove_unreferenced_vertices()
+    if (len(m.vertices), len(m.faces)) != (n_vertices, n_faces):
+        steps.append(
+            f"merged vertices within {MERGE_M * 1e6:g} µm and dropped degenerate or duplicate faces "
+            f"({n_vertices} -> {len(m.vertices)} vertices, {n_faces} -> {len(m.faces)} faces)"
+        )
+    trimesh.repair.fix_normals(m)
+    if not m.is_watertight:
+        components = m.split(only_watertight=False, repair=False)  # no hole filling behind our back
+        closed = [c for c in components if c.is_watertight]
+        if closed and len(closed) < len(components):
+            steps.append(f"dropped {len(components) - len(closed)} open pieces")
+        if len(closed) > 1:
+            m = trimesh.boolean.union(closed, engine="manifold")
+            steps.append(f"united {len(closed)} closed pieces")
+        elif closed:
+            m = closed[0]
+    if m.is_watertight and m.volume < 0:
+        m.invert()
+        steps.append("turned its faces outwards")
+    return Mended(m, tuple(steps))
+
+
+def decompose(
+    mesh: trimesh.Trimesh, threshold: float = 0.05, *, use_cache: bool = True
+) -> list[trimesh.Trimesh]:
+    """Approximate convex decomposition with CoACD (seeded, so repeatable), done once per distinct
+    mesh and ``threshold``: kept in this process and in the cache folder."""
+    key = content_key(
+        np.asarray(mesh.vertices, dtype=np.float64),
+        np.asarray(mesh.faces, dtype=np.int64),
+        f"{threshold!r} coacd {_coacd_version()} v{DECOMPOSE_VERSION}",
+    )
+    if key in _pieces_memo:
+        return [p.copy() for p in _pieces_memo[key]]
+    path = cache_dir() / f"pieces-{key}.npz"
+    if use_cache and path.is_file():
+        pieces = _read_pieces(path)
+    else:
+        pieces = _coacd(mesh, threshold)
+        if use_cache:
+            save_arrays(path, _piece_arrays(pieces))
+    _pieces_memo[key] = pieces
+    return [p.copy() for p in pieces]
+
+
+def _coacd(mesh: trimesh.Trimesh, threshold: float) -> list[trimesh.Trimesh]:
+    import coacd
+
+    coacd.set_log_level("error")
+    hulls = coacd.run_coacd(coacd.Mesh(mesh.vertices, mesh.faces), threshold=threshold, seed=0)
+    log.info("decomposed %d faces into %d convex pieces", len(mesh.faces), len(hulls))
+    return [trimesh.Trimesh(v, f).convex_hull for v, f in hulls]
+
+
+def _coacd_version() -> str:
+    try:
+        return metadata.version("coacd")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def _piece_arrays(pieces: list[trimesh.Trimesh]) -> dict[str, np.ndarray]:
+    return {
+        "vertices": np.concatenate([p.vertices for p in pieces]),
+        "faces": np.concatenate([p.faces for p in pieces]).astype(np.int64),
+        "n_vertices": np.array([len(p.vertices) for p in pieces]),
+        "n_faces": np.array([len(p.faces) for p in pieces]),
+    }
+
+
+def _read_pieces(path: Path) -> list[trimesh.Trimesh]:
+    with np.load(path, allow_pickle=False) as data:
+        v_end, f_end = np.cumsum(data["n_vertices"]), np.cumsum(data["n_faces"])
+        vertices, faces = data["vertices"], data["faces"]
+    v_start, f_start = v_end - np.diff(v_end, prepend=0), f_end - np.diff(f_end, prepend=0)
+    return [
+        trimesh.Trimesh(vertices[v0:v1], faces[f0:f1], process=False)
+        for v0, v1, f0, f1 in zip(v_start, v_end, f_start, f_end, strict=True)
+    ]

@@ -1,0 +1,96 @@
+"""CAD meshes: mended where a seam is open, decomposed once per distinct mesh (cached by
+content and settings, in this process and in the cache folder)."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from dualasm.errors import DualasmError
+from dualasm.parts import Part, decompose, mend
+from dualasm.parts import _mesh
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("DUALASM_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(_mesh, "_pieces_memo", {})
+    return tmp_path / "cache"
+
+
+def l_shape() -> trimesh.Trimesh:
+    return trimesh.boolean.union(
+        [trimesh.creation.box((0.06, 0.02, 0.02)), trimesh.creation.box((0.02, 0.02, 0.06))],
+        engine="manifold",
+    )
+
+
+def test_a_mesh_is_decomposed_once_then_read_back(cache, monkeypatch):
+    mesh = l_shape()
+    calls = []
+    real = _mesh._coacd
+    monkeypatch.setattr(_mesh, "_coacd", lambda m, t: calls.append(t) or real(m, t))
+    first = decompose(mesh, 0.05)
+    again = decompose(mesh.copy(), 0.05)  # the same content: kept in this process
+    assert len(calls) == 1 and len(first) >= 2
+    assert len(list(cache.glob("pieces-*.npz"))) == 1
+    monkeypatch.setattr(_mesh, "_pieces_memo", {})  # a new process: read from the cache folder
+    monkeypatch.setattr(_mesh, "_coacd", lambda m, t: pytest.fail("decomposed again"))
+    read = decompose(mesh, 0.05)
+    for pieces in (again, read):
+        assert len(pieces) == len(first)
+        for a, b in zip(first, pieces, strict=True):
+            assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
+    assert sum(p.volume for p in read) >= mesh.volume * 0.99  # the pieces cover the solid
+
+
+def test_other_settings_or_another_mesh_decompose_anew(cache, monkeypatch):
+    calls = []
+    real = _mesh._coacd
+    monkeypatch.setattr(_mesh, "_coacd", lambda m, t: calls.append(t) or real(m, t))
+    mesh = l_shape()
+    decompose(mesh, 0.05)
+    decompose(mesh, 0.1)
+    moved = mesh.copy()
+    moved.apply_translation([0.001, 0, 0])
+    decompose(moved, 0.05)
+    assert calls == [0.05, 0.1, 0.05]
+
+
+def soup(mesh: trimesh.Trimesh, jitter: float, seed: int = 0) -> trimesh.Trimesh:
+    """Every face with its own vertices, each moved by up to ``jitter`` [m]: seams left open."""
+    rng = np.random.default_rng(seed)
+    v = mesh.vertices[mesh.faces].reshape(-1, 3) + rng.uniform(-jitter, jitter, (len(mesh.faces) * 3, 3))
+    return trimesh.Trimesh(v, np.arange(len(v)).reshape(-1, 3), process=False)
+
+
+def test_open_seams_are_closed_by_merging_vertices(tmp_path):
+    box = trimesh.creation.box((0.04, 0.03, 0.02))
+    broken = soup(box, 2e-7)
+    assert not broken.is_watertight
+    mended = mend(broken)
+    assert mended.mesh.is_watertight and mended.mesh.volume == pytest.approx(box.volume, rel=1e-4)
+    assert "merged vertices" in mended.steps[0]
+    path = tmp_path / "box.stl"
+    broken.export(path)  # trimesh's own merge on load (1e-8) leaves the seams open
+    part = Part.from_mesh("box", path)
+    assert part.mesh.is_watertight and part.volume == pytest.approx(box.volume, rel=1e-4)
+
+
+def test_overlapping_closed_pieces_are_united_and_open_ones_dropped():
+    a = trimesh.creation.box((0.04, 0.02, 0.02))
+    b = trimesh.creation.box((0.02, 0.04, 0.02))
+    stray = trimesh.Trimesh([[0.1, 0, 0], [0.11, 0, 0], [0.1, 0.01, 0]], [[0, 1, 2]])
+    mended = mend(trimesh.util.concatenate([a, b, stray]))
+    union = trimesh.boolean.union([a, b], engine="manifold")
+    assert mended.mesh.is_watertight
+    assert mended.mesh.volume == pytest.approx(union.volume, rel=1e-6)
+    assert any("united 2" in s for s in mended.steps) and any("dropped 1 open" in s for s in mended.steps)
+
+
+def test_a_mesh_beyond_mending_is_refused_naming_the_file(tmp_path):
+    box = trimesh.creation.box((0.04, 0.03, 0.02))
+    open_box = trimesh.Trimesh(box.vertices, box.faces[:-2])  # a whole side missing
+    path = tmp_path / "open.stl"
+    open_box.export(path)
+    with pytest.raises(DualasmError, match=r"open\.stl: mesh is not watertight"):
+        Part.from_mesh("open", path)
