@@ -6,8 +6,7 @@ import pytest
 import trimesh
 
 from dualasm.errors import DualasmError
-from dualasm.parts import Part, decompose, mend
-from dualasm.parts import _mesh
+from dualasm.parts import Part, _mesh, decompose, mend
 
 
 @pytest.fixture

@@ -1,0 +1,252 @@
+"""The directional blocking graph of a product: for every ordered pair of parts and every
+candidate direction, whether the first part, translated along that direction from its assembled
+pose until it is past the second, runs into it. Touching is allowed, interpenetration is not.
+
+Two tests, the cheap one first. Locally, where the parts touch: a direction with a positive
+component along the outward normal of a face of the moving part within :data:`CONTACT_M` of
+the other is blocked (vectorised over every direction and contact face). Globally, for what is
+left: the moving part, inset by :data:`TOUCH_M` (its surface moved inwards along the vertex
+normals), is swept by conservative advancement against the other part's exact mesh (coal BVH),
+each advance the distance coal measures and at least :data:`MIN_ADVANCE_M`. Part ``j`` moving
+along ``-d`` meets ``i`` exactly when ``i`` moving along ``d`` meets ``j``, so each unordered
+pair is swept once (the candidate directions come in antipodal pairs)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import coal  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
+import numpy as np
+import trimesh
+
+from ..geometry import Array, directions
+from ._product import Product
+
+#: The moving part is inset by this much, so faces in contact slide past each other [m].
+TOUCH_M = 2e-4
+#: Parts closer than this are in contact [m] (the Fabrica dataset's own tolerance, 2 mm).
+CONTACT_M = 2e-3
+#: The smallest advance of a sweep [m]: walls thinner than this can be passed through.
+MIN_ADVANCE_M = 5e-4
+#: Normals of contact faces closer than this are one candidate direction [rad].
+NORMAL_MERGE_RAD = np.radians(10.0)
+#: At most this many contact normals (the largest contact areas) become candidates per part.
+MAX_CONTACT_NORMALS = 12
+#: Faces this close to another part (touching it, not near it), facing it, block motion towards it
+#: locally [m].
+LOCAL_M = 5e-5
+#: A face faces another part when the way to its nearest point is within about 45° of the normal.
+FACING_COS = 0.7
+#: A direction whose component along a contact face's outward normal exceeds this is blocked there.
+LOCAL_COS = 0.1
+
+
+def _bvh(vertices: Array, faces: Array):
+    model = coal.BVHModelOBBRSS()
+    model.beginModel(len(faces), len(vertices))
+    model.addVertices(np.asarray(vertices, dtype=float))
+    model.addTriangles(np.asarray(faces, dtype=np.int64))
+    model.endModel()
+    return model
+
+
+def _at(offset: Array):
+    T = coal.Transform3s()
+    T.setTranslation(np.asarray(offset, dtype=float))
+    return T
+
+
+class _Meshes:
+    """Every part as coal sees it: exact, and inset (the moving copy)."""
+
+    def __init__(self, product: Product):
+        self.exact = [_bvh(m.vertices, m.faces) for m in product.meshes]
+        self.inset = [_bvh(m.vertices - TOUCH_M * m.vertex_normals, m.faces) for m in product.meshes]
+        self.bounds = np.array([m.bounds for m in product.meshes])  # (n, 2, 3)
+        self._identity = coal.Transform3s()
+
+    def distance(self, moving: int, offset: Array, still: int) -> float:
+        """Distance [m] from the inset ``moving`` part moved by ``offset`` to ``still`` (0 or less:
+        they interpenetrate)."""
+        req, res = coal.DistanceRequest(), coal.DistanceResult()
+        return float(
+            coal.distance(self.inset[moving], _at(offset), self.exact[still], self._identity, req, res)
+        )
+
+    def collide(self, moving: int, offset: Array, still: int) -> bool:
+        req, res = coal.CollisionRequest(), coal.CollisionResult()
+        return bool(
+            coal.collide(self.inset[moving], _at(offset), self.exact[still], self._identity, req, res)
+        )
+
+    def exact_distance(self, a: int, b: int) -> float:
+        req, res = coal.DistanceRequest(), coal.DistanceResult()
+        return float(coal.distance(self.exact[a], self._identity, self.exact[b], self._identity, req, res))
+
+
+def contacts(product: Product, meshes: _Meshes | None = None, tolerance: float = CONTACT_M) -> np.ndarray:
+    """``(n, n) bool``: parts within ``tolerance`` [m] of each other in the assembled product."""
+    meshes = meshes or _Meshes(product)
+    n = len(product)
+    out = np.zeros((n, n), dtype=bool)
+    b = meshes.bounds
+    for i in range(n):
+        for j in range(i + 1, n):
+            apart = np.any(b[i, 0] > b[j, 1] + tolerance) or np.any(b[j, 0] > b[i, 1] + tolerance)
+            out[i, j] = out[j, i] = not apart and meshes.exact_distance(i, j) <= tolerance
+    return out
+
+
+def contact_faces(
+    product: Product, i: int, j: int, tolerance: float = CONTACT_M, facing: bool = False
+) -> np.ndarray:
+    """``(f,) bool``: faces of part ``i`` whose centres lie within ``tolerance`` [m] of part ``j``;
+    with ``facing``, only those that face ``j`` there (the nearest point of ``j`` lies along the
+    face's outward normal, or on the face itself)."""
+    mesh = product.meshes[i]
+    b = product.meshes[j].bounds
+    centres = mesh.triangles_center
+    near = np.flatnonzero(np.all((centres >= b[0] - tolerance) & (centres <= b[1] + tolerance), axis=1))
+    out = np.zeros(len(centres), dtype=bool)
+    if len(near):
+        closest, dist, _ = trimesh.proximity.closest_point(product.meshes[j], centres[near])
+        ok = dist <= tolerance
+        if facing:
+            along = np.einsum("ij,ij->i", closest - centres[near], mesh.face_normals[near])
+            ok &= (dist < 1e-5) | (along >= FACING_COS * dist)
+        out[near] = ok
+    return out
+
+
+def contact_normals(product: Product, i: int, faces: np.ndarray) -> Array:
+    """Outward normals ``(k, 3)`` of part ``i``'s contact ``faces`` (a mask), merged within
+    :data:`NORMAL_MERGE_RAD`, the largest contact areas first, at most :data:`MAX_CONTACT_NORMALS`:
+    directions along which it may leave."""
+    mesh = product.meshes[i]
+    normals, areas = mesh.face_normals[faces], mesh.area_faces[faces]
+    clusters: list[Array] = []
+    weight: list[float] = []
+    for nrm, area in zip(normals[np.argsort(-areas)], np.sort(areas)[::-1], strict=True):
+        close = [k for k, c in enumerate(clusters) if np.dot(nrm, c) >= np.cos(NORMAL_MERGE_RAD)]
+        if close:
+            weight[close[0]] += float(area)
+        else:
+            clusters.append(nrm)
+            weight.append(float(area))
+    order = np.argsort(weight)[::-1][:MAX_CONTACT_NORMALS]
+    return np.array([clusters[k] for k in order]).reshape(-1, 3)
+
+
+def locally_blocked(normals: Array, dirs: Array) -> np.ndarray:
+    """``(d,) bool``: directions with a component above :data:`LOCAL_COS` along any of the moving
+    part's contact-face outward ``normals (f, 3)``."""
+    if len(normals) == 0:
+        return np.zeros(len(dirs), dtype=bool)
+    return np.any(dirs @ normals.T > LOCAL_COS, axis=1)
+
+
+def candidate_directions(extra: Array | None = None, sphere: str = "icosphere2") -> Array:
+    """Unit directions ``(d, 3)``, closed under negation: ±x, ±y, ±z, then ``±extra`` (e.g.
+    contact normals), then the vertices of ``sphere``; duplicates (within 1e-6) dropped."""
+    extra = np.zeros((0, 3)) if extra is None else np.asarray(extra, dtype=float).reshape(-1, 3)
+    every = np.vstack([np.eye(3), -np.eye(3), extra, -extra, directions(sphere)])
+    every /= np.linalg.norm(every, axis=1, keepdims=True)
+    out: list[Array] = []
+    for d in every:
+        if all(np.linalg.norm(d - o) > 1e-6 for o in out):
+            out.append(d)
+    return np.array(out)
+
+
+def antipodes(dirs: Array) -> np.ndarray:
+    """``(d,) int``: the index of each direction's negation in ``dirs``."""
+    k = np.argmin(np.linalg.norm(dirs[:, None] + dirs[None], axis=2), axis=1)
+    if not np.allclose(dirs[k], -dirs, atol=1e-6):
+        raise ValueError("directions are not closed under negation")
+    return k
+
+
+def _clear_length(bounds_moving: Array, bounds_still: Array, d: Array) -> float:
+    """How far [m] the moving box must go along ``d`` to be wholly past the still one."""
+    corners = lambda b: np.array(np.meshgrid(*b.T)).reshape(3, -1).T  # noqa: E731
+    return float(np.max(corners(bounds_still) @ d) - np.min(corners(bounds_moving) @ d)) + MIN_ADVANCE_M
+
+
+def _swept_boxes_meet(bm: Array, bs: Array, d: Array, length: float) -> bool:
+    """Whether the moving box ``bm (2, 3)`` swept along ``d`` for ``length`` meets box ``bs``."""
+    lo, hi = 0.0, length
+    for a in range(3):
+        if abs(d[a]) < 1e-12:
+            if bm[1, a] < bs[0, a] or bm[0, a] > bs[1, a]:
+                return False
+            continue
+        s0, s1 = (bs[0, a] - bm[1, a]) / d[a], (bs[1, a] - bm[0, a]) / d[a]
+        lo, hi = max(lo, min(s0, s1)), min(hi, max(s0, s1))
+        if lo > hi:
+            return False
+    return True
+
+
+def sweep_blocked(meshes: _Meshes, moving: int, still: int, d: Array) -> bool:
+    """Whether ``moving`` runs into ``still`` when translated along unit ``d`` past it."""
+    bm, bs = meshes.bounds[moving], meshes.bounds[still]
+    length = _clear_length(bm, bs, d)
+    if length <= 0 or not _swept_boxes_meet(bm, bs, d, length):
+        return False
+    s = 0.0
+    while s <= length:
+        gap = meshes.distance(moving, s * d, still)
+        if gap <= 0.0 or (gap < MIN_ADVANCE_M and meshes.collide(moving, s * d, still)):
+            return True
+        s += max(gap, MIN_ADVANCE_M)
+    return False
+
+
+@dataclass(frozen=True, eq=False)
+class BlockingGraph:
+    """Which part blocks which, along which direction, in the assembled product."""
+
+    names: tuple[str, ...]
+    directions: Array
+    """``(d, 3)`` candidate directions, the product's frame."""
+    blocks: np.ndarray
+    """``(n, n, d) bool``: ``blocks[i, j, k]``: part ``i`` moving along ``directions[k]`` runs into ``j``."""
+    contacts: np.ndarray
+    """``(n, n) bool``: parts in contact."""
+
+    def free(self, part: int, present: list[int] | np.ndarray) -> np.ndarray:
+        """``(d,) bool``: directions along which ``part`` leaves the parts ``present``."""
+        others = [j for j in present if j != part]
+        if not others:
+            return np.ones(len(self.directions), dtype=bool)
+        return ~np.any(self.blocks[part, others], axis=0)
+
+
+def blocking_graph(product: Product, sphere: str = "icosphere2") -> BlockingGraph:
+    """The directional blocking graph of ``product`` over ±axes, every part's contact normals and
+    the vertices of ``sphere`` (see :func:`candidate_directions`)."""
+    meshes = _Meshes(product)
+    touching = contacts(product, meshes)
+    n = len(product)
+    faces = {(i, j): contact_faces(product, i, j) for i in range(n) for j in range(n) if touching[i, j]}
+    normals = [
+        contact_normals(product, i, np.any([faces[i, j] for j in np.flatnonzero(touching[i])], axis=0))
+        if touching[i].any()
+        else np.zeros((0, 3))
+        for i in range(n)
+    ]
+    dirs = candidate_directions(np.vstack([*normals, np.zeros((0, 3))]), sphere)
+    anti = antipodes(dirs)
+    blocks = np.zeros((n, n, len(dirs)), dtype=bool)
+    for i in range(n):
+        for j in range(i + 1, n):
+            local = np.zeros(len(dirs), dtype=bool)
+            if touching[i, j]:  # i moving along d runs into j; or j moving along -d runs into i
+                own = product.meshes[i].face_normals[contact_faces(product, i, j, LOCAL_M, facing=True)]
+                theirs = product.meshes[j].face_normals[contact_faces(product, j, i, LOCAL_M, facing=True)]
+                local = locally_blocked(own, dirs) | locally_blocked(theirs, -dirs)
+            blocks[i, j] = local
+            for k in np.flatnonzero(~local):
+                blocks[i, j, k] = sweep_blocked(meshes, i, j, dirs[k])
+            blocks[j, i] = blocks[i, j, anti]
+    return BlockingGraph(product.names, dirs, blocks, touching)

@@ -1,0 +1,75 @@
+"""The directional blocking graph on products whose answers are known: a block resting on a
+plate leaves upwards (a half-space of directions), a peg in a blind hole only along its axis;
+the local contact test never blocks what the exact sweep finds free."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from dualasm.precedence import Product, blocking_graph, candidate_directions
+from dualasm.precedence._blocking import _Meshes, antipodes, sweep_blocked
+
+
+def box(size, centre) -> trimesh.Trimesh:
+    m = trimesh.creation.box(size)
+    m.apply_translation(centre)
+    return m
+
+
+@pytest.fixture(scope="module")
+def product() -> Product:
+    plate = box((0.12, 0.08, 0.02), (0, 0, -0.01))  # top face at z = 0
+    square_hole = box((0.0124, 0.0124, 0.016), (0.03, 0, -0.006))  # blind, 14 mm deep
+    plate = trimesh.boolean.difference([plate, square_hole], engine="manifold")
+    block = box((0.03, 0.03, 0.02), (-0.03, 0, 0.01))  # resting on the plate
+    peg = box((0.012, 0.012, 0.04), (0.03, 0, 0.006))  # 14 mm in the square hole, 0.2 mm clearance
+    meshes = (plate, block, peg)
+    return Product(("plate", "block", "peg"), meshes, (), "m")
+
+
+@pytest.fixture(scope="module")
+def graph(product):
+    return blocking_graph(product, sphere="icosphere1")
+
+
+def test_a_block_on_a_plate_leaves_upwards(graph):
+    free = graph.free(1, [0, 1])
+    up = graph.directions[:, 2]
+    assert free[np.argmax(up)]  # straight up
+    assert not free[up < -0.1].any()  # never into the plate
+    assert free[up > 0.1].all()  # anywhere above it
+    assert graph.contacts[0, 1] and graph.contacts[1, 0]
+
+
+def test_a_peg_in_a_hole_leaves_only_along_its_axis(graph):
+    free = graph.free(2, [0, 2])
+    assert graph.directions[free].round(6).tolist() == [[0.0, 0.0, 1.0]]
+    # and the plate leaves the peg only downwards: the same pair seen from the other side
+    assert graph.directions[graph.free(0, [0, 2])].round(6).tolist() == [[0.0, 0.0, -1.0]]
+
+
+def test_parts_apart_do_not_block_each_other_except_in_the_way(graph):
+    # the block and the peg do not touch; the peg lies in the block's way along +x only
+    assert not graph.contacts[1, 2]
+    blocked = graph.directions[graph.blocks[1, 2]]
+    assert len(blocked) and np.all(blocked[:, 0] > 0)
+
+
+def test_blocking_is_symmetric_under_negation(graph):
+    anti = antipodes(graph.directions)
+    assert np.array_equal(graph.blocks[0, 2], graph.blocks[2, 0, anti])
+
+
+def test_the_local_test_blocks_nothing_the_sweep_finds_free(product, graph):
+    meshes = _Meshes(product)
+    dirs = graph.directions
+    for i, j in ((1, 0), (2, 0), (0, 2)):
+        swept = np.array([sweep_blocked(meshes, i, j, d) for d in dirs])
+        assert np.array_equal(graph.blocks[i, j], swept), (i, j)
+
+
+def test_candidates_are_unit_and_closed_under_negation():
+    dirs = candidate_directions(np.array([[1.0, 1.0, 0.0]]), "icosphere1")
+    assert np.allclose(np.linalg.norm(dirs, axis=1), 1.0)
+    assert np.allclose(dirs[antipodes(dirs)], -dirs)
+    assert np.isclose(dirs @ np.array([1, 1, 0]) / np.sqrt(2), 1.0).any()
