@@ -228,13 +228,10 @@ def blocking_graph(product: Product, sphere: str = "icosphere2") -> BlockingGrap
     meshes = _Meshes(product)
     touching = contacts(product, meshes)
     n = len(product)
-    faces = {(i, j): contact_faces(product, i, j) for i in range(n) for j in range(n) if touching[i, j]}
-    normals = [
-        contact_normals(product, i, np.any([faces[i, j] for j in np.flatnonzero(touching[i])], axis=0))
-        if touching[i].any()
-        else np.zeros((0, 3))
-        for i in range(n)
-    ]
+    normals = []  # candidates: the normals of every part's faces near another part
+    for i in range(n):
+        near = [contact_faces(product, i, int(j)) for j in np.flatnonzero(touching[i])]
+        normals.append(contact_normals(product, i, np.any(near, axis=0)) if near else np.zeros((0, 3)))
     dirs = candidate_directions(np.vstack([*normals, np.zeros((0, 3))]), sphere)
     anti = antipodes(dirs)
     blocks = np.zeros((n, n, len(dirs)), dtype=bool)
