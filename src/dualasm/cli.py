@@ -375,6 +375,43 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_init(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from .precedence import assembly_order, blocking_graph, part_names, read_product, task_text, write_init
+
+    out = check_out_file(args.out, (".toml",), new=not args.force)
+    meshes = out.with_name(f"{out.stem}_meshes")
+    if meshes.exists() and not args.force:
+        raise DualasmError(f"{meshes}: exists; the meshes of {out.name} go there (--force replaces them)")
+    console = Console(stderr=True)
+    product = read_product(args.meshes, args.units)
+    for note in product.notes:
+        console.print(note)
+    with console.status(f"blocking graph of {len(product)} parts"):
+        graph = blocking_graph(product, sphere=args.directions)
+    order = assembly_order(product, graph)
+    task = task_text(
+        product,
+        graph,
+        order,
+        name=args.name or out.stem,
+        meshes_folder=meshes.name,
+        robot=args.robot,
+        threshold_deg=args.threshold_deg,
+    )
+    write_init(task, out, meshes)
+    from .task import load_task
+
+    load_task(out)  # what was written loads and validates
+    names = part_names(product)
+    Console().print(
+        f"wrote {out} and {meshes}/: order {' -> '.join(names[i] for i in order.parts)} "
+        f"(the base: {names[order.base]}); `dualasm show {out}` lists it"
+    )
+    return 0
+
+
 def _cmd_view(args: argparse.Namespace) -> int:
     import threading
     from pathlib import Path
@@ -544,6 +581,39 @@ def build_parser() -> argparse.ArgumentParser:
         "--speed", type=positive, default=4.0, help="video time per plan time (default: 4, faster)"
     )
     p.set_defaults(func=_cmd_render)
+
+    p = sub.add_parser(
+        "init",
+        help="a task from CAD: meshes in assembled pose -> removal directions, order, start poses",
+        description="Reads one mesh per part in its assembled pose (a folder or files; STL, OBJ or PLY), "
+        "mends open seams, finds the contacts and the directional blocking graph (each part swept along "
+        "every candidate direction past every other, touching allowed), an order in which every part goes "
+        "on by a straight move, each part's removal direction (the middle of its free cone) and start poses "
+        "on stable placements on the table; writes TASK.toml and its meshes (TASK_meshes/, binary STL in "
+        "metres, each recentred on its box), and checks that the task loads.",
+    )
+    p.add_argument("meshes", nargs="+", metavar="MESHES", help="a folder of meshes, or mesh files")
+    p.add_argument("--out", required=True, metavar="TASK.toml", help="the task file to write")
+    p.add_argument(
+        "--units", choices=("mm", "cm", "m"), help="the meshes' unit (default: guessed from the size)"
+    )
+    p.add_argument("--name", help="the task's name (default: the file's stem)")
+    p.add_argument("--robot", default="nextage", help="built-in robot or robot config (default: nextage)")
+    p.add_argument(
+        "--threshold-deg",
+        type=positive,
+        default=90.0,
+        metavar="DEG",
+        help="gravity threshold of every step [deg] (default: 90)",
+    )
+    p.add_argument(
+        "--directions",
+        default="icosphere2",
+        choices=("icosphere1", "icosphere2", "icosphere3"),
+        help="candidate directions besides ±axes and contact normals (default: icosphere2, 162)",
+    )
+    p.add_argument("--force", action="store_true", help="replace TASK.toml and its meshes")
+    p.set_defaults(func=_cmd_init)
 
     p = sub.add_parser(
         "view",

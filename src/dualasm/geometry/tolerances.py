@@ -4,6 +4,8 @@
 ROTATION_ATOL = 1e-9
 #: Two parts overlap when their intersection volume exceeds this [m^3] (1 mm^3).
 OVERLAP_VOLUME = 1e-9
+#: ... or by more than this share of the smaller part's volume (CAD's tessellation interferes).
+OVERLAP_FRACTION = 1e-3
 #: A start pose that had to be moved by more than this along z to rest on the table is reported [m].
 SETTLE_REPORT = 1e-3
 #: Start poses whose rotation differs from a stable placement by less than this count as stable [rad].

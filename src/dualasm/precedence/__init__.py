@@ -5,7 +5,14 @@ from ._blocking import BlockingGraph as BlockingGraph
 from ._blocking import blocking_graph as blocking_graph
 from ._blocking import candidate_directions as candidate_directions
 from ._blocking import contacts as contacts
+from ._order import AssemblyOrder as AssemblyOrder
+from ._order import OrderStep as OrderStep
+from ._order import assembly_order as assembly_order
 from ._product import UNITS as UNITS
 from ._product import Product as Product
 from ._product import guess_units as guess_units
 from ._product import read_product as read_product
+from ._task import InitTask as InitTask
+from ._task import part_names as part_names
+from ._task import task_text as task_text
+from ._task import write_init as write_init

@@ -51,7 +51,9 @@ def check_stable(part: Part, T: Array, where: str) -> None:
 
 
 def check_no_overlap(parts: list[Part], poses: list[Array], where: str, what: str) -> None:
-    """No two parts at ``poses`` intersect by more than ``tolerances.OVERLAP_VOLUME``."""
+    """No two parts at ``poses`` intersect by more than ``tolerances.OVERLAP_VOLUME`` or
+    ``tolerances.OVERLAP_FRACTION`` of the smaller one's volume (CAD's tessellated curves
+    interfere by that much where the parts only touch)."""
     meshes = [p.mesh.copy().apply_transform(T) for p, T in zip(parts, poses, strict=True)]
     for i, j in itertools.combinations(range(len(parts)), 2):
         lo = np.maximum(meshes[i].bounds[0], meshes[j].bounds[0])
@@ -61,10 +63,14 @@ def check_no_overlap(parts: list[Part], poses: list[Array], where: str, what: st
         inter = trimesh.boolean.intersection([meshes[i], meshes[j]], engine="manifold")
         with np.errstate(invalid="ignore"):  # touching parts leave a degenerate intersection
             volume = float(inter.volume) if len(inter.faces) else 0.0
-        if volume > tolerances.OVERLAP_VOLUME:
+        allowed = max(
+            tolerances.OVERLAP_VOLUME, tolerances.OVERLAP_FRACTION * min(meshes[i].volume, meshes[j].volume)
+        )
+        if volume > allowed:
             raise DualasmError(
                 f"{where}: parts {parts[i].name!r} and {parts[j].name!r} overlap {what} by "
-                f"{volume * 1e9:.1f} mm^3; expected them apart (touching is fine)"
+                f"{volume * 1e9:.1f} mm^3; expected them apart (touching is fine, and an overlap of up to "
+                f"{allowed * 1e9:.1f} mm^3)"
             )
 
 

@@ -1,0 +1,162 @@
+"""A task file from a product: every part's mesh recentred on its box and written in metres,
+the assembly order and removal directions from the blocking graph, and start poses on each
+part's most upright stable placement, laid out on the table in front of the robot (the base on
+the left, the parts the other hand fetches on the right). Comments say what was inferred."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from ..geometry import Array, axis_angle_to_matrix, matrix_to_rpy
+from ..parts import resting_faces
+from ._blocking import BlockingGraph
+from ._order import AssemblyOrder
+from ._product import Product
+
+#: Where the base starts on the table, table frame [m] (the left hand's side).
+BASE_XY = (0.30, 0.18)
+#: The other parts start in rows from here towards -y (the right hand's side) [m].
+ROW_START = (0.22, -0.16)
+#: The rows end here along x [m]; then a new row starts further right.
+ROW_END_X = 0.44
+#: Free space between parts on the table [m].
+GAP = 0.03
+#: The insertion is this much longer than the overlap with the parts before [m].
+INSERT_MARGIN = 0.01
+#: The shortest insertion [m].
+MIN_INSERT = 0.02
+
+
+@dataclass(frozen=True)
+class InitTask:
+    text: str
+    """The task file (TOML) with comments."""
+    meshes: dict[str, trimesh.Trimesh]
+    """Part name -> its mesh in its own frame [m], to write as ``<folder>/<name>.stl``."""
+
+
+def part_names(product: Product) -> list[str]:
+    """Names from the file stems, made identifiers (``0`` -> ``part0``)."""
+    out = []
+    for n in product.names:
+        name = re.sub(r"\W", "_", n)
+        out.append(name if name[:1].isalpha() else f"part{name}")
+    return out
+
+
+def upright_rotation(mesh: trimesh.Trimesh) -> Array:
+    """``(3, 3)`` rotation onto the part's stable resting face nearest to its pose in the
+    product (so a part modelled upright starts upright)."""
+    rest = resting_faces(mesh, np.asarray(mesh.center_mass))
+    if len(rest.normals) == 0:
+        return np.eye(3)
+    down = np.array([0.0, 0.0, -1.0])
+    n = rest.normals[int(np.argmax(rest.normals @ down))]
+    axis = np.cross(n, down)
+    if np.linalg.norm(axis) < 1e-12:
+        return np.eye(3) if np.dot(n, down) > 0 else np.diag([1.0, -1.0, -1.0])
+    angle = float(np.arccos(np.clip(np.dot(n, down), -1.0, 1.0)))
+    return axis_angle_to_matrix(axis / np.linalg.norm(axis), angle)
+
+
+def layout(footprints: list[Array]) -> list[Array]:
+    """Table positions ``(2,)`` [m] for parts with ``(2,)`` footprints: the first at
+    :data:`BASE_XY`, the rest in rows from :data:`ROW_START`."""
+    out = [np.array(BASE_XY)]
+    x, y = ROW_START
+    row_depth = 0.0
+    for f in footprints[1:]:
+        if x + f[0] > ROW_END_X and row_depth > 0:
+            x, y, row_depth = ROW_START[0], y - row_depth - GAP, 0.0
+        out.append(np.array([x + f[0] / 2, y - f[1] / 2]))
+        x += f[0] + GAP
+        row_depth = max(row_depth, float(f[1]))
+    return out
+
+
+def _vec(v) -> str:
+    """A TOML array of numbers (4 decimals)."""
+    return "[" + ", ".join(f"{x + 0.0:.4f}" for x in v) + "]"
+
+
+def task_text(
+    product: Product,
+    graph: BlockingGraph,
+    order: AssemblyOrder,
+    *,
+    name: str,
+    meshes_folder: str,
+    robot: str = "nextage",
+    threshold_deg: float = 90.0,
+) -> InitTask:
+    names = part_names(product)
+    centres = [np.asarray(m.bounds.mean(axis=0)) for m in product.meshes]
+    own = {}
+    for i, m in enumerate(product.meshes):
+        mesh = m.copy()
+        mesh.apply_translation(-centres[i])
+        own[names[i]] = mesh
+    parts = order.parts
+    rotations = {i: upright_rotation(own[names[i]]) for i in parts}
+    turned = {i: own[names[i]].vertices @ rotations[i].T for i in parts}
+    footprints = [np.ptp(turned[i], axis=0)[:2] for i in parts]
+    lift = {i: -float(turned[i][:, 2].min()) for i in parts}  # resting on the table top
+    where = dict(zip(parts, layout(footprints), strict=True))
+    base = order.base
+    touching = [f"{names[i]}-{names[j]}" for i, j in np.argwhere(np.triu(graph.contacts))]
+    lines = [
+        f"# Made by `dualasm init` from {len(product)} meshes in assembled pose "
+        f"({', '.join(f.name for f in product.files)}).",
+        *(f"# {note}" for note in product.notes),
+        f"# Contacts: {', '.join(touching) or 'none'}.",
+        f"# Order (a disassembly search over {len(graph.directions)} directions, reversed): "
+        + " -> ".join(names[i] for i in parts)
+        + f"; the base is {names[base]}.",
+        "# Start poses: each part on its stable resting face nearest to how it sits in the product;",
+        "# the base on the left, the others on the right. Explicit values you write here win.",
+        f'name = "{name}"',
+        f'robot = "{robot}"',
+        f'description = "{len(product)} parts from CAD ({", ".join(names)})"',
+        "",
+        "[gravity]",
+        f"threshold_deg = {threshold_deg:g}",
+    ]
+    for i in parts:
+        rpy = np.degrees(matrix_to_rpy(rotations[i]))
+        xy = where[i]
+        lines += [
+            "",
+            "[[parts]]",
+            f'name = "{names[i]}"',
+            f'mesh = "{meshes_folder}/{names[i]}.stl"',
+            f"start = {{ xyz = {_vec([xy[0], xy[1], lift[i]])}, rpy_deg = {_vec(np.round(rpy, 2))} }}",
+        ]
+    for k, step in enumerate(order.steps, start=1):
+        offset = centres[step.part] - centres[base]
+        insert = max(step.depth + INSERT_MARGIN, MIN_INSERT)
+        lines += [
+            "",
+            f"# step {k}: {names[step.part]} is free of the parts before it along {len(step.free)} of "
+            f"{len(graph.directions)} directions; the removal is the one farthest from every blocked one",
+            "[[steps]]",
+            f'part = "{names[step.part]}"',
+            f"pose = {{ xyz = {_vec(offset)}, rpy_deg = [0.0, 0.0, 0.0] }}",
+            f"removal = {_vec(step.removal)}",
+            f"insert_distance = {insert:.4f}",
+        ]
+    return InitTask("\n".join(lines) + "\n", own)
+
+
+def write_init(task: InitTask, out: Path, meshes_folder: Path) -> None:
+    """Write the meshes (binary STL, metres) and then the task file."""
+    meshes_folder.mkdir(parents=True, exist_ok=True)
+    for name, mesh in task.meshes.items():
+        mesh.export(meshes_folder / f"{name}.stl")
+    tmp = out.with_name(f".{out.name}.tmp")
+    tmp.write_text(task.text, encoding="utf-8")
+    tmp.replace(out)

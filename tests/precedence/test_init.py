@@ -1,0 +1,70 @@
+"""`dualasm init`: a folder of meshes in assembled pose (a plate with a square blind hole, a
+block resting on it, a peg in the hole) becomes a task that loads, with the plate as the base,
+both parts going on from above, and the insertion as long as the peg's engagement."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from dualasm.cli import main
+from dualasm.precedence import guess_units
+from dualasm.task import load_task
+
+
+def box(size, centre) -> trimesh.Trimesh:
+    m = trimesh.creation.box(size)
+    m.apply_translation(centre)
+    return m
+
+
+def write_product(folder, scale: float) -> None:
+    """The product in file units of ``scale`` per metre (1000: mm)."""
+    plate = box((0.12, 0.08, 0.02), (0, 0, -0.01))
+    plate = trimesh.boolean.difference(
+        [plate, box((0.0124, 0.0124, 0.016), (0.03, 0, -0.006))], engine="manifold"
+    )
+    meshes = {
+        "plate": plate,
+        "block": box((0.03, 0.03, 0.02), (-0.03, 0, 0.01)),
+        "peg": box((0.012, 0.012, 0.04), (0.03, 0, 0.006)),
+    }
+    folder.mkdir()
+    for name, m in meshes.items():
+        m.apply_scale(scale)
+        m.export(folder / f"{name}.stl")
+
+
+def test_init_makes_a_task_that_loads(tmp_path, capsys):
+    write_product(tmp_path / "cad", 1000.0)  # millimetres
+    out = tmp_path / "product.toml"
+    assert main(["init", str(tmp_path / "cad"), "--out", str(out), "--directions", "icosphere1"]) == 0
+    err = capsys.readouterr().err
+    assert "units: mm (guessed" in err
+    task = load_task(out)  # validates: meshes closed, stable start poses, no overlaps
+    assert task.parts[0].name == "plate"
+    by_part = {s.part: s for s in task.steps}
+    assert set(by_part) == {"block", "peg"}
+    for s in task.steps:
+        assert np.allclose(s.removal, [0, 0, 1], atol=1e-6), s.part
+    assert by_part["peg"].insert_distance >= 0.014  # the peg is 14 mm deep in its hole
+    # the assembled poses put the parts back where CAD had them, relative to the plate
+    peg_in_plate = task.T_asm_part("peg")[:3, 3]
+    assert np.allclose(peg_in_plate, [0.03, 0.0, 0.016], atol=1e-6)  # the boxes' centres: 6 mm vs -10 mm
+    assert "Made by `dualasm init`" in out.read_text()
+    assert (tmp_path / "product_meshes" / "peg.stl").is_file()
+    # nothing is overwritten without --force
+    assert main(["init", str(tmp_path / "cad"), "--out", str(out)]) == 2
+    assert "exists" in capsys.readouterr().err
+
+
+def test_ambiguous_units_are_refused_naming_the_flag(tmp_path, capsys):
+    write_product(tmp_path / "cad", 500.0)  # 60 units across: 6 cm in mm or 60 cm in cm
+    assert guess_units(60.0) == ["mm", "cm"]
+    assert main(["init", str(tmp_path / "cad"), "--out", str(tmp_path / "t.toml")]) == 2
+    assert "--units" in capsys.readouterr().err
+    assert not (tmp_path / "t.toml").exists()
+
+
+@pytest.mark.parametrize(("size", "units"), [(15.2, ["cm"]), (0.15, ["m"]), (150.0, ["mm"]), (2000.0, [])])
+def test_units_are_guessed_from_the_size(size, units):
+    assert guess_units(size) == units
