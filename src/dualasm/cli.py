@@ -401,9 +401,44 @@ def _cmd_init(args: argparse.Namespace) -> int:
         threshold_deg=args.threshold_deg,
     )
     write_init(task, out, meshes)
+    from .planner import plan_task, start_rotations
+    from .robot import Robot
+    from .space import GASpace
     from .task import load_task
 
-    load_task(out)  # what was written loads and validates
+    loaded = load_task(out)  # what was written loads and validates
+    with console.status("start placements: grasps that work at the start and in the assembly"):
+        robot = Robot.load(loaded.robot)
+        ga = GASpace.build(loaded, robot.arm("left").gripper)
+        ranked = start_rotations(loaded, robot, ga)
+    base = loaded.base.name
+    chosen = {name: r[0][0] for name, r in ranked.items() if r}
+    tried = ranked[base][: max(args.trials, 1)]
+    for k, (R, useful) in enumerate(tried, start=1):
+        chosen[base] = R
+        task = task_text(
+            product,
+            graph,
+            order,
+            name=args.name or out.stem,
+            meshes_folder=meshes.name,
+            robot=args.robot,
+            threshold_deg=args.threshold_deg,
+            rotations=chosen,
+        )
+        write_init(task, out, meshes)
+        if args.trials == 0:
+            break
+        with console.status(
+            f"base placement {k} of {len(tried)} ({useful} holding grasps): planning, seed 0"
+        ):
+            plan = plan_task(load_task(out), robot, seed=0)
+        console.print(
+            f"base placement {k} of {len(tried)} ({useful} holding grasps): {plan.status} {plan.reason}"
+        )
+        if plan.status == "solved":
+            break
+    load_task(out)
     names = part_names(product)
     Console().print(
         f"wrote {out} and {meshes}/: order {' -> '.join(names[i] for i in order.parts)} "
@@ -589,8 +624,9 @@ def build_parser() -> argparse.ArgumentParser:
         "mends open seams, finds the contacts and the directional blocking graph (each part swept along "
         "every candidate direction past every other, touching allowed), an order in which every part goes "
         "on by a straight move, each part's removal direction (the middle of its free cone) and start poses "
-        "on stable placements on the table; writes TASK.toml and its meshes (TASK_meshes/, binary STL in "
-        "metres, each recentred on its box), and checks that the task loads.",
+        "on stable placements on the table (the base's placements tried by planning, --trials); writes "
+        "TASK.toml and its meshes (TASK_meshes/, binary PLY in metres, each recentred on its box), and "
+        "checks that the task loads.",
     )
     p.add_argument("meshes", nargs="+", metavar="MESHES", help="a folder of meshes, or mesh files")
     p.add_argument("--out", required=True, metavar="TASK.toml", help="the task file to write")
@@ -611,6 +647,14 @@ def build_parser() -> argparse.ArgumentParser:
         default="icosphere2",
         choices=("icosphere1", "icosphere2", "icosphere3"),
         help="candidate directions besides ±axes and contact normals (default: icosphere2, 162)",
+    )
+    p.add_argument(
+        "--trials",
+        type=whole(0),
+        default=4,
+        metavar="N",
+        help="plan (seed 0) with up to N start placements of the base, the most promising first, and keep "
+        "the first that plans (default: 4; 0: keep the most promising unplanned)",
     )
     p.add_argument("--force", action="store_true", help="replace TASK.toml and its meshes")
     p.set_defaults(func=_cmd_init)

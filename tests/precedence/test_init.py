@@ -2,10 +2,13 @@
 block resting on it, a peg in the hole) becomes a task that loads, with the plate as the base,
 both parts going on from above, and the insertion as long as the peg's engagement."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import trimesh
 
+import dualasm
 from dualasm.cli import main
 from dualasm.precedence import guess_units
 from dualasm.task import load_task
@@ -37,7 +40,8 @@ def write_product(folder, scale: float) -> None:
 def test_init_makes_a_task_that_loads(tmp_path, capsys):
     write_product(tmp_path / "cad", 1000.0)  # millimetres
     out = tmp_path / "product.toml"
-    assert main(["init", str(tmp_path / "cad"), "--out", str(out), "--directions", "icosphere1"]) == 0
+    args = ["init", str(tmp_path / "cad"), "--out", str(out), "--directions", "icosphere1", "--trials", "0"]
+    assert main(args) == 0
     err = capsys.readouterr().err
     assert "units: mm (guessed" in err
     task = load_task(out)  # validates: meshes closed, stable start poses, no overlaps
@@ -51,7 +55,7 @@ def test_init_makes_a_task_that_loads(tmp_path, capsys):
     peg_in_plate = task.T_asm_part("peg")[:3, 3]
     assert np.allclose(peg_in_plate, [0.03, 0.0, 0.016], atol=1e-6)  # the boxes' centres: 6 mm vs -10 mm
     assert "Made by `dualasm init`" in out.read_text()
-    assert (tmp_path / "product_meshes" / "peg.stl").is_file()
+    assert (tmp_path / "product_meshes" / "peg.ply").is_file()
     # nothing is overwritten without --force
     assert main(["init", str(tmp_path / "cad"), "--out", str(out)]) == 2
     assert "exists" in capsys.readouterr().err
@@ -68,3 +72,23 @@ def test_ambiguous_units_are_refused_naming_the_flag(tmp_path, capsys):
 @pytest.mark.parametrize(("size", "units"), [(15.2, ["cm"]), (0.15, ["m"]), (150.0, ["mm"]), (2000.0, [])])
 def test_units_are_guessed_from_the_size(size, units):
     assert guess_units(size) == units
+
+
+FABRICA = Path(dualasm.__file__).parent / "data" / "fabrica"
+
+
+def test_a_real_cad_assembly_becomes_a_task_that_plans(tmp_path, capsys, nextage):
+    """The Fabrica beam (5 parts, cm): posts in a base's mortises, cross beams on the posts."""
+    beam = FABRICA / "beam"  # shipped with the package
+    out = tmp_path / "beam.toml"
+    assert main(["init", str(beam), "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "solved" in err
+    task = load_task(out)
+    assert task.parts[0].name == "part6"  # the long base beam
+    assert [s.part for s in task.steps][:1] in (["part2"], ["part3"])  # a post goes on first
+    for s in task.steps:
+        assert np.allclose(s.removal, [0, 0, 1], atol=1e-6)  # everything goes on from above
+    from dualasm.planner import plan_task
+
+    assert plan_task(task, nextage, seed=0).status == "solved"

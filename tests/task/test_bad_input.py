@@ -100,7 +100,7 @@ def test_non_watertight_mesh(write_task, tmp_path):
     box.update_faces(np.arange(len(box.faces)) > 1)
     box.export(tmp_path / "open.stl")
     path = write_task(('builder = "block"', 'mesh = "open.stl"'))
-    with pytest.raises(DualasmError, match=r"parts\[1\]\.mesh.*not watertight.*repair"):
+    with pytest.raises(DualasmError, match=r"parts\[1\]\.mesh.*not watertight.*close its holes"):
         load_task(path)
 
 

@@ -16,6 +16,7 @@ from ._se3 import rot_x as rot_x
 from ._se3 import rot_y as rot_y
 from ._se3 import rot_z as rot_z
 from ._se3 import rotation_angle as rotation_angle
+from ._se3 import rotation_onto as rotation_onto
 from ._se3 import rpy_to_matrix as rpy_to_matrix
 from ._se3 import skew as skew
 from ._se3 import transform_points as transform_points

@@ -86,6 +86,20 @@ def axis_angle_to_matrix(axis: ArrayLike, angle: ArrayLike) -> Array:
     return eye + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
 
 
+def rotation_onto(a: ArrayLike, b: ArrayLike) -> Array:
+    """The smallest rotation ``(3, 3)`` taking unit vector ``a`` onto unit vector ``b`` (half a
+    turn about an axis across ``a`` when they are opposite)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    axis = np.cross(a, b)
+    s, c = float(np.linalg.norm(axis)), float(np.dot(a, b))
+    if s < 1e-12:
+        if c > 0:
+            return np.eye(3)
+        across = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        return axis_angle_to_matrix(across / np.linalg.norm(across), np.pi)
+    return axis_angle_to_matrix(axis / s, np.arctan2(s, c))
+
+
 def skew(v: ArrayLike) -> Array:
     """Cross-product matrices of vectors ``(..., 3)`` -> ``(..., 3, 3)``."""
     v = np.asarray(v, dtype=float)

@@ -1,8 +1,8 @@
 """An assembly order from the blocking graph: a disassembly search (a part may leave when it
 touches the parts still there and some direction frees it from all of them; the smallest such
 part goes first, so the largest tends to stay to the end as the base), reversed; each added
-part's removal direction is the free one farthest from every blocked direction (the middle of
-its free cone)."""
+part's removal direction is the free axis of the product's frame farthest from every blocked
+direction (CAD frames follow the product's axes), else the middle of its free cone."""
 
 from __future__ import annotations
 
@@ -40,14 +40,27 @@ class AssemblyOrder:
         return [self.base, *(s.part for s in self.steps)]
 
 
-def middle_of_cone(dirs: Array, free: np.ndarray) -> Array:
-    """The free direction farthest (in angle) from every blocked one; with none blocked, +z."""
+def clearance(dirs: Array, free: np.ndarray) -> Array:
+    """``(k,)`` for each free direction, the angle [rad] to the nearest blocked one (π: none)."""
+    if free.all():
+        return np.full(int(free.sum()), np.pi)
+    cos = np.clip(dirs[free] @ dirs[~free].T, -1.0, 1.0)
+    return np.arccos(cos.max(axis=1))
+
+
+def removal_direction(dirs: Array, free: np.ndarray) -> Array:
+    """The removal a person would name: the free axis of the product's frame (±x, ±y, ±z) farthest
+    from every blocked direction; with no free axis, the free direction farthest from them (the
+    middle of the free cone); with nothing blocked, +z."""
     if not free.any():
         raise ValueError("no free direction")
     if free.all():
         return np.array([0.0, 0.0, 1.0])
-    clearance = np.min(dirs[free] @ dirs[~free].T * -1.0, axis=1)  # -cos of the nearest blocked
-    return dirs[free][int(np.argmax(clearance))]
+    room = clearance(dirs, free)
+    candidates = dirs[free]
+    axis = np.isclose(np.abs(candidates).max(axis=1), 1.0, atol=1e-9)
+    pick = np.where(axis, room, -1.0) if axis.any() else room
+    return candidates[int(np.argmax(pick))]
 
 
 def _depth(product: Product, part: int, before: list[int], d: Array) -> float:
@@ -89,7 +102,7 @@ def assembly_order(product: Product, graph: BlockingGraph) -> AssemblyOrder:
     for k in range(1, n):
         part, before = order[k], order[:k]
         free = graph.free(part, before)
-        d = middle_of_cone(graph.directions, free)
+        d = removal_direction(graph.directions, free)
         mates = [j for j in before if graph.contacts[part, j]]
         steps.append(OrderStep(part, d, graph.directions[free], _depth(product, part, mates, d)))
     return AssemblyOrder(order[0], tuple(steps))

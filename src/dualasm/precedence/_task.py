@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from ..geometry import Array, axis_angle_to_matrix, matrix_to_rpy
+from ..geometry import Array, matrix_to_rpy, rotation_onto
 from ..parts import resting_faces
 from ._blocking import BlockingGraph
 from ._order import AssemblyOrder
@@ -37,7 +37,7 @@ class InitTask:
     text: str
     """The task file (TOML) with comments."""
     meshes: dict[str, trimesh.Trimesh]
-    """Part name -> its mesh in its own frame [m], to write as ``<folder>/<name>.stl``."""
+    """Part name -> its mesh in its own frame [m], to write as ``<folder>/<name>.ply``."""
 
 
 def part_names(product: Product) -> list[str]:
@@ -49,19 +49,22 @@ def part_names(product: Product) -> list[str]:
     return out
 
 
+def as_read(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """``mesh`` written as binary PLY and read back as the task loader reads it."""
+    data = mesh.export(file_type="ply", encoding="binary")
+    assert isinstance(data, bytes)
+    return trimesh.load_mesh(trimesh.util.wrap_as_stream(data), file_type="ply", process=True)
+
+
 def upright_rotation(mesh: trimesh.Trimesh) -> Array:
     """``(3, 3)`` rotation onto the part's stable resting face nearest to its pose in the
     product (so a part modelled upright starts upright)."""
+    mesh = as_read(mesh)  # the resting faces the task's loader will find
     rest = resting_faces(mesh, np.asarray(mesh.center_mass))
     if len(rest.normals) == 0:
         return np.eye(3)
     down = np.array([0.0, 0.0, -1.0])
-    n = rest.normals[int(np.argmax(rest.normals @ down))]
-    axis = np.cross(n, down)
-    if np.linalg.norm(axis) < 1e-12:
-        return np.eye(3) if np.dot(n, down) > 0 else np.diag([1.0, -1.0, -1.0])
-    angle = float(np.arccos(np.clip(np.dot(n, down), -1.0, 1.0)))
-    return axis_angle_to_matrix(axis / np.linalg.norm(axis), angle)
+    return rotation_onto(rest.normals[int(np.argmax(rest.normals @ down))], down)
 
 
 def layout(footprints: list[Array]) -> list[Array]:
@@ -93,7 +96,10 @@ def task_text(
     meshes_folder: str,
     robot: str = "nextage",
     threshold_deg: float = 90.0,
+    rotations: dict[str, Array] | None = None,
 ) -> InitTask:
+    """The task file of ``product`` in ``order``; start rotations (table frame, by part name)
+    from ``rotations`` where given, else each part's most upright stable placement."""
     names = part_names(product)
     centres = [np.asarray(m.bounds.mean(axis=0)) for m in product.meshes]
     own = {}
@@ -102,8 +108,9 @@ def task_text(
         mesh.apply_translation(-centres[i])
         own[names[i]] = mesh
     parts = order.parts
-    rotations = {i: upright_rotation(own[names[i]]) for i in parts}
-    turned = {i: own[names[i]].vertices @ rotations[i].T for i in parts}
+    chosen = rotations or {}
+    turn = {i: chosen.get(names[i], upright_rotation(own[names[i]])) for i in parts}
+    turned = {i: own[names[i]].vertices @ turn[i].T for i in parts}
     footprints = [np.ptp(turned[i], axis=0)[:2] for i in parts]
     lift = {i: -float(turned[i][:, 2].min()) for i in parts}  # resting on the table top
     where = dict(zip(parts, layout(footprints), strict=True))
@@ -117,7 +124,8 @@ def task_text(
         f"# Order (a disassembly search over {len(graph.directions)} directions, reversed): "
         + " -> ".join(names[i] for i in parts)
         + f"; the base is {names[base]}.",
-        "# Start poses: each part on its stable resting face nearest to how it sits in the product;",
+        "# Start poses: each part on the stable placement leaving it the most grasps that work at the",
+        "# start and in the assembly (for the base: clear of every later insertion too);",
         "# the base on the left, the others on the right. Explicit values you write here win.",
         f'name = "{name}"',
         f'robot = "{robot}"',
@@ -127,13 +135,13 @@ def task_text(
         f"threshold_deg = {threshold_deg:g}",
     ]
     for i in parts:
-        rpy = np.degrees(matrix_to_rpy(rotations[i]))
+        rpy = np.degrees(matrix_to_rpy(turn[i]))
         xy = where[i]
         lines += [
             "",
             "[[parts]]",
             f'name = "{names[i]}"',
-            f'mesh = "{meshes_folder}/{names[i]}.stl"',
+            f'mesh = "{meshes_folder}/{names[i]}.ply"',
             f"start = {{ xyz = {_vec([xy[0], xy[1], lift[i]])}, rpy_deg = {_vec(np.round(rpy, 2))} }}",
         ]
     for k, step in enumerate(order.steps, start=1):
@@ -142,7 +150,8 @@ def task_text(
         lines += [
             "",
             f"# step {k}: {names[step.part]} is free of the parts before it along {len(step.free)} of "
-            f"{len(graph.directions)} directions; the removal is the one farthest from every blocked one",
+            f"{len(graph.directions)} directions; the removal: the free axis (else direction) farthest from "
+            "every blocked one",
             "[[steps]]",
             f'part = "{names[step.part]}"',
             f"pose = {{ xyz = {_vec(offset)}, rpy_deg = [0.0, 0.0, 0.0] }}",
@@ -153,10 +162,10 @@ def task_text(
 
 
 def write_init(task: InitTask, out: Path, meshes_folder: Path) -> None:
-    """Write the meshes (binary STL, metres) and then the task file."""
+    """Write the meshes (binary PLY, metres) and then the task file."""
     meshes_folder.mkdir(parents=True, exist_ok=True)
     for name, mesh in task.meshes.items():
-        mesh.export(meshes_folder / f"{name}.stl")
+        mesh.export(meshes_folder / f"{name}.ply", encoding="binary")
     tmp = out.with_name(f".{out.name}.tmp")
     tmp.write_text(task.text, encoding="utf-8")
     tmp.replace(out)
