@@ -413,10 +413,10 @@ def _cmd_init(args: argparse.Namespace) -> int:
         ranked = start_rotations(loaded, robot, ga)
     base = loaded.base.name
     chosen = {name: r[0][0] for name, r in ranked.items() if r}
-    tried = ranked[base][: max(args.trials, 1)]
-    for k, (R, useful) in enumerate(tried, start=1):
-        chosen[base] = R
-        task = task_text(
+
+    def write(base_rotation) -> None:
+        chosen[base] = base_rotation
+        text = task_text(
             product,
             graph,
             order,
@@ -426,18 +426,22 @@ def _cmd_init(args: argparse.Namespace) -> int:
             threshold_deg=args.threshold_deg,
             rotations=chosen,
         )
-        write_init(task, out, meshes)
-        if args.trials == 0:
-            break
-        with console.status(
-            f"base placement {k} of {len(tried)} ({useful} holding grasps): planning, seed 0"
-        ):
+        write_init(text, out, meshes)
+
+    tried = ranked[base][: args.trials]
+    for k, (R, useful) in enumerate(tried, start=1):
+        write(R)
+        what = f"base placement {k} of {len(tried)} ({useful} holding grasps)"
+        with console.status(f"{what}: planning, seed 0"):
             plan = plan_task(load_task(out), robot, seed=0)
-        console.print(
-            f"base placement {k} of {len(tried)} ({useful} holding grasps): {plan.status} {plan.reason}"
-        )
+        console.print(f"{what}: {plan.status} {plan.reason}")
         if plan.status == "solved":
             break
+    else:  # none planned (or none tried): the most promising placement
+        if ranked[base]:
+            write(ranked[base][0][0])
+        if tried:
+            console.print(f"none of {len(tried)} base placements planned; kept the most promising")
     load_task(out)
     names = part_names(product)
     Console().print(
@@ -623,7 +627,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Reads one mesh per part in its assembled pose (a folder or files; STL, OBJ or PLY), "
         "mends open seams, finds the contacts and the directional blocking graph (each part swept along "
         "every candidate direction past every other, touching allowed), an order in which every part goes "
-        "on by a straight move, each part's removal direction (the middle of its free cone) and start poses "
+        "on by a straight move, each part's removal direction (the free axis of the meshes' frame, else the "
+        "middle of its free cone) and start poses "
         "on stable placements on the table (the base's placements tried by planning, --trials); writes "
         "TASK.toml and its meshes (TASK_meshes/, binary PLY in metres, each recentred on its box), and "
         "checks that the task loads.",
