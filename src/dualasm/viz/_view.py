@@ -10,6 +10,7 @@ from __future__ import annotations
 import threading
 import time
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -74,10 +75,14 @@ class Source:
     def duration(self) -> float:
         return self.frames[-1].t
 
+    @cached_property
+    def times(self) -> np.ndarray:
+        """``(m,)`` the waypoints' times [s]."""
+        return np.array([w.t for w in self.frames])
+
     def at(self, t: float) -> Waypoint:
         """The last waypoint at or before ``t`` [s]."""
-        times = [w.t for w in self.frames]
-        return self.frames[max(int(np.searchsorted(times, t, side="right")) - 1, 0)]
+        return self.frames[max(int(np.searchsorted(self.times, t, side="right")) - 1, 0)]
 
     def label(self, w: Waypoint) -> str:
         """What the robot is doing at ``w``, in Markdown."""
