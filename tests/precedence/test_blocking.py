@@ -73,3 +73,24 @@ def test_candidates_are_unit_and_closed_under_negation():
     assert np.allclose(np.linalg.norm(dirs, axis=1), 1.0)
     assert np.allclose(dirs[antipodes(dirs)], -dirs)
     assert np.isclose(dirs @ np.array([1, 1, 0]) / np.sqrt(2), 1.0).any()
+
+
+def test_the_graph_is_computed_once_per_product(product, tmp_path, monkeypatch):
+    from dualasm.precedence import _blocking
+
+    monkeypatch.setenv("DUALASM_CACHE", str(tmp_path))
+    first = blocking_graph(product, sphere="icosphere1")
+    assert len(list(tmp_path.glob("blocking-*.npz"))) == 1
+    real = _blocking._compute
+    monkeypatch.setattr(_blocking, "_compute", lambda *a: pytest.fail("computed again"))
+    again = blocking_graph(product, sphere="icosphere1")
+    for field in ("directions", "blocks", "contacts"):
+        assert np.array_equal(getattr(first, field), getattr(again, field))
+    # another product (a part moved by 1 mm) is computed anew
+    calls = []
+    monkeypatch.setattr(_blocking, "_compute", lambda *a: calls.append(1) or real(*a))
+    moved = product.meshes[1].copy()
+    moved.apply_translation([0.001, 0.0, 0.0])
+    other = Product(product.names, (product.meshes[0], moved, product.meshes[2]), (), "m")
+    blocking_graph(other, sphere="icosphere1")
+    assert calls == [1]

@@ -19,6 +19,7 @@ import coal  # pyright: ignore[reportMissingImports]  # compiled, found via a .p
 import numpy as np
 import trimesh
 
+from ..cache import cache_dir, content_key, save_arrays
 from ..geometry import Array, directions
 from ._product import Product
 
@@ -222,9 +223,31 @@ class BlockingGraph:
         return ~np.any(self.blocks[part, others], axis=0)
 
 
-def blocking_graph(product: Product, sphere: str = "icosphere2") -> BlockingGraph:
+#: Bumped when the blocking test or its settings change (cached graphs are then recomputed).
+GRAPH_VERSION = 1
+
+
+def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: bool = True) -> BlockingGraph:
     """The directional blocking graph of ``product`` over ±axes, every part's contact normals and
-    the vertices of ``sphere`` (see :func:`candidate_directions`)."""
+    the vertices of ``sphere`` (see :func:`candidate_directions`); computed once per product
+    (its meshes' content), ``sphere`` and settings, then read from the cache folder."""
+    settings = f"{sphere} {TOUCH_M} {CONTACT_M} {MIN_ADVANCE_M} {LOCAL_M} {LOCAL_COS} v{GRAPH_VERSION}"
+    key = content_key(
+        settings, *(a for m in product.meshes for a in (np.asarray(m.vertices), np.asarray(m.faces)))
+    )
+    path = cache_dir() / f"blocking-{key}.npz"
+    if use_cache and path.is_file():
+        with np.load(path, allow_pickle=False) as data:
+            return BlockingGraph(product.names, data["directions"], data["blocks"], data["contacts"])
+    graph = _compute(product, sphere)
+    if use_cache:
+        save_arrays(
+            path, {"directions": graph.directions, "blocks": graph.blocks, "contacts": graph.contacts}
+        )
+    return graph
+
+
+def _compute(product: Product, sphere: str) -> BlockingGraph:
     meshes = _Meshes(product)
     touching = contacts(product, meshes)
     n = len(product)
