@@ -1,10 +1,12 @@
 """A task file from a product: every part's mesh recentred on its box and written in metres,
-the assembly order and removal directions from the blocking graph, and start poses on each
-part's most upright stable placement, laid out on the table in front of the robot (the base on
-the left, the parts the other hand fetches on the right). Comments say what was inferred."""
+the assembly order and removal directions from the blocking graph, and start poses on stable
+placements (those given, else each part's most upright one), laid out on the table in front of
+the robot (the base on the left, the parts the other hand fetches on the right). Comments say
+what was inferred."""
 
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,11 +24,11 @@ from ._product import Product
 BASE_XY = (0.30, 0.18)
 #: The other parts start in rows from here towards -y (the right hand's side) [m].
 ROW_START = (0.22, -0.16)
-#: The rows end here along x [m]; then a new row starts further right.
+#: The rows end here along x [m]; then a new row starts further towards -y.
 ROW_END_X = 0.44
 #: Free space between parts on the table [m].
 GAP = 0.03
-#: The insertion is this much longer than the overlap with the parts before [m].
+#: The insertion is this much longer than the part's engagement with its mates [m].
 INSERT_MARGIN = 0.01
 #: The shortest insertion [m].
 MIN_INSERT = 0.02
@@ -109,13 +111,14 @@ def task_text(
         own[names[i]] = mesh
     parts = order.parts
     chosen = rotations or {}
-    turn = {i: chosen.get(names[i], upright_rotation(own[names[i]])) for i in parts}
+    turn = {i: chosen[names[i]] if names[i] in chosen else upright_rotation(own[names[i]]) for i in parts}
     turned = {i: own[names[i]].vertices @ turn[i].T for i in parts}
     footprints = [np.ptp(turned[i], axis=0)[:2] for i in parts]
     lift = {i: -float(turned[i][:, 2].min()) for i in parts}  # resting on the table top
     where = dict(zip(parts, layout(footprints), strict=True))
     base = order.base
     touching = [f"{names[i]}-{names[j]}" for i, j in np.argwhere(np.triu(graph.contacts))]
+    description = f"{len(product)} parts from CAD ({', '.join(names)})"
     lines = [
         f"# Made by `dualasm init` from {len(product)} meshes in assembled pose "
         f"({', '.join(f.name for f in product.files)}).",
@@ -124,12 +127,18 @@ def task_text(
         f"# Order (a disassembly search over {len(graph.directions)} directions, reversed): "
         + " -> ".join(names[i] for i in parts)
         + f"; the base is {names[base]}.",
-        "# Start poses: each part on the stable placement leaving it the most grasps that work at the",
-        "# start and in the assembly (for the base: clear of every later insertion too);",
+        *(
+            [
+                "# Start poses: each part on the stable placement leaving it the most grasps that work at",
+                "# the start and in the assembly (for the base: clear of every later insertion too);",
+            ]
+            if rotations
+            else ["# Start poses: each part on its most upright stable placement;"]
+        ),
         "# the base on the left, the others on the right. Explicit values you write here win.",
-        f'name = "{name}"',
-        f'robot = "{robot}"',
-        f'description = "{len(product)} parts from CAD ({", ".join(names)})"',
+        f"name = {json.dumps(name)}",
+        f"robot = {json.dumps(robot)}",
+        f"description = {json.dumps(description)}",
         "",
         "[gravity]",
         f"threshold_deg = {threshold_deg:g}",
