@@ -230,15 +230,37 @@ def add_plan_flags(p: argparse.ArgumentParser) -> None:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    import tempfile
+    from pathlib import Path
+
+    from rich.console import Console
+
+    from .plan import check_out_folder
+
+    if args.seed < 0:
+        raise DualasmError(f"--seed {args.seed}: expected an integer >= 0")
+    console = Console(stderr=True)
+    plan_config(args)  # every flag checked before any work
+    with tempfile.TemporaryDirectory() as tmp:
+        source = Path(args.task)
+        if source.is_dir():  # meshes in assembled pose: infer the task first (`dualasm init`)
+            from .parts import MESH_SUFFIXES
+
+            files = [f for f in source.iterdir() if f.suffix.lower() in MESH_SUFFIXES]
+            check_out_folder(args.out, force=args.force, inputs=files)  # before any work
+            console.print(f"{source}: meshes, not a task: inferring the task (as `dualasm init` does)")
+            init_task([source], Path(tmp) / f"{source.name}.toml", console, units=args.units)
+            args.task = str(Path(tmp) / f"{source.name}.toml")
+        return _plan_and_write(args, console)
+
+
+def _plan_and_write(args: argparse.Namespace, console) -> int:
     from rich.console import Console
 
     from .plan import check_out_folder, task_inputs, write_bundle
     from .planner import plan_task
     from .robot import Robot
 
-    if args.seed < 0:
-        raise DualasmError(f"--seed {args.seed}: expected an integer >= 0")
-    console = Console(stderr=True)
     task = load_planned_task(args)
     config = plan_config(args)
     check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
@@ -378,27 +400,62 @@ def _cmd_render(args: argparse.Namespace) -> int:
 def _cmd_init(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from .precedence import assembly_order, blocking_graph, part_names, read_product, task_text, write_init
+    from .precedence import part_names
 
     out = check_out_file(args.out, (".toml",), new=not args.force)
     meshes = out.with_name(f"{out.stem}_meshes")
     if meshes.exists() and not args.force:
         raise DualasmError(f"{meshes}: exists; the meshes of {out.name} go there (--force replaces them)")
-    console = Console(stderr=True)
-    product = read_product(args.meshes, args.units)
+    product, order = init_task(
+        args.meshes,
+        out,
+        Console(stderr=True),
+        units=args.units,
+        name=args.name,
+        robot_name=args.robot,
+        threshold_deg=args.threshold_deg,
+        directions=args.directions,
+        trials=args.trials,
+    )
+    names = part_names(product)
+    Console().print(
+        f"wrote {out} and {meshes}/: order {' -> '.join(names[i] for i in order.parts)} "
+        f"(the base: {names[order.base]}); `dualasm show {out}` lists it"
+    )
+    return 0
+
+
+def init_task(
+    sources,
+    out,
+    console,
+    *,
+    units: str | None = None,
+    name: str | None = None,
+    robot_name: str = "nextage",
+    threshold_deg: float = 90.0,
+    directions: str = "icosphere2",
+    trials: int = 4,
+):
+    """`dualasm init`: the task of the meshes ``sources`` written to ``out`` (and its meshes to
+    ``OUT_meshes/``); returns the product and its order."""
+    from .precedence import assembly_order, blocking_graph, read_product, task_text, write_init
+
+    meshes = out.with_name(f"{out.stem}_meshes")
+    product = read_product(sources, units)
     for note in product.notes:
         console.print(note)
     with console.status(f"blocking graph of {len(product)} parts"):
-        graph = blocking_graph(product, sphere=args.directions)
+        graph = blocking_graph(product, sphere=directions)
     order = assembly_order(product, graph)
     task = task_text(
         product,
         graph,
         order,
-        name=args.name or out.stem,
+        name=name or out.stem,
         meshes_folder=meshes.name,
-        robot=args.robot,
-        threshold_deg=args.threshold_deg,
+        robot=robot_name,
+        threshold_deg=threshold_deg,
     )
     write_init(task, out, meshes)
     from .planner import plan_task, start_rotations
@@ -420,15 +477,15 @@ def _cmd_init(args: argparse.Namespace) -> int:
             product,
             graph,
             order,
-            name=args.name or out.stem,
+            name=name or out.stem,
             meshes_folder=meshes.name,
-            robot=args.robot,
-            threshold_deg=args.threshold_deg,
+            robot=robot_name,
+            threshold_deg=threshold_deg,
             rotations=chosen,
         )
         write_init(text, out, meshes)
 
-    tried = ranked[base][: args.trials]
+    tried = ranked[base][:trials]
     for k, (R, useful) in enumerate(tried, start=1):
         write(R)
         what = f"base placement {k} of {len(tried)} ({useful} holding grasps)"
@@ -443,12 +500,7 @@ def _cmd_init(args: argparse.Namespace) -> int:
         if tried:
             console.print(f"none of {len(tried)} base placements planned; kept the most promising")
     load_task(out)
-    names = part_names(product)
-    Console().print(
-        f"wrote {out} and {meshes}/: order {' -> '.join(names[i] for i in order.parts)} "
-        f"(the base: {names[order.base]}); `dualasm show {out}` lists it"
-    )
-    return 0
+    return product, order
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
@@ -543,13 +595,21 @@ def build_parser() -> argparse.ArgumentParser:
         "constraint) and write the bundle (plan.json, task.toml, robot/, parts/) to --out. A failed "
         "plan is written too, with its reason; the exit status is then 1.",
     )
-    p.add_argument("task", metavar="TASK_OR_FILE", help="built-in task name or path to a task .toml")
+    p.add_argument(
+        "task",
+        metavar="TASK_OR_FILE",
+        help="built-in task name, path to a task .toml, or a folder of meshes in assembled pose (the task is "
+        "inferred first, as `dualasm init` does, and kept in the bundle)",
+    )
     p.add_argument(
         "--out",
         required=True,
         metavar="DIR",
         help="folder for the plan bundle: new, empty, or a bundle to replace with --force (never a folder "
         "holding the task's own files)",
+    )
+    p.add_argument(
+        "--units", choices=("mm", "cm", "m"), help="a mesh folder's unit (default: guessed from the size)"
     )
     p.add_argument("--force", action="store_true", help="replace the bundle already in --out")
     p.add_argument(

@@ -92,3 +92,14 @@ def test_a_real_cad_assembly_becomes_a_task_that_plans(tmp_path, capsys, nextage
     from dualasm.planner import plan_task
 
     assert plan_task(task, nextage, seed=0).status == "solved"
+
+
+def test_plan_takes_a_folder_of_meshes(tmp_path, capsys):
+    out = tmp_path / "bundle"
+    assert main(["plan", str(FABRICA / "beam"), "--out", str(out)]) == 0
+    assert "inferring the task" in capsys.readouterr().err
+    from dualasm.plan import read_bundle
+
+    bundle = read_bundle(out)  # the inferred task travels in the bundle, with its meshes
+    assert bundle.status == "solved"
+    assert sorted(p.name for p in bundle.task.parts) == ["part0", "part1", "part2", "part3", "part6"]
