@@ -19,19 +19,11 @@ from scipy.ndimage import binary_erosion
 
 from dualasm.cli import main
 from dualasm.plan import read_bundle
-from dualasm.viz import PALETTE, Source, serve
+from dualasm.viz import HEADLESS_CHROMIUM, PALETTE, Source, serve
 from dualasm.viz._poses import Seated
 from dualasm.viz._view import NEAR_DEG, margin_colour
 
 CHROMIUM = Path("/usr/bin/chromium")  # Debian's package; .ci/run installs it
-ARGS = [
-    "--no-sandbox",
-    "--use-gl=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +31,7 @@ def browser():
     playwright = pytest.importorskip("playwright.sync_api")
     assert CHROMIUM.is_file(), "the viewer's test needs Debian's chromium: apt-get install -y chromium"
     with playwright.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=list(HEADLESS_CHROMIUM))
         yield b
         b.close()
 
@@ -160,7 +152,11 @@ def test_moving_the_timeline_moves_the_scene(rings_page):
     page.get_by_text("segment 24/24").wait_for(timeout=30_000)
     end = becomes(page, start, same=False)
     assert changed(start, end).mean() > 0.01
-    assert page.get_by_text("ring2").count() >= 1  # the gravity table names the seated parts
+    page.get_by_text("removal direction to gravity (arrows)").wait_for()  # the gravity table is shown
+    assert (
+        page.get_by_role("cell", name="ring1").count() == 1
+        and page.get_by_role("cell", name="ring2").count() == 1
+    )
     slider.focus()
     page.keyboard.press("Home")
     page.get_by_text("segment 1/24").wait_for(timeout=30_000)

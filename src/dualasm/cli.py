@@ -240,21 +240,20 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise DualasmError(f"--seed {args.seed}: expected an integer >= 0")
     console = Console(stderr=True)
-    plan_config(args)  # every flag checked before any work
+    config = plan_config(args)  # every flag checked before any work
     with tempfile.TemporaryDirectory() as tmp:
         source = Path(args.task)
         if source.is_dir():  # meshes in assembled pose: infer the task first (`dualasm init`)
-            from .parts import MESH_SUFFIXES
+            from .precedence import mesh_files
 
-            files = [f for f in source.iterdir() if f.suffix.lower() in MESH_SUFFIXES]
-            check_out_folder(args.out, force=args.force, inputs=files)  # before any work
+            check_out_folder(args.out, force=args.force, inputs=mesh_files([source]))  # before any work
             console.print(f"{source}: meshes, not a task: inferring the task (as `dualasm init` does)")
             init_task([source], Path(tmp) / f"{source.name}.toml", console, units=args.units)
             args.task = str(Path(tmp) / f"{source.name}.toml")
-        return _plan_and_write(args, console)
+        return _plan_and_write(args, config, console)
 
 
-def _plan_and_write(args: argparse.Namespace, console) -> int:
+def _plan_and_write(args: argparse.Namespace, config, console) -> int:
     from rich.console import Console
 
     from .plan import check_out_folder, task_inputs, write_bundle
@@ -262,7 +261,6 @@ def _plan_and_write(args: argparse.Namespace, console) -> int:
     from .robot import Robot
 
     task = load_planned_task(args)
-    config = plan_config(args)
     check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
     robot = Robot.load(task.robot)
     with console.status(f"planning {task.name} (seed {args.seed})") as status:
@@ -448,16 +446,21 @@ def init_task(
     with console.status(f"blocking graph of {len(product)} parts"):
         graph = blocking_graph(product, sphere=directions)
     order = assembly_order(product, graph)
-    task = task_text(
-        product,
-        graph,
-        order,
-        name=name or out.stem,
-        meshes_folder=meshes.name,
-        robot=robot_name,
-        threshold_deg=threshold_deg,
-    )
-    write_init(task, out, meshes)
+
+    def write(rotations=None) -> None:
+        text = task_text(
+            product,
+            graph,
+            order,
+            name=name or out.stem,
+            meshes_folder=meshes.name,
+            robot=robot_name,
+            threshold_deg=threshold_deg,
+            rotations=rotations,
+        )
+        write_init(text, out, meshes)
+
+    write()  # each part on its most upright placement, to rank the placements from
     from .planner import plan_task, start_rotations
     from .robot import Robot
     from .space import GASpace
@@ -469,25 +472,10 @@ def init_task(
         ga = GASpace.build(loaded, robot.arm("left").gripper)
         ranked = start_rotations(loaded, robot, ga)
     base = loaded.base.name
-    chosen = {name: r[0][0] for name, r in ranked.items() if r}
-
-    def write(base_rotation) -> None:
-        chosen[base] = base_rotation
-        text = task_text(
-            product,
-            graph,
-            order,
-            name=name or out.stem,
-            meshes_folder=meshes.name,
-            robot=robot_name,
-            threshold_deg=threshold_deg,
-            rotations=chosen,
-        )
-        write_init(text, out, meshes)
-
+    chosen = {part: r[0][0] for part, r in ranked.items() if r}
     tried = ranked[base][:trials]
     for k, (R, useful) in enumerate(tried, start=1):
-        write(R)
+        write({**chosen, base: R})
         what = f"base placement {k} of {len(tried)} ({useful} holding grasps)"
         with console.status(f"{what}: planning, seed 0"):
             plan = plan_task(load_task(out), robot, seed=0)
@@ -495,8 +483,7 @@ def init_task(
         if plan.status == "solved":
             break
     else:  # none planned (or none tried): the most promising placement
-        if ranked[base]:
-            write(ranked[base][0][0])
+        write(chosen)
         if tried:
             console.print(f"none of {len(tried)} base placements planned; kept the most promising")
     load_task(out)

@@ -94,3 +94,22 @@ def test_the_graph_is_computed_once_per_product(product, tmp_path, monkeypatch):
     other = Product(product.names, (product.meshes[0], moved, product.meshes[2]), (), "m")
     blocking_graph(other, sphere="icosphere1")
     assert calls == [1]
+
+
+def test_the_swept_box_prefilter_agrees_with_sampling_the_sweep():
+    from dualasm.precedence._blocking import _clear_lengths, _swept_boxes_meet
+
+    rng = np.random.default_rng(0)
+    dirs = candidate_directions(None, "icosphere1")
+    for _ in range(20):
+        lo_m, lo_s = rng.uniform(-0.05, 0.05, (2, 3))
+        bm = np.array([lo_m, lo_m + rng.uniform(0.005, 0.04, 3)])
+        bs = np.array([lo_s, lo_s + rng.uniform(0.005, 0.04, 3)])
+        lengths = _clear_lengths(bm, bs, dirs)
+        meets = _swept_boxes_meet(bm, bs, dirs, lengths)
+        for k, d in enumerate(dirs):
+            s = np.linspace(0.0, max(lengths[k], 0.0), 400)[:, None]
+            moved_lo, moved_hi = bm[0] + s * d, bm[1] + s * d
+            sampled = np.any(np.all((moved_hi >= bs[0]) & (moved_lo <= bs[1]), axis=1))
+            if sampled:  # a meeting the samples see is never filtered out
+                assert meets[k], (bm, bs, d)

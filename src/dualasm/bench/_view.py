@@ -11,16 +11,6 @@ from pathlib import Path
 from ..errors import DualasmError
 from ..plan import Bundle
 
-#: Chromium's flags for a machine with no GPU, no display and a closed network.
-CHROMIUM_ARGS = (
-    "--no-sandbox",
-    "--use-gl=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-)
-
 _COUNT_FRAMES = """() => { window.__frames = 0;
   const tick = () => { window.__frames += 1; requestAnimationFrame(tick); };
   requestAnimationFrame(tick); }"""
@@ -33,27 +23,18 @@ def bench_view(bundle: Bundle, seconds: float, speed: float, browser: str) -> di
         raise DualasmError("bench view needs playwright: pip install playwright") from None
     if not Path(browser).is_file():
         raise DualasmError(f"--browser {browser}: no such file (Debian: apt-get install -y chromium)")
-    from ..viz import Source, serve
+    from ..viz import HEADLESS_CHROMIUM, Source, serve
 
     t0 = time.perf_counter()
     source = Source.of_bundle(bundle)
     server, viewer = serve(source, port=0)
     served_s = time.perf_counter() - t0
-    updates = 0
-    show = viewer.show
-
-    def counted(t: float) -> None:
-        nonlocal updates
-        updates += 1
-        show(t)
-
-    viewer.show = counted
     stop = threading.Event()
     player = threading.Thread(target=viewer.play, args=(stop,), daemon=True)
     player.start()
     try:
         with sync_playwright() as p:
-            b = p.chromium.launch(executable_path=browser, args=list(CHROMIUM_ARGS))
+            b = p.chromium.launch(executable_path=browser, args=list(HEADLESS_CHROMIUM))
             page = b.new_page(viewport={"width": 1280, "height": 800})
             t1 = time.perf_counter()
             page.goto(f"http://127.0.0.1:{server.get_port()}")
@@ -63,12 +44,12 @@ def bench_view(bundle: Bundle, seconds: float, speed: float, browser: str) -> di
             time.sleep(2.0)
             idle = page.evaluate("() => window.__frames") / 2.0
             viewer.speed.value = speed
-            updates = 0
+            before = viewer.updates
             page.evaluate("() => { window.__frames = 0; }")
             viewer.playing.value = True
             time.sleep(seconds)
             frames = page.evaluate("() => window.__frames")
-            played = updates
+            played = viewer.updates - before
             viewer.playing.value = False
             b.close()
     finally:

@@ -11,6 +11,7 @@ from ._order import assembly_order as assembly_order
 from ._product import UNITS as UNITS
 from ._product import Product as Product
 from ._product import guess_units as guess_units
+from ._product import mesh_files as mesh_files
 from ._product import read_product as read_product
 from ._task import InitTask as InitTask
 from ._task import part_names as part_names

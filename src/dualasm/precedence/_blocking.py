@@ -29,8 +29,8 @@ TOUCH_M = 2e-4
 CONTACT_M = 2e-3
 #: The smallest advance of a sweep [m]: walls thinner than this can be passed through.
 MIN_ADVANCE_M = 5e-4
-#: Normals of contact faces closer than this are one candidate direction [rad].
-NORMAL_MERGE_RAD = np.radians(10.0)
+#: Contact faces' normals are binned to these directions (642, about 8° apart): one candidate per bin.
+NORMAL_BINS = "icosphere3"
 #: At most this many contact normals (the largest contact areas) become candidates per part.
 MAX_CONTACT_NORMALS = 12
 #: Faces this close to another part (touching it, not near it), facing it, block motion towards it
@@ -120,22 +120,22 @@ def contact_faces(
 
 
 def contact_normals(product: Product, i: int, faces: np.ndarray) -> Array:
-    """Outward normals ``(k, 3)`` of part ``i``'s contact ``faces`` (a mask), merged within
-    :data:`NORMAL_MERGE_RAD`, the largest contact areas first, at most :data:`MAX_CONTACT_NORMALS`:
-    directions along which it may leave."""
+    """Outward normals ``(k, 3)`` of part ``i``'s contact ``faces`` (a mask): each face's normal
+    binned to the nearest of :data:`NORMAL_BINS`' directions, the bins with the largest contact
+    area first (at most :data:`MAX_CONTACT_NORMALS`), each as its faces' area-weighted mean
+    normal: directions along which the part may leave."""
     mesh = product.meshes[i]
     normals, areas = mesh.face_normals[faces], mesh.area_faces[faces]
-    clusters: list[Array] = []
-    weight: list[float] = []
-    for nrm, area in zip(normals[np.argsort(-areas)], np.sort(areas)[::-1], strict=True):
-        close = [k for k, c in enumerate(clusters) if np.dot(nrm, c) >= np.cos(NORMAL_MERGE_RAD)]
-        if close:
-            weight[close[0]] += float(area)
-        else:
-            clusters.append(nrm)
-            weight.append(float(area))
-    order = np.argsort(weight)[::-1][:MAX_CONTACT_NORMALS]
-    return np.array([clusters[k] for k in order]).reshape(-1, 3)
+    if len(normals) == 0:
+        return np.zeros((0, 3))
+    bins = directions(NORMAL_BINS)
+    nearest = np.argmax(normals @ bins.T, axis=1)
+    weight = np.bincount(nearest, weights=areas, minlength=len(bins))
+    summed = np.zeros((len(bins), 3))
+    np.add.at(summed, nearest, normals * areas[:, None])
+    top = [b for b in np.argsort(-weight)[:MAX_CONTACT_NORMALS] if weight[b] > 0]
+    means = summed[top]
+    return means / np.linalg.norm(means, axis=1, keepdims=True)
 
 
 def locally_blocked(normals: Array, dirs: Array) -> np.ndarray:
@@ -152,11 +152,9 @@ def candidate_directions(extra: Array | None = None, sphere: str = "icosphere2")
     extra = np.zeros((0, 3)) if extra is None else np.asarray(extra, dtype=float).reshape(-1, 3)
     every = np.vstack([np.eye(3), -np.eye(3), extra, -extra, directions(sphere)])
     every /= np.linalg.norm(every, axis=1, keepdims=True)
-    out: list[Array] = []
-    for d in every:
-        if all(np.linalg.norm(d - o) > 1e-6 for o in out):
-            out.append(d)
-    return np.array(out)
+    same = np.linalg.norm(every[:, None] - every[None], axis=2) <= 1e-6
+    first = ~np.any(np.tril(same, k=-1), axis=1)  # no earlier copy
+    return every[first]
 
 
 def antipodes(dirs: Array) -> np.ndarray:
@@ -167,33 +165,42 @@ def antipodes(dirs: Array) -> np.ndarray:
     return k
 
 
-def _clear_length(bounds_moving: Array, bounds_still: Array, d: Array) -> float:
-    """How far [m] the moving box must go along ``d`` to be wholly past the still one."""
+def _clear_lengths(bounds_moving: Array, bounds_still: Array, dirs: Array) -> Array:
+    """``(d,)`` how far [m] the moving box must go along each of ``dirs (d, 3)`` to be wholly past
+    the still one."""
     corners = lambda b: np.array(np.meshgrid(*b.T)).reshape(3, -1).T  # noqa: E731
-    return float(np.max(corners(bounds_still) @ d) - np.min(corners(bounds_moving) @ d)) + MIN_ADVANCE_M
+    return (
+        (corners(bounds_still) @ dirs.T).max(axis=0)
+        - (corners(bounds_moving) @ dirs.T).min(axis=0)
+        + MIN_ADVANCE_M
+    )
 
 
-def _swept_boxes_meet(bm: Array, bs: Array, d: Array, length: float) -> bool:
-    """Whether the moving box ``bm (2, 3)`` swept along ``d`` for ``length`` meets box ``bs``."""
-    lo, hi = 0.0, length
-    for a in range(3):
-        if abs(d[a]) < 1e-12:
-            if bm[1, a] < bs[0, a] or bm[0, a] > bs[1, a]:
-                return False
-            continue
-        s0, s1 = (bs[0, a] - bm[1, a]) / d[a], (bs[1, a] - bm[0, a]) / d[a]
-        lo, hi = max(lo, min(s0, s1)), min(hi, max(s0, s1))
-        if lo > hi:
-            return False
-    return True
+def _swept_boxes_meet(bm: Array, bs: Array, dirs: Array, lengths: Array) -> np.ndarray:
+    """``(d,) bool``: whether the moving box ``bm (2, 3)`` swept along each of ``dirs`` for its
+    ``lengths`` meets box ``bs`` (slab test per axis, all directions at once)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s0, s1 = (bs[0] - bm[1]) / dirs, (bs[1] - bm[0]) / dirs  # (d, 3)
+    still = np.abs(dirs) < 1e-12
+    overlap = (bm[1] >= bs[0]) & (bm[0] <= bs[1])  # (3,): the boxes overlap on that axis at rest
+    lo = np.where(still, -np.inf, np.minimum(s0, s1))
+    hi = np.where(still, np.inf, np.maximum(s0, s1))
+    lo = np.maximum(lo.max(axis=1), 0.0)
+    hi = np.minimum(hi.min(axis=1), lengths)
+    return (lo <= hi) & np.all(~still | overlap, axis=1) & (lengths > 0)
 
 
 def sweep_blocked(meshes: _Meshes, moving: int, still: int, d: Array) -> bool:
     """Whether ``moving`` runs into ``still`` when translated along unit ``d`` past it."""
     bm, bs = meshes.bounds[moving], meshes.bounds[still]
-    length = _clear_length(bm, bs, d)
-    if length <= 0 or not _swept_boxes_meet(bm, bs, d, length):
+    length = float(_clear_lengths(bm, bs, d[None])[0])
+    if not _swept_boxes_meet(bm, bs, d[None], np.array([length]))[0]:
         return False
+    return _swept_into(meshes, moving, still, d, length)
+
+
+def _swept_into(meshes: _Meshes, moving: int, still: int, d: Array, length: float) -> bool:
+    """Conservative advancement of the inset ``moving`` part along ``d`` for ``length`` [m]."""
     s = 0.0
     while s <= length:
         gap = meshes.distance(moving, s * d, still)
@@ -224,7 +231,7 @@ class BlockingGraph:
 
 
 #: Bumped when the blocking test or its settings change (cached graphs are then recomputed).
-GRAPH_VERSION = 1
+GRAPH_VERSION = 2
 
 
 def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: bool = True) -> BlockingGraph:
@@ -265,8 +272,10 @@ def _compute(product: Product, sphere: str) -> BlockingGraph:
                 own = product.meshes[i].face_normals[contact_faces(product, i, j, LOCAL_M, facing=True)]
                 theirs = product.meshes[j].face_normals[contact_faces(product, j, i, LOCAL_M, facing=True)]
                 local = locally_blocked(own, dirs) | locally_blocked(theirs, -dirs)
+            bm, bs = meshes.bounds[i], meshes.bounds[j]
+            lengths = _clear_lengths(bm, bs, dirs)
             blocks[i, j] = local
-            for k in np.flatnonzero(~local):
-                blocks[i, j, k] = sweep_blocked(meshes, i, j, dirs[k])
+            for k in np.flatnonzero(~local & _swept_boxes_meet(bm, bs, dirs, lengths)):
+                blocks[i, j, k] = _swept_into(meshes, i, j, dirs[k], float(lengths[k]))
             blocks[j, i] = blocks[i, j, anti]
     return BlockingGraph(product.names, dirs, blocks, touching)

@@ -86,7 +86,7 @@ def layout(footprints: list[Array]) -> list[Array]:
 
 def _vec(v) -> str:
     """A TOML array of numbers (4 decimals)."""
-    return "[" + ", ".join(f"{x + 0.0:.4f}" for x in v) + "]"
+    return "[" + ", ".join(f"{round(float(x), 4) + 0.0:.4f}" for x in v) + "]"  # + 0.0: no -0.0
 
 
 def task_text(

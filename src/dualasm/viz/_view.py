@@ -31,6 +31,16 @@ ARROW_M = 0.08
 PLAY_HZ = 30.0
 #: The robot's colour (its URDF's own colours are mostly white, like the page).
 ROBOT_RGB = (0.62, 0.65, 0.7)
+#: Chromium's flags to show the page headless on a machine with no GPU, no display and a closed
+#: network (software WebGL; no background connections).
+HEADLESS_CHROMIUM = (
+    "--no-sandbox",
+    "--use-gl=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+)
 #: Where the page's camera starts, world frame [m] (it looks at the render's target).
 EYE = np.array([1.2, -0.62, 0.5])
 
@@ -106,6 +116,8 @@ class Viewer:
         self.server, self.source = server, source
         self._lock = threading.Lock()
         self._grasps: Any = None
+        self.updates = 0
+        """Scene updates sent so far (one per :meth:`show`)."""
         self._robot = self._add_robot()
         self._parts = self._add_parts()
         self._add_table()
@@ -222,6 +234,7 @@ class Viewer:
             self.where.content = f"{self.source.label(w)}\n\nt = {w.t:.2f} s of {self.source.duration:.2f} s"
             self._draw_gravity(w)
             self.current = w
+            self.updates += 1
 
     def _draw_gravity(self, w: Waypoint) -> None:
         scene = self.server.scene
