@@ -239,7 +239,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     if args.seed < 0:
         raise DualasmError(f"--seed {args.seed}: expected an integer >= 0")
-    console = Console(stderr=True)
+    console = Console(stderr=True, soft_wrap=True)  # messages are lines: not broken mid-path
     config = plan_config(args)  # every flag checked before any work
     with tempfile.TemporaryDirectory() as tmp:
         source = Path(args.task)
@@ -407,7 +407,7 @@ def _cmd_init(args: argparse.Namespace) -> int:
     product, order = init_task(
         args.meshes,
         out,
-        Console(stderr=True),
+        Console(stderr=True, soft_wrap=True),
         units=args.units,
         name=args.name,
         robot_name=args.robot,

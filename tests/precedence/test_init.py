@@ -97,7 +97,8 @@ def test_a_real_cad_assembly_becomes_a_task_that_plans(tmp_path, capsys, nextage
 def test_plan_takes_a_folder_of_meshes(tmp_path, capsys):
     out = tmp_path / "bundle"
     assert main(["plan", str(FABRICA / "beam"), "--out", str(out)]) == 0
-    assert "inferring the task" in capsys.readouterr().err
+    err = " ".join(capsys.readouterr().err.split())  # however the terminal wraps it
+    assert "inferring the task" in err
     from dualasm.plan import read_bundle
 
     bundle = read_bundle(out)  # the inferred task travels in the bundle, with its meshes
