@@ -264,13 +264,35 @@ def _plan_and_write(args: argparse.Namespace, config, console) -> int:
     check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
     robot = Robot.load(task.robot)
     with console.status(f"planning {task.name} (seed {args.seed})") as status:
-        plan = plan_task(
-            task,
-            robot,
-            seed=args.seed,
-            config=config,
-            progress=lambda text: status.update(f"planning {task.name} (seed {args.seed}): {text}"),
-        )
+
+        def plan_one(task, what: str = ""):
+            return plan_task(
+                task,
+                robot,
+                seed=args.seed,
+                config=config,
+                progress=lambda text: status.update(f"planning {task.name}{what} (seed {args.seed}): {text}"),
+            )
+
+        plan = plan_one(task)
+        if plan.status != "solved" and args.orders > 1:
+            from .precedence import other_orders
+
+            console.print(
+                f"order 1 of up to {args.orders} (as the task gives it): {plan.status} {plan.reason}"
+            )
+            status.update("other orders: the blocking graph of the assembled parts")
+            for k, other in enumerate(other_orders(task, args.orders - 1), start=2):
+                what = f", order {k}: {' -> '.join(p.name for p in other.parts)}"
+                tried = plan_one(other, what)
+                console.print(
+                    f"order {k}: {' -> '.join(p.name for p in other.parts)}: {tried.status} {tried.reason}"
+                )
+                if tried.status == "solved":
+                    plan = tried
+                    break
+            else:
+                console.print("no other order planned; the bundle holds the task's own order")
         status.update(f"writing the bundle to {args.out}")
         path = write_bundle(plan, args.out, force=args.force)
     print_plan_summary(Console(), plan, path)
@@ -414,6 +436,7 @@ def _cmd_init(args: argparse.Namespace) -> int:
         threshold_deg=args.threshold_deg,
         directions=args.directions,
         trials=args.trials,
+        base=args.base,
     )
     names = part_names(product)
     Console().print(
@@ -434,18 +457,23 @@ def init_task(
     threshold_deg: float = 90.0,
     directions: str = "icosphere2",
     trials: int = 4,
+    base: str | None = None,
 ):
     """`dualasm init`: the task of the meshes ``sources`` written to ``out`` (and its meshes to
     ``OUT_meshes/``); returns the product and its order."""
-    from .precedence import assembly_order, blocking_graph, read_product, task_text, write_init
+    from .precedence import assembly_orders, blocking_graph, read_product, task_text, write_init
 
     meshes = out.with_name(f"{out.stem}_meshes")
     product = read_product(sources, units)
+    base_index = None if base is None else _base_index(product, base)  # before any slow work
     for note in product.notes:
         console.print(note)
     with console.status(f"blocking graph of {len(product)} parts"):
         graph = blocking_graph(product, sphere=directions)
-    order = assembly_order(product, graph)
+    orders = assembly_orders(
+        product, graph, base=base_index, threshold_deg=threshold_deg, limit=ORDERS_LISTED
+    )
+    order = orders[0]
 
     def write(rotations=None) -> None:
         text = task_text(
@@ -457,6 +485,7 @@ def init_task(
             robot=robot_name,
             threshold_deg=threshold_deg,
             rotations=rotations,
+            others=orders[1:],
         )
         write_init(text, out, meshes)
 
@@ -471,11 +500,11 @@ def init_task(
         robot = Robot.load(loaded.robot)
         ga = GASpace.build(loaded, robot.arm("left").gripper)
         ranked = start_rotations(loaded, robot, ga)
-    base = loaded.base.name
+    base_part = loaded.base.name
     chosen = {part: r[0][0] for part, r in ranked.items() if r}
-    tried = ranked[base][:trials]
+    tried = ranked[base_part][:trials]
     for k, (R, useful) in enumerate(tried, start=1):
-        write({**chosen, base: R})
+        write({**chosen, base_part: R})
         what = f"base placement {k} of {len(tried)} ({useful} holding grasps)"
         with console.status(f"{what}: planning, seed 0"):
             plan = plan_task(load_task(out), robot, seed=0)
@@ -488,6 +517,22 @@ def init_task(
             console.print(f"none of {len(tried)} base placements planned; kept the most promising")
     load_task(out)
     return product, order
+
+
+#: Orders `dualasm init` lists in the task file's comments (the best one and the next).
+ORDERS_LISTED = 5
+
+
+def _base_index(product, base: str) -> int:
+    """The part ``--base`` names: its part name (``part3``) or its file's stem (``3``)."""
+    from .errors import did_you_mean
+    from .precedence import part_names
+
+    names = part_names(product)
+    for candidates in (names, list(product.names)):
+        if base in candidates:
+            return candidates.index(base)
+    raise DualasmError(f"--base {base}: no such part; {did_you_mean(base, names)}")
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
@@ -594,6 +639,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="folder for the plan bundle: new, empty, or a bundle to replace with --force (never a folder "
         "holding the task's own files)",
+    )
+    p.add_argument(
+        "--orders",
+        type=whole(1),
+        default=1,
+        metavar="K",
+        help="when the task's order fails, plan up to K - 1 other orders onto the same base, the best "
+        "first (inferred from the parts' assembled shapes, as `dualasm init` ranks them), and keep the "
+        "first that plans (default: 1, the task's order only)",
     )
     p.add_argument(
         "--units", choices=("mm", "cm", "m"), help="a mesh folder's unit (default: guessed from the size)"
@@ -707,6 +761,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="plan (seed 0) with up to N start placements of the base, the most promising first, and keep "
         "the first that plans (default: 4; 0: keep the most promising unplanned)",
+    )
+    p.add_argument(
+        "--base",
+        metavar="PART",
+        help="the part the others go onto (its name, e.g. part3, or its file's stem; default: the part "
+        "with the most contacts, then the largest)",
     )
     p.add_argument("--force", action="store_true", help="replace TASK.toml and its meshes")
     p.set_defaults(func=_cmd_init)

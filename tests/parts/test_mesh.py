@@ -42,17 +42,47 @@ def test_a_mesh_is_decomposed_once_then_read_back(cache, monkeypatch):
     assert sum(p.volume for p in read) >= mesh.volume * 0.99  # the pieces cover the solid
 
 
-def test_other_settings_or_another_mesh_decompose_anew(cache, monkeypatch):
+def test_other_settings_or_another_shape_decompose_anew_a_moved_copy_does_not(cache, monkeypatch):
     calls = []
     real = _mesh._coacd
     monkeypatch.setattr(_mesh, "_coacd", lambda m, t: calls.append(t) or real(m, t))
     mesh = l_shape()
-    decompose(mesh, 0.05)
+    first = decompose(mesh, 0.05)
     decompose(mesh, 0.1)
     moved = mesh.copy()
-    moved.apply_translation([0.001, 0, 0])
-    decompose(moved, 0.05)
+    moved.apply_translation([0.1, -0.2, 0.03])
+    shifted = decompose(moved, 0.05)  # the same shape elsewhere: its pieces moved with it
+    assert calls == [0.05, 0.1]
+    for a, b in zip(first, shifted, strict=True):
+        assert np.allclose(b.vertices - a.vertices, [0.1, -0.2, 0.03], atol=1e-12)
+    stretched = mesh.copy()
+    stretched.apply_scale([1.0, 1.0, 1.5])
+    decompose(stretched, 0.05)
     assert calls == [0.05, 0.1, 0.05]
+
+
+def test_several_meshes_decompose_together_as_each_alone(cache):
+    a, b = l_shape(), l_shape()
+    b.apply_scale([1.0, 2.0, 1.0])
+    together = _mesh.decompose_all([a, b], 0.05, use_cache=False)
+    _mesh._pieces_memo.clear()
+    alone = [decompose(m, 0.05, use_cache=False) for m in (a, b)]
+    for ps, qs in zip(together, alone, strict=True):
+        assert len(ps) == len(qs)
+        for p, q in zip(ps, qs, strict=True):
+            assert np.array_equal(p.vertices, q.vertices)
+
+
+def test_a_mesh_with_many_faces_is_simplified_only_when_the_shape_survives(monkeypatch):
+    sphere = trimesh.creation.icosphere(subdivisions=6, radius=0.02)  # 81,920 faces
+    small = _mesh.simplified(sphere)
+    assert len(small.faces) <= _mesh.SIMPLIFY_FACES < len(sphere.faces)
+    assert small.is_watertight and abs(small.volume / sphere.volume - 1) <= _mesh.SIMPLIFY_VOLUME
+    few = l_shape()
+    assert _mesh.simplified(few) is few  # few faces: decomposed as it is
+    monkeypatch.setattr(_mesh, "SIMPLIFY_FACES", 20)
+    ball = trimesh.creation.icosphere(subdivisions=3, radius=0.02)
+    assert _mesh.simplified(ball) is ball  # 20 faces would lose more than the volume allowed
 
 
 def soup(mesh: trimesh.Trimesh, jitter: float, seed: int = 0) -> trimesh.Trimesh:

@@ -30,11 +30,19 @@ def test_bundle_holds_everything_and_reads_back(planned, bundle):
     plan, folder = planned
     for name in ("plan.json", "task.toml", "robot/nextage.urdf", "robot/nextage.toml"):
         assert (folder / name).is_file(), name
-    assert sorted(p.name for p in (folder / "parts").iterdir()) == ["base.stl", "ring1.stl", "ring2.stl"]
-    # the task as planned: meshes from the bundle, same masses, start and assembled poses
+    names = ["base", "ring1", "ring2"]
+    assert sorted(p.name for p in (folder / "parts").iterdir()) == sorted(
+        [f"{n}.stl" for n in names] + [f"{n}_pieces.npz" for n in names]
+    )
+    # the task as planned: meshes and convex pieces from the bundle (not decomposed again), same
+    # masses, start and assembled poses
     for p in plan.task.parts:
         q = bundle.task.part(p.name)
         assert q.mesh_file == (folder / "parts" / f"{p.name}.stl").resolve()
+        assert q.pieces_file == (folder / "parts" / f"{p.name}_pieces.npz").resolve()
+        assert len(q.part.pieces) == len(p.part.pieces)
+        for a, b in zip(q.part.pieces, p.part.pieces, strict=True):
+            assert np.allclose(a.vertices, b.vertices, atol=1e-12)
         assert q.part.mass == pytest.approx(p.part.mass)
         assert np.allclose(q.T_table_start, p.T_table_start, atol=1e-9)
         assert np.allclose(bundle.task.T_asm_part(p.name), plan.task.T_asm_part(p.name), atol=1e-9)

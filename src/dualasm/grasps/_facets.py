@@ -25,13 +25,19 @@ class Facets:
     def of(cls, mesh: trimesh.Trimesh) -> Facets:
         groups = [np.asarray(f) for f in mesh.facets]
         face_facet = np.full(len(mesh.faces), -1)
-        for i, f in enumerate(groups):
+        for i, f in enumerate(groups):  # the multi-face facets: tens, even on a curved part
             face_facet[f] = i
-        for face in np.flatnonzero(face_facet < 0):
-            face_facet[face] = len(groups)
-            groups.append(np.array([face]))
-        normal = np.array([mesh.face_normals[f[0]] for f in groups])
-        return cls(tuple(groups), normal, face_facet, mesh)
+        single = np.flatnonzero(face_facet < 0)  # every other face is a facet of its own
+        face_facet[single] = len(groups) + np.arange(len(single))
+        groups += list(single[:, None])
+        first = np.array([f[0] for f in groups], dtype=np.int64)
+        return cls(tuple(groups), mesh.face_normals[first], face_facet, mesh)
+
+    @property
+    def area(self) -> Array:
+        """``(f,)`` area [m²] of each facet."""
+        area = np.bincount(self.face_facet, weights=self.mesh.area_faces, minlength=len(self))
+        return area.astype(np.float64)
 
     def __len__(self) -> int:
         return len(self.faces)
@@ -88,8 +94,11 @@ def sample_facets(
 ) -> tuple[Array, np.ndarray]:
     """Grid points ``(n, 3)`` on every facet and the facet of each ``(n,)``: at most ``cap`` per
     facet (a seeded choice), optionally only those within ``max_distance`` of ``near``."""
-    points, which = [], []
-    for f in range(len(facets)):  # tens of facets, each sampled with numpy
+    points, which = [np.zeros((0, 3))], [np.zeros(0, dtype=np.int64)]
+    # a point edge_margin inside a facet has a disc of that radius around it in the facet, so a
+    # smaller facet has none (a curved part's thousands of single-triangle facets drop out here)
+    roomy = np.flatnonzero(facets.area >= np.pi * edge_margin**2).tolist()
+    for f in roomy:  # the facets that can hold a point: tens, each sampled with numpy
         pts = facets.sample(f, spacing, edge_margin)
         if near is not None:
             pts = pts[np.linalg.norm(pts - near, axis=1) <= max_distance]

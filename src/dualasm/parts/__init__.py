@@ -5,10 +5,14 @@ from ._builders import build as build
 from ._mesh import MESH_SUFFIXES as MESH_SUFFIXES
 from ._mesh import Mended as Mended
 from ._mesh import decompose as decompose
+from ._mesh import decompose_all as decompose_all
 from ._mesh import load_mesh as load_mesh
 from ._mesh import mend as mend
+from ._mesh import save_pieces as save_pieces
 from ._part import DEFAULT_DENSITY as DEFAULT_DENSITY
 from ._part import Part as Part
+from ._part import read_part_mesh as read_part_mesh
+from ._part import read_pieces as read_pieces
 from ._spheres import cover_cylinder as cover_cylinder
 from ._spheres import cover_with_spheres as cover_with_spheres
 from ._stability import RestingFaces as RestingFaces

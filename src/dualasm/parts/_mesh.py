@@ -4,6 +4,8 @@ and split into convex pieces once per distinct mesh (cached by content and setti
 from __future__ import annotations
 
 import logging
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -13,6 +15,7 @@ import trimesh
 
 from ..cache import cache_dir, content_key, save_arrays
 from ..errors import DualasmError
+from ..geometry import Array
 
 log = logging.getLogger(__name__)
 
@@ -20,7 +23,19 @@ MESH_SUFFIXES = (".stl", ".obj", ".ply")
 #: Vertices closer than this are one vertex when a mesh is mended [m].
 MERGE_M = 1e-6
 #: Bumped when the decomposition's settings or its post-processing change.
-DECOMPOSE_VERSION = 1
+DECOMPOSE_VERSION = 2
+#: CoACD's tree search, smaller than its defaults (depth 3, 150 iterations, 20 nodes, 2000
+#: samples): 2-5x faster on the Fabrica parts, as many pieces, the same fit.
+COACD_SEARCH: dict[str, int] = {
+    "mcts_max_depth": 2,
+    "mcts_iterations": 40,
+    "mcts_nodes": 10,
+    "resolution": 1000,
+}
+#: Meshes with more faces are simplified (quadric decimation) to this many before decomposing,
+#: when the result stays closed and within :data:`SIMPLIFY_VOLUME` of the volume.
+SIMPLIFY_FACES = 10_000
+SIMPLIFY_VOLUME = 0.005
 
 _pieces_memo: dict[str, list[trimesh.Trimesh]] = {}
 
@@ -100,31 +115,85 @@ def decompose(
     mesh: trimesh.Trimesh, threshold: float = 0.05, *, use_cache: bool = True
 ) -> list[trimesh.Trimesh]:
     """Approximate convex decomposition with CoACD (seeded, so repeatable), done once per distinct
-    mesh and ``threshold``: kept in this process and in the cache folder."""
-    key = content_key(
-        np.asarray(mesh.vertices, dtype=np.float64),
+    shape and ``threshold`` (copies moved elsewhere share it): kept in this process and in the
+    cache folder."""
+    return decompose_all([mesh], threshold, use_cache=use_cache)[0]
+
+
+def decompose_all(
+    meshes: list[trimesh.Trimesh], threshold: float = 0.05, *, use_cache: bool = True
+) -> list[list[trimesh.Trimesh]]:
+    """:func:`decompose` for several meshes, the distinct uncached ones at once on every core
+    (CoACD runs outside the interpreter lock)."""
+    centres = [np.asarray(m.vertices, dtype=np.float64).mean(axis=0) for m in meshes]
+    keys = [_piece_key(m, c, threshold) for m, c in zip(meshes, centres, strict=True)]
+    todo = {}
+    for mesh, centre, key in zip(meshes, centres, keys, strict=True):
+        path = cache_dir() / f"pieces-{key}.npz"
+        if key in _pieces_memo or key in todo:
+            continue
+        if use_cache and path.is_file():
+            _pieces_memo[key] = read_piece_arrays(path)
+        else:
+            todo[key] = (mesh, centre)
+    workers = min(len(todo), os.cpu_count() or 1)
+    if todo:
+        with ThreadPoolExecutor(max(workers, 1)) as pool:
+            found = pool.map(lambda mc: _coacd(_centred(*mc), threshold), todo.values())
+            for key, pieces in zip(todo, found, strict=True):
+                if use_cache:
+                    save_pieces(cache_dir() / f"pieces-{key}.npz", pieces)
+                _pieces_memo[key] = pieces
+    return [
+        [trimesh.Trimesh(p.vertices + c, p.faces, process=False) for p in _pieces_memo[key]]
+        for key, c in zip(keys, centres, strict=True)
+    ]
+
+
+def _centred(mesh: trimesh.Trimesh, centre: Array) -> trimesh.Trimesh:
+    return trimesh.Trimesh(np.asarray(mesh.vertices) - centre, mesh.faces, process=False)
+
+
+def _piece_key(mesh: trimesh.Trimesh, centre: Array, threshold: float) -> str:
+    """The shape's key, blind to where it is: vertices about their mean, to the nanometre."""
+    return content_key(
+        np.round(np.asarray(mesh.vertices, dtype=np.float64) - centre, 9) + 0.0,
         np.asarray(mesh.faces, dtype=np.int64),
-        f"{threshold!r} coacd {_coacd_version()} v{DECOMPOSE_VERSION}",
+        f"{threshold!r} coacd {_coacd_version()} {sorted(COACD_SEARCH.items())} v{DECOMPOSE_VERSION}",
     )
-    if key in _pieces_memo:
-        return [p.copy() for p in _pieces_memo[key]]
-    path = cache_dir() / f"pieces-{key}.npz"
-    if use_cache and path.is_file():
-        pieces = _read_pieces(path)
-    else:
-        pieces = _coacd(mesh, threshold)
-        if use_cache:
-            save_arrays(path, _piece_arrays(pieces))
-    _pieces_memo[key] = pieces
-    return [p.copy() for p in pieces]
+
+
+def simplified(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """``mesh`` with at most :data:`SIMPLIFY_FACES` faces when decimation keeps it closed and its
+    volume within :data:`SIMPLIFY_VOLUME`; else ``mesh`` itself."""
+    if len(mesh.faces) <= SIMPLIFY_FACES:
+        return mesh
+    try:
+        small = mesh.simplify_quadric_decimation(face_count=SIMPLIFY_FACES)
+    except (ImportError, ValueError) as exc:  # fast-simplification missing or refusing the mesh
+        log.info("kept %d faces for the decomposition (%s)", len(mesh.faces), exc)
+        return mesh
+    if small.is_watertight and abs(small.volume / mesh.volume - 1.0) <= SIMPLIFY_VOLUME:
+        return small
+    return mesh
 
 
 def _coacd(mesh: trimesh.Trimesh, threshold: float) -> list[trimesh.Trimesh]:
     import coacd
 
     coacd.set_log_level("error")
-    hulls = coacd.run_coacd(coacd.Mesh(mesh.vertices, mesh.faces), threshold=threshold, seed=0)
-    log.info("decomposed %d faces into %d convex pieces", len(mesh.faces), len(hulls))
+    source = simplified(mesh)
+    search = COACD_SEARCH
+    hulls = coacd.run_coacd(
+        coacd.Mesh(source.vertices, source.faces),
+        threshold=threshold,
+        seed=0,
+        mcts_max_depth=search["mcts_max_depth"],
+        mcts_iterations=search["mcts_iterations"],
+        mcts_nodes=search["mcts_nodes"],
+        resolution=search["resolution"],
+    )
+    log.info("decomposed %d faces into %d convex pieces", len(source.faces), len(hulls))
     return [trimesh.Trimesh(v, f).convex_hull for v, f in hulls]
 
 
@@ -133,6 +202,11 @@ def _coacd_version() -> str:
         return metadata.version("coacd")
     except metadata.PackageNotFoundError:
         return "unknown"
+
+
+def save_pieces(path: Path, pieces: list[trimesh.Trimesh]) -> None:
+    """Convex pieces to one ``.npz`` file (what :func:`read_piece_arrays` reads)."""
+    save_arrays(path, _piece_arrays(pieces))
 
 
 def _piece_arrays(pieces: list[trimesh.Trimesh]) -> dict[str, np.ndarray]:
@@ -144,7 +218,7 @@ def _piece_arrays(pieces: list[trimesh.Trimesh]) -> dict[str, np.ndarray]:
     }
 
 
-def _read_pieces(path: Path) -> list[trimesh.Trimesh]:
+def read_piece_arrays(path: Path) -> list[trimesh.Trimesh]:
     with np.load(path, allow_pickle=False) as data:
         v_end, f_end = np.cumsum(data["n_vertices"]), np.cumsum(data["n_faces"])
         vertices, faces = data["vertices"], data["faces"]

@@ -14,7 +14,7 @@ import trimesh
 from ..errors import DualasmError
 from ..geometry import Array
 from ._builders import build
-from ._mesh import decompose, load_mesh, mend
+from ._mesh import decompose, load_mesh, mend, read_piece_arrays
 from ._spheres import cover_with_spheres
 from ._stability import RestingFaces, resting_faces
 
@@ -83,26 +83,18 @@ class Part:
         density: float = DEFAULT_DENSITY,
         decompose_threshold: float = 0.05,
         max_extent: float | None = None,
+        pieces: list[trimesh.Trimesh] | None = None,
     ) -> Part:
         """A part from an STL/OBJ/PLY file; ``scale`` converts file units to metres (0.001 for mm).
 
-        A convex mesh is its own single piece; otherwise it is decomposed with CoACD
-        (concavity threshold ``decompose_threshold``, relative to the part's size). A mesh more
-        than ``max_extent`` [m] across (when given) is refused before anything else.
+        Its convex pieces: ``pieces`` when given; a convex mesh is its own single piece;
+        otherwise the mesh is decomposed with CoACD (concavity threshold
+        ``decompose_threshold``, relative to the part's size). A mesh more than ``max_extent``
+        [m] across (when given) is refused before anything else.
         """
-        mesh = load_mesh(path, scale=scale)
-        size = float(np.max(mesh.extents))
-        if max_extent is not None and size > max_extent:  # before any slow work on a mesh in mm
-            hint = " (is the file in millimetres? then mesh_scale = 0.001)" if scale == 1.0 else ""
-            raise DualasmError(
-                f"{path}: found a part {size:.3g} m across; expected at most {max_extent} m, in metres{hint}"
-            )
-        mended = mend(mesh)
-        if mended.steps:
-            log.warning("%s: mended the mesh: %s", path, "; ".join(mended.steps))
-        mesh = mended.mesh
-        _check_watertight(mesh, str(path))  # before decomposing: CoACD cannot mend an open mesh
-        pieces = [mesh] if mesh.is_convex else decompose(mesh, decompose_threshold)
+        mesh = read_part_mesh(path, scale=scale, max_extent=max_extent)
+        if pieces is None:
+            pieces = [mesh] if mesh.is_convex else decompose(mesh, decompose_threshold)
         return cls.from_trimesh(name, mesh, pieces, mass=mass, density=density, source=str(path))
 
     @classmethod
@@ -139,6 +131,41 @@ class Part:
     def volume(self) -> float:
         """[m^3]"""
         return float(self.mesh.volume)
+
+
+def read_part_mesh(
+    path: str | Path, *, scale: float = 1.0, max_extent: float | None = None
+) -> trimesh.Trimesh:
+    """A part's mesh from a file [m], mended where that is safe and refused when it stays open
+    or is more than ``max_extent`` [m] across (checked before any slow work)."""
+    mesh = load_mesh(path, scale=scale)
+    size = float(np.max(mesh.extents))
+    if max_extent is not None and size > max_extent:
+        hint = " (is the file in millimetres? then mesh_scale = 0.001)" if scale == 1.0 else ""
+        raise DualasmError(
+            f"{path}: found a part {size:.3g} m across; expected at most {max_extent} m, in metres{hint}"
+        )
+    mended = mend(mesh)
+    if mended.steps:
+        log.warning("%s: mended the mesh: %s", path, "; ".join(mended.steps))
+    _check_watertight(mended.mesh, str(path))  # before decomposing: CoACD cannot mend an open mesh
+    return mended.mesh
+
+
+def read_pieces(path: str | Path, *, scale: float = 1.0) -> list[trimesh.Trimesh]:
+    """Convex pieces from a file: ``.npz`` as dualasm writes them (see :func:`save_pieces`), or a
+    mesh file in which each connected body is a piece (taken as its convex hull)."""
+    path = Path(path)
+    if path.suffix.lower() == ".npz":
+        if not path.is_file():
+            raise DualasmError(f"{path}: pieces file not found")
+        try:
+            pieces = read_piece_arrays(path)
+        except (OSError, KeyError, ValueError) as exc:
+            raise DualasmError(f"{path}: could not read convex pieces ({exc})") from None
+        return [trimesh.Trimesh(p.vertices * scale, p.faces, process=False) for p in pieces]
+    bodies = load_mesh(path, scale=scale).split(only_watertight=False)
+    return [b.convex_hull for b in bodies]
 
 
 def _check_watertight(mesh: trimesh.Trimesh, where: str) -> None:

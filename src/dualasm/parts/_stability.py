@@ -30,7 +30,10 @@ def resting_faces(mesh: trimesh.Trimesh, com: Array, min_margin: float = 1e-3) -
     hull = mesh.convex_hull
     groups = _coplanar_groups(hull)
     normals, margins, heights = [], [], []
-    for faces in groups:  # a hull has tens of facets: a loop here costs nothing
+    area = np.array([hull.area_faces[f].sum() for f in groups])
+    # a projection min_margin inside a facet has a disc of that radius around it in the facet:
+    # a smaller facet cannot hold the part (a curved part's hull has thousands of those)
+    for faces in (g for g, a in zip(groups, area, strict=True) if a >= np.pi * min_margin**2):
         n = hull.face_normals[faces[0]]
         plane_point = hull.vertices[hull.faces[faces[0], 0]]
         h = float(np.dot(plane_point - com, n))

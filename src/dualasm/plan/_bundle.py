@@ -19,6 +19,7 @@ from ..errors import DualasmError
 from ..files import read_json
 from ..geometry import Array, matrix_to_rpy
 from ..gravity import removal_angles
+from ..parts import save_pieces
 from ..planner import Plan
 from ..robot import ARMS, Robot
 from ..task import Task, load_task
@@ -115,6 +116,7 @@ def write_bundle(plan: Plan, folder: str | Path, *, force: bool = False) -> Path
         _write_robot(plan.robot, tmp / "robot")
         for p in plan.task.parts:
             p.part.mesh.export(tmp / "parts" / f"{p.name}.stl")
+            save_pieces(tmp / "parts" / f"{p.name}_pieces.npz", list(p.part.pieces))  # read back, not redone
         (tmp / "task.toml").write_text(_task_toml(plan.task, config), encoding="utf-8")
         (tmp / "plan.json").write_text(text, encoding="utf-8")
 
@@ -278,7 +280,13 @@ def _task_toml(task: Task, config: str) -> str:
         data["holding_arm"] = task.holding_arm
     data["gravity"] = {"threshold_deg": task.threshold_deg}
     data["parts"] = [
-        {"name": p.name, "mesh": f"parts/{p.name}.stl", "mass": p.part.mass, "start": pose(p.T_table_start)}
+        {
+            "name": p.name,
+            "mesh": f"parts/{p.name}.stl",
+            "pieces": f"parts/{p.name}_pieces.npz",
+            "mass": p.part.mass,
+            "start": pose(p.T_table_start),
+        }
         for p in task.parts
     ]
     data["steps"] = [

@@ -29,7 +29,7 @@ def is_bundle(folder: Path) -> bool:
 def task_inputs(task: Task) -> list[Path]:
     """The files a task was read from: the task file, its meshes and a robot config it names."""
     out = [task.source] if task.source is not None else []
-    out += [p.mesh_file for p in task.parts if p.mesh_file is not None]
+    out += [f for p in task.parts for f in (p.mesh_file, p.pieces_file) if f is not None]
     robot = Path(task.robot)
     if robot.suffix == ".toml" and robot.is_file():
         out.append(robot)

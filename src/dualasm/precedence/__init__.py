@@ -8,11 +8,17 @@ from ._blocking import contacts as contacts
 from ._order import AssemblyOrder as AssemblyOrder
 from ._order import OrderStep as OrderStep
 from ._order import assembly_order as assembly_order
+from ._order import assembly_orders as assembly_orders
+from ._order import default_base as default_base
+from ._order import gravity_margin as gravity_margin
 from ._product import UNITS as UNITS
 from ._product import Product as Product
 from ._product import guess_units as guess_units
 from ._product import mesh_files as mesh_files
 from ._product import read_product as read_product
+from ._reorder import in_order as in_order
+from ._reorder import other_orders as other_orders
+from ._reorder import task_product as task_product
 from ._task import InitTask as InitTask
 from ._task import part_names as part_names
 from ._task import task_text as task_text

@@ -2,16 +2,18 @@
 touches the parts still there and some direction frees it from all of them; the smallest such
 part goes first, so the largest tends to stay to the end as the base), reversed; each added
 part's removal direction is the free axis of the product's frame farthest from every blocked
-direction (CAD frames follow the product's axes), else the middle of its free cone."""
+direction (CAD frames follow the product's axes), else the middle of its free cone. Orders
+onto one base are ranked by how well gravity can keep every placed part seated."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import DualasmError
-from ..geometry import Array
+from ..geometry import Array, directions
 from ._blocking import BlockingGraph
 from ._product import Product
 
@@ -34,6 +36,8 @@ class AssemblyOrder:
     """The part every other one is added to."""
     steps: tuple[OrderStep, ...]
     """First to last; step 1 adds its part to the base."""
+    gravity_margin_deg: float = float("nan")
+    """See :func:`gravity_margin` (set by :func:`assembly_orders`)."""
 
     @property
     def parts(self) -> list[int]:
@@ -71,35 +75,87 @@ def _depth(product: Product, part: int, before: list[int], d: Array) -> float:
     return float(max(theirs.max() - own.min(), 0.0))
 
 
-def assembly_order(product: Product, graph: BlockingGraph) -> AssemblyOrder:
-    """An order in which every part can be added to the ones before it along a straight line;
-    a search over disassemblies (smallest parts out first), backtracking from dead ends."""
-    n = len(product)
-    volume = np.array([m.volume for m in product.meshes])
+#: Disassembly sequences looked at per product before ranking (a count, not a clock).
+MAX_ORDERS_EXPLORED = 500
+#: Gravity directions tried when ranking orders (an icosphere's vertices).
+GRAVITY_SPHERE = "icosphere3"
 
-    def search(present: list[int]) -> list[int] | None:
-        if len(present) == 1:
-            return present
+
+def default_base(product: Product, graph: BlockingGraph) -> int:
+    """The part with the most contacts, then the largest."""
+    volume = np.array([m.volume for m in product.meshes])
+    degree = graph.contacts.sum(axis=1)
+    return int(np.lexsort((-volume, -degree))[0])
+
+
+def assembly_orders(
+    product: Product,
+    graph: BlockingGraph,
+    *,
+    base: int | None = None,
+    threshold_deg: float = 90.0,
+    limit: int = 5,
+) -> list[AssemblyOrder]:
+    """Up to ``limit`` orders onto ``base`` (default: :func:`default_base`) in which every part
+    can be added to the ones before it along a straight line, best first: the largest gravity
+    margin over every prefix (see :func:`gravity_margin`), then the disassembly search's own
+    order (smallest parts out first). At most :data:`MAX_ORDERS_EXPLORED` are looked at."""
+    n = len(product)
+    if base is None:
+        base = default_base(product, graph)
+    volume = np.array([m.volume for m in product.meshes])
+    found: list[list[int]] = []
+
+    def search(present: list[int], removed: list[int]) -> None:
+        if len(found) >= MAX_ORDERS_EXPLORED:
+            return
+        if present == [base]:
+            found.append([base, *reversed(removed)])
+            return
         movable = [  # free to leave the rest, and touching it (so it was held in place)
             i
             for i in present
-            if graph.free(i, present).any() and graph.contacts[i, [j for j in present if j != i]].any()
+            if i != base
+            and graph.free(i, present).any()
+            and graph.contacts[i, [j for j in present if j != i]].any()
         ]
         for i in sorted(movable, key=lambda k: (volume[k], k)):
-            rest = search([j for j in present if j != i])
-            if rest is not None:
-                return [*rest, i]
-        return None
+            search([j for j in present if j != i], [*removed, i])
 
-    order = search(list(range(n)))
-    if order is None:
+    search(list(range(n)), [])
+    if not found:
         stuck = [product.names[i] for i in range(n) if not graph.free(i, list(range(n))).any()]
         raise DualasmError(
-            "no part order assembles this product by straight moves "
+            f"no part order assembles this product onto {product.names[base]} by straight moves "
             f"(in the finished product, {', '.join(stuck) or 'every part'} cannot move at all)"
         )
+    orders = [_with_removals(product, graph, order) for order in found]
+    gravity = directions(GRAVITY_SPHERE)
+    margins = [gravity_margin(o, gravity, threshold_deg) for o in orders]
+    ranked = sorted(range(len(orders)), key=lambda k: -margins[k])  # stable: search order breaks ties
+    return [dataclasses.replace(orders[k], gravity_margin_deg=margins[k]) for k in ranked[:limit]]
+
+
+def assembly_order(product: Product, graph: BlockingGraph, *, base: int | None = None) -> AssemblyOrder:
+    """The best of :func:`assembly_orders`."""
+    return assembly_orders(product, graph, base=base, limit=1)[0]
+
+
+def gravity_margin(order: AssemblyOrder, gravity: Array, threshold_deg: float) -> float:
+    """How far [deg] the hardest prefix of ``order`` keeps its removal directions past the
+    gravity threshold, for the best of the unit ``gravity`` directions ``(g, 3)``: for every
+    step, the largest over ``gravity`` of the smallest angle between it and a placed part's
+    removal direction, less the threshold; the smallest over steps. Negative: some prefix has
+    no orientation that keeps every placed part seated."""
+    removals = np.array([s.removal for s in order.steps])  # (k, 3)
+    angle = np.degrees(np.arccos(np.clip(gravity @ removals.T, -1.0, 1.0)))  # (g, k)
+    worst_so_far = np.minimum.accumulate(angle, axis=1)  # each prefix's nearest removal
+    return float((worst_so_far.max(axis=0) - threshold_deg).min())
+
+
+def _with_removals(product: Product, graph: BlockingGraph, order: list[int]) -> AssemblyOrder:
     steps = []
-    for k in range(1, n):
+    for k in range(1, len(order)):
         part, before = order[k], order[:k]
         free = graph.free(part, before)
         d = removal_direction(graph.directions, free)

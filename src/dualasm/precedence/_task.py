@@ -19,6 +19,7 @@ from ..parts import resting_faces
 from ._blocking import BlockingGraph
 from ._order import AssemblyOrder
 from ._product import Product
+from ._reorder import insert_distance
 
 #: Where the base starts on the table, table frame [m] (the left hand's side).
 BASE_XY = (0.30, 0.18)
@@ -28,10 +29,6 @@ ROW_START = (0.22, -0.16)
 ROW_END_X = 0.44
 #: Free space between parts on the table [m].
 GAP = 0.03
-#: The insertion is this much longer than the part's engagement with its mates [m].
-INSERT_MARGIN = 0.01
-#: The shortest insertion [m].
-MIN_INSERT = 0.02
 
 
 @dataclass(frozen=True)
@@ -84,6 +81,11 @@ def layout(footprints: list[Array]) -> list[Array]:
     return out
 
 
+def _margin(order: AssemblyOrder) -> str:
+    m = order.gravity_margin_deg
+    return "" if np.isnan(m) else f" (gravity margin {m:.1f} deg)"
+
+
 def _vec(v) -> str:
     """A TOML array of numbers (4 decimals)."""
     return "[" + ", ".join(f"{round(float(x), 4) + 0.0:.4f}" for x in v) + "]"  # + 0.0: no -0.0
@@ -99,9 +101,11 @@ def task_text(
     robot: str = "nextage",
     threshold_deg: float = 90.0,
     rotations: dict[str, Array] | None = None,
+    others: list[AssemblyOrder] | tuple[AssemblyOrder, ...] = (),
 ) -> InitTask:
-    """The task file of ``product`` in ``order``; start rotations (table frame, by part name)
-    from ``rotations`` where given, else each part's most upright stable placement."""
+    """The task file of ``product`` in ``order`` (``others``: the next best orders, listed in
+    comments); start rotations (table frame, by part name) from ``rotations`` where given, else
+    each part's most upright stable placement."""
     names = part_names(product)
     centres = [np.asarray(m.bounds.mean(axis=0)) for m in product.meshes]
     own = {}
@@ -126,7 +130,19 @@ def task_text(
         f"# Contacts: {', '.join(touching) or 'none'}.",
         f"# Order (a disassembly search over {len(graph.directions)} directions, reversed): "
         + " -> ".join(names[i] for i in parts)
-        + f"; the base is {names[base]}.",
+        + f"; the base is {names[base]}{_margin(order)}.",
+        *(
+            [
+                f"# Next orders onto {names[base]}, best first (`dualasm plan --orders K` plans this one,",
+                "# then the next K - 1 until one plans):",
+            ]
+            if others
+            else []
+        ),
+        *(
+            f"#   {k}. {' -> '.join(names[i] for i in o.parts)}{_margin(o)}"
+            for k, o in enumerate(others, start=2)
+        ),
         *(
             [
                 "# Start poses: each part on the stable placement leaving it the most grasps that work at",
@@ -155,7 +171,7 @@ def task_text(
         ]
     for k, step in enumerate(order.steps, start=1):
         offset = centres[step.part] - centres[base]
-        insert = max(step.depth + INSERT_MARGIN, MIN_INSERT)
+        insert = insert_distance(step.depth)
         lines += [
             "",
             f"# step {k}: {names[step.part]} is free of the parts before it along {len(step.free)} of "

@@ -2,21 +2,36 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
+import trimesh
 
 from ..errors import DualasmError, did_you_mean
 from ..files import read_toml
 from ..geometry import tolerances
-from ..parts import DEFAULT_DENSITY, Part
+from ..parts import DEFAULT_DENSITY, Part, decompose_all, read_part_mesh, read_pieces
 from ._checks import check_no_overlap, check_stable, settle
 from ._model import ARMS, Step, Task, TaskPart
 from ._schema import Reader
 
 TOP_KEYS = {"name", "robot", "description", "holding_arm", "gravity", "parts", "steps"}
-PART_KEYS = {"name", "mesh", "mesh_scale", "builder", "params", "mass", "density", "start"}
+PART_KEYS = {
+    "name",
+    "mesh",
+    "mesh_scale",
+    "pieces",
+    "decompose_threshold",
+    "builder",
+    "params",
+    "mass",
+    "density",
+    "start",
+}
+#: CoACD's concavity threshold (relative to a part's size) unless a part sets its own.
+DEFAULT_DECOMPOSE_THRESHOLD = 0.05
 STEP_KEYS = {"part", "pose", "removal", "insert_distance", "threshold_deg"}
 DEFAULT_INSERT_DISTANCE = 0.04
 #: What a part of a product a two-armed robot assembles can be: mass [kg], density [kg/m^3]
@@ -103,37 +118,87 @@ def _parse_parts(top: Reader, folder: Path) -> list[TaskPart]:
     rows = top.items("parts")
     if len(rows) < 2:
         raise top.error("parts", f"{len(rows)} part(s)", "at least two [[parts]] tables")
+    specs = [_read_part(r, folder, rows[:k]) for k, r in enumerate(rows)]
+    _decompose(specs)  # every mesh that needs it, at once
     out: list[TaskPart] = []
-    for r in rows:
-        r.check_keys(PART_KEYS)
-        name = r.get("name", str)
-        if any(p.name == name for p in out):
-            raise r.error("name", name, "a name no other part has (names must be unique)")
-        mass = r.number("mass", positive=True, hi=MAX_MASS)
-        density = r.number("density", DEFAULT_DENSITY, positive=True, hi=MAX_DENSITY)
-        if ("mesh" in r.table) == ("builder" in r.table):
-            raise r.error("mesh", r.table.get("mesh"), "exactly one of mesh = FILE or builder = NAME")
-        try:
-            if "mesh" in r.table:
-                mesh_file = (folder / r.get("mesh", str)).resolve()
-                scale = r.number("mesh_scale", 1.0, positive=True)
-                part = Part.from_mesh(
-                    name, mesh_file, scale=scale, mass=mass, density=density, max_extent=MAX_PART_SIZE
-                )
-                entry = {"mesh_file": mesh_file, "mesh_scale": scale}
-            else:
-                builder = r.get("builder", str)
-                params = r.get("params", dict, {})
-                part = Part.from_builder(name, builder, params, mass=mass, density=density)
-                entry = {"builder": builder, "params": params}
-        except DualasmError as exc:
-            key = "mesh" if "mesh" in r.table else "builder"
-            raise DualasmError(f"{top.file}: {r.path(key)}: {exc}") from None
-
+    for r, spec in zip(rows, specs, strict=True):
+        part = spec.part()
         T = settle(part, r.pose("start"), f"{top.file}: {r.path('start')}")
         check_stable(part, T, f"{top.file}: {r.path('start')}")
-        out.append(TaskPart(part=part, T_table_start=T, **entry))
+        out.append(TaskPart(part=part, T_table_start=T, **spec.entry))
     return out
+
+
+@dataclass
+class _PartSpec:
+    """A ``[[parts]]`` row read: its mesh (and pieces, once known) or its builder."""
+
+    name: str
+    mass: float | None
+    density: float
+    entry: dict
+    mesh: trimesh.Trimesh | None = None
+    pieces: list[trimesh.Trimesh] | None = None
+    threshold: float = DEFAULT_DECOMPOSE_THRESHOLD
+    built: Part | None = None
+
+    def part(self) -> Part:
+        if self.built is not None:
+            return self.built
+        assert self.mesh is not None and self.pieces is not None
+        source = str(self.entry["mesh_file"])
+        return Part.from_trimesh(
+            self.name, self.mesh, self.pieces, mass=self.mass, density=self.density, source=source
+        )
+
+
+def _read_part(r: Reader, folder: Path, before: list[Reader]) -> _PartSpec:
+    r.check_keys(PART_KEYS)
+    name = r.get("name", str)
+    if any(b.table.get("name") == name for b in before):
+        raise r.error("name", name, "a name no other part has (names must be unique)")
+    mass = r.number("mass", positive=True, hi=MAX_MASS)
+    density = r.number("density", DEFAULT_DENSITY, positive=True, hi=MAX_DENSITY)
+    if ("mesh" in r.table) == ("builder" in r.table):
+        raise r.error("mesh", r.table.get("mesh"), "exactly one of mesh = FILE or builder = NAME")
+    if "builder" in r.table:
+        for key in ("mesh_scale", "pieces", "decompose_threshold"):
+            if key in r.table:
+                raise r.error(
+                    key, r.table[key], "no such key for a part made by a builder (its pieces come with it)"
+                )
+        builder, params = r.get("builder", str), r.get("params", dict, {})
+        try:
+            built = Part.from_builder(name, builder, params, mass=mass, density=density)
+        except DualasmError as exc:
+            raise DualasmError(f"{r.file}: {r.path('builder')}: {exc}") from None
+        return _PartSpec(name, mass, density, {"builder": builder, "params": params}, built=built)
+    mesh_file = (folder / r.get("mesh", str)).resolve()
+    scale = r.number("mesh_scale", 1.0, positive=True)
+    threshold = r.number("decompose_threshold", DEFAULT_DECOMPOSE_THRESHOLD, lo=1e-3, hi=1.0)
+    spec = _PartSpec(name, mass, density, {"mesh_file": mesh_file, "mesh_scale": scale}, threshold=threshold)
+    key = "mesh"
+    try:
+        spec.mesh = read_part_mesh(mesh_file, scale=scale, max_extent=MAX_PART_SIZE)
+        if "pieces" in r.table:
+            key = "pieces"
+            pieces_file = (folder / r.get("pieces", str)).resolve()
+            spec.pieces = read_pieces(pieces_file, scale=scale)
+            spec.entry["pieces_file"] = pieces_file
+        elif spec.mesh.is_convex:
+            spec.pieces = [spec.mesh]
+    except DualasmError as exc:
+        raise DualasmError(f"{r.file}: {r.path(key)}: {exc}") from None
+    return spec
+
+
+def _decompose(specs: list[_PartSpec]) -> None:
+    """The pieces of every mesh part that has none yet, one batch per threshold."""
+    for threshold in sorted({s.threshold for s in specs if s.mesh is not None and s.pieces is None}):
+        todo = [s for s in specs if s.mesh is not None and s.pieces is None and s.threshold == threshold]
+        meshes = [s.mesh for s in todo if s.mesh is not None]
+        for s, pieces in zip(todo, decompose_all(meshes, threshold), strict=True):
+            s.pieces = pieces
 
 
 def _parse_steps(top: Reader, names: list[str], threshold: float) -> list[Step]:

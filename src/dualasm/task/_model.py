@@ -23,6 +23,8 @@ class TaskPart:
     mesh_file: Path | None = None
     """The mesh file it was read from (``None`` for a procedural part)."""
     mesh_scale: float = 1.0
+    pieces_file: Path | None = None
+    """The file its convex pieces were read from (``None``: decomposed, or a builder's)."""
     builder: str | None = None
     params: dict = field(default_factory=dict, repr=False)
 
