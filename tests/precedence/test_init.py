@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import trimesh
 
 import dualasm
 from dualasm.cli import main
@@ -14,30 +13,7 @@ from dualasm.precedence import guess_units
 from dualasm.task import load_task
 
 
-def box(size, centre) -> trimesh.Trimesh:
-    m = trimesh.creation.box(size)
-    m.apply_translation(centre)
-    return m
-
-
-def write_product(folder, scale: float) -> None:
-    """The product in file units of ``scale`` per metre (1000: mm)."""
-    plate = box((0.12, 0.08, 0.02), (0, 0, -0.01))
-    plate = trimesh.boolean.difference(
-        [plate, box((0.0124, 0.0124, 0.016), (0.03, 0, -0.006))], engine="manifold"
-    )
-    meshes = {
-        "plate": plate,
-        "block": box((0.03, 0.03, 0.02), (-0.03, 0, 0.01)),
-        "peg": box((0.012, 0.012, 0.04), (0.03, 0, 0.006)),
-    }
-    folder.mkdir()
-    for name, m in meshes.items():
-        m.apply_scale(scale)
-        m.export(folder / f"{name}.stl")
-
-
-def test_init_makes_a_task_that_loads(tmp_path, capsys):
+def test_init_makes_a_task_that_loads(tmp_path, capsys, write_product):
     write_product(tmp_path / "cad", 1000.0)  # millimetres
     out = tmp_path / "product.toml"
     args = ["init", str(tmp_path / "cad"), "--out", str(out), "--directions", "icosphere1", "--trials", "0"]
@@ -61,7 +37,7 @@ def test_init_makes_a_task_that_loads(tmp_path, capsys):
     assert "exists" in capsys.readouterr().err
 
 
-def test_ambiguous_units_are_refused_naming_the_flag(tmp_path, capsys):
+def test_ambiguous_units_are_refused_naming_the_flag(tmp_path, capsys, write_product):
     write_product(tmp_path / "cad", 500.0)  # 60 units across: 6 cm in mm or 60 cm in cm
     assert guess_units(60.0) == ["mm", "cm"]
     assert main(["init", str(tmp_path / "cad"), "--out", str(tmp_path / "t.toml")]) == 2

@@ -4,7 +4,7 @@ removal direction its hand-written task gives, and the inferred removal is that 
 import numpy as np
 import pytest
 
-from dualasm.precedence import Product, blocking_graph
+from dualasm.precedence import blocking_graph, task_product
 from dualasm.precedence._order import removal_direction
 from dualasm.task import load_task
 
@@ -12,8 +12,7 @@ from dualasm.task import load_task
 @pytest.mark.parametrize("name", ["rings", "blocks", "wheel", "bearing", "peg"])
 def test_inferred_removals_match_the_hand_written_ones(name):
     task = load_task(name)
-    meshes = tuple(p.part.mesh.copy().apply_transform(task.T_asm_part(p.name)) for p in task.parts)
-    product = Product(tuple(p.name for p in task.parts), meshes, (), "m")
+    product = task_product(task)
     graph = blocking_graph(product, "icosphere1")
     for step in task.steps:
         before = [product.index(p.name) for p in task.parts[: step.index]]

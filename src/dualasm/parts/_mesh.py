@@ -4,8 +4,9 @@ and split into convex pieces once per distinct mesh (cached by content and setti
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import os
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -123,8 +124,8 @@ def decompose(
 def decompose_all(
     meshes: list[trimesh.Trimesh], threshold: float = 0.05, *, use_cache: bool = True
 ) -> list[list[trimesh.Trimesh]]:
-    """:func:`decompose` for several meshes, the distinct uncached ones at once on every core
-    (CoACD runs outside the interpreter lock)."""
+    """:func:`decompose` for several meshes, the distinct uncached ones at once, one process
+    per core."""
     centres = [np.asarray(m.vertices, dtype=np.float64).mean(axis=0) for m in meshes]
     keys = [_piece_key(m, c, threshold) for m, c in zip(meshes, centres, strict=True)]
     todo = {}
@@ -136,22 +137,22 @@ def decompose_all(
             _pieces_memo[key] = read_piece_arrays(path)
         else:
             todo[key] = (mesh, centre)
-    workers = min(len(todo), os.cpu_count() or 1)
-    if todo:
-        with ThreadPoolExecutor(max(workers, 1)) as pool:
-            found = pool.map(lambda mc: _coacd(_centred(*mc), threshold), todo.values())
-            for key, pieces in zip(todo, found, strict=True):
-                if use_cache:
-                    save_pieces(cache_dir() / f"pieces-{key}.npz", pieces)
-                _pieces_memo[key] = pieces
+    jobs = [(np.asarray(m.vertices) - c, np.asarray(m.faces), threshold) for m, c in todo.values()]
+    workers = min(len(jobs), os.cpu_count() or 1)
+    if workers > 1:  # CoACD is not safe to run in two threads at once: processes
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            found = list(pool.map(_coacd_arrays, *zip(*jobs, strict=True)))
+    else:
+        found = [_coacd_arrays(*job) for job in jobs]
+    for key, arrays in zip(todo, found, strict=True):
+        pieces = [trimesh.Trimesh(v, f, process=False) for v, f in arrays]
+        if use_cache:
+            save_pieces(cache_dir() / f"pieces-{key}.npz", pieces)
+        _pieces_memo[key] = pieces
     return [
         [trimesh.Trimesh(p.vertices + c, p.faces, process=False) for p in _pieces_memo[key]]
         for key, c in zip(keys, centres, strict=True)
     ]
-
-
-def _centred(mesh: trimesh.Trimesh, centre: Array) -> trimesh.Trimesh:
-    return trimesh.Trimesh(np.asarray(mesh.vertices) - centre, mesh.faces, process=False)
 
 
 def _piece_key(mesh: trimesh.Trimesh, centre: Array, threshold: float) -> str:
@@ -176,6 +177,11 @@ def simplified(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     if small.is_watertight and abs(small.volume / mesh.volume - 1.0) <= SIMPLIFY_VOLUME:
         return small
     return mesh
+
+
+def _coacd_arrays(vertices: Array, faces: np.ndarray, threshold: float) -> list[tuple[Array, np.ndarray]]:
+    """The convex pieces of one mesh as ``(vertices, faces)`` arrays (what a worker returns)."""
+    return [(p.vertices, p.faces) for p in _coacd(trimesh.Trimesh(vertices, faces, process=False), threshold)]
 
 
 def _coacd(mesh: trimesh.Trimesh, threshold: float) -> list[trimesh.Trimesh]:
