@@ -19,10 +19,12 @@ def _cmd_tasks(args: argparse.Namespace) -> int:
     from .task import builtin_tasks, load_task
 
     console = Console()
-    for name in sorted(builtin_tasks()):
+    names = sorted(builtin_tasks())
+    width = max(len(n) for n in names)
+    for name in names:
         task = load_task(name)
         console.print(
-            f"[bold]{name:<8}[/] {len(task.parts)} parts, {len(task.steps)} steps: {task.description}"
+            f"[bold]{name:<{width}}[/] {len(task.parts)} parts, {len(task.steps)} steps: {task.description}"
         )
     return 0
 
@@ -432,6 +434,7 @@ def _cmd_init(args: argparse.Namespace) -> int:
         Console(stderr=True, soft_wrap=True),
         units=args.units,
         name=args.name,
+        description=args.description,
         robot_name=args.robot,
         threshold_deg=args.threshold_deg,
         directions=args.directions,
@@ -453,6 +456,7 @@ def init_task(
     *,
     units: str | None = None,
     name: str | None = None,
+    description: str | None = None,
     robot_name: str = "nextage",
     threshold_deg: float = 90.0,
     directions: str = "icosphere2",
@@ -461,7 +465,17 @@ def init_task(
 ):
     """`dualasm init`: the task of the meshes ``sources`` written to ``out`` (and its meshes to
     ``OUT_meshes/``); returns the product and its order."""
-    from .precedence import assembly_orders, blocking_graph, read_product, task_text, write_init
+    import numpy as np
+
+    from .precedence import (
+        assembly_orders,
+        blocking_graph,
+        part_names,
+        piece_overlaps,
+        read_product,
+        task_text,
+        write_init,
+    )
 
     meshes = out.with_name(f"{out.stem}_meshes")
     product = read_product(sources, units)
@@ -481,6 +495,7 @@ def init_task(
             graph,
             order,
             name=name or out.stem,
+            description=description,
             meshes_folder=meshes.name,
             robot=robot_name,
             threshold_deg=threshold_deg,
@@ -515,7 +530,16 @@ def init_task(
         write(chosen)
         if tried:
             console.print(f"none of {len(tried)} base placements planned; kept the most promising")
-    load_task(out)
+    names = part_names(product)
+    touching = [(names[i], names[j]) for i, j in np.argwhere(np.triu(graph.contacts))]
+    worst = piece_overlaps(load_task(out), touching)
+    if worst:
+        o = worst[0]
+        console.print(
+            f"convex pieces: the deepest overlap with a mate at the assembled pose is {o.part}'s, "
+            f"{o.depth * 1e3:.2f} mm into {o.mate} (a smaller decompose_threshold for that part in the "
+            "task reduces it)"
+        )
     return product, order
 
 
@@ -740,6 +764,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--units", choices=("mm", "cm", "m"), help="the meshes' unit (default: guessed from the size)"
     )
     p.add_argument("--name", help="the task's name (default: the file's stem)")
+    p.add_argument("--description", help="one line on what the product is (default: its parts' names)")
     p.add_argument("--robot", default="nextage", help="built-in robot or robot config (default: nextage)")
     p.add_argument(
         "--threshold-deg",

@@ -10,8 +10,9 @@ from dualasm.task import builtin_tasks, load_task
 NAMES = sorted(builtin_tasks())
 
 
-def test_the_five_builtin_tasks_exist():
+def test_the_builtin_tasks_exist():
     assert set(NAMES) >= {"rings", "blocks", "peg", "bearing", "wheel", "regrasp"}
+    assert set(NAMES) >= {"fabrica-beam", "fabrica-car", "fabrica-gamepad", "fabrica-plumbers-block"}
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -39,7 +40,7 @@ def test_assembled_parts_do_not_overlap(name, rng):
             assert depth.max() < 1e-4, (a.name, b.name, depth.max())
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", [n for n in NAMES if not n.startswith("fabrica-")])  # hand-written
 def test_start_poses_in_reach_holding_part_left_others_right(name):
     task = load_task(name)
     for i, p in enumerate(task.parts):

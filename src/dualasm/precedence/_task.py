@@ -15,7 +15,7 @@ import numpy as np
 import trimesh
 
 from ..geometry import Array, matrix_to_rpy, rotation_onto
-from ..parts import resting_faces
+from ..parts import decompose_all, read_part_mesh, resting_faces, save_pieces
 from ._blocking import BlockingGraph
 from ._order import AssemblyOrder
 from ._product import Product
@@ -98,6 +98,7 @@ def task_text(
     *,
     name: str,
     meshes_folder: str,
+    description: str | None = None,
     robot: str = "nextage",
     threshold_deg: float = 90.0,
     rotations: dict[str, Array] | None = None,
@@ -122,7 +123,7 @@ def task_text(
     where = dict(zip(parts, layout(footprints), strict=True))
     base = order.base
     touching = [f"{names[i]}-{names[j]}" for i, j in np.argwhere(np.triu(graph.contacts))]
-    description = f"{len(product)} parts from CAD ({', '.join(names)})"
+    description = description or f"{len(product)} parts from CAD ({', '.join(names)})"
     lines = [
         f"# Made by `dualasm init` from {len(product)} meshes in assembled pose "
         f"({', '.join(f.name for f in product.files)}).",
@@ -167,6 +168,7 @@ def task_text(
             "[[parts]]",
             f'name = "{names[i]}"',
             f'mesh = "{meshes_folder}/{names[i]}.ply"',
+            f'pieces = "{meshes_folder}/{names[i]}_pieces.npz"',
             f"start = {{ xyz = {_vec([xy[0], xy[1], lift[i]])}, rpy_deg = {_vec(np.round(rpy, 2))} }}",
         ]
     for k, step in enumerate(order.steps, start=1):
@@ -187,10 +189,16 @@ def task_text(
 
 
 def write_init(task: InitTask, out: Path, meshes_folder: Path) -> None:
-    """Write the meshes (binary PLY, metres) and then the task file."""
+    """Write the meshes (binary PLY, metres) and their convex pieces (decomposed from the meshes
+    as written, once per shape), then the task file."""
     meshes_folder.mkdir(parents=True, exist_ok=True)
     for name, mesh in task.meshes.items():
         mesh.export(meshes_folder / f"{name}.ply", encoding="binary")
+    written = {name: read_part_mesh(meshes_folder / f"{name}.ply") for name in task.meshes}
+    concave = [name for name, m in written.items() if not m.is_convex]
+    pieces = dict(zip(concave, decompose_all([written[n] for n in concave]), strict=True))
+    for name, mesh in written.items():
+        save_pieces(meshes_folder / f"{name}_pieces.npz", pieces.get(name, [mesh]))
     tmp = out.with_name(f".{out.name}.tmp")
     tmp.write_text(task.text, encoding="utf-8")
     tmp.replace(out)
