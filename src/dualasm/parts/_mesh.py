@@ -4,9 +4,10 @@ and split into convex pieces once per distinct mesh (cached by content and setti
 from __future__ import annotations
 
 import logging
-import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
+import subprocess
+import sys
+import tempfile
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -137,15 +138,9 @@ def decompose_all(
             _pieces_memo[key] = read_piece_arrays(path)
         else:
             todo[key] = (mesh, centre)
-    jobs = [(np.asarray(m.vertices) - c, np.asarray(m.faces), threshold) for m, c in todo.values()]
-    workers = min(len(jobs), os.cpu_count() or 1)
-    if workers > 1:  # CoACD is not safe to run in two threads at once: processes
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            found = list(pool.map(_coacd_arrays, *zip(*jobs, strict=True)))
-    else:
-        found = [_coacd_arrays(*job) for job in jobs]
-    for key, arrays in zip(todo, found, strict=True):
-        pieces = [trimesh.Trimesh(v, f, process=False) for v, f in arrays]
+    jobs = [(np.asarray(m.vertices) - c, np.asarray(m.faces)) for m, c in todo.values()]
+    found = _decompose_jobs(jobs, threshold)
+    for key, pieces in zip(todo, found, strict=True):
         if use_cache:
             save_pieces(cache_dir() / f"pieces-{key}.npz", pieces)
         _pieces_memo[key] = pieces
@@ -179,9 +174,35 @@ def simplified(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     return mesh
 
 
-def _coacd_arrays(vertices: Array, faces: np.ndarray, threshold: float) -> list[tuple[Array, np.ndarray]]:
-    """The convex pieces of one mesh as ``(vertices, faces)`` arrays (what a worker returns)."""
-    return [(p.vertices, p.faces) for p in _coacd(trimesh.Trimesh(vertices, faces, process=False), threshold)]
+def _decompose_jobs(jobs: list[tuple[Array, np.ndarray]], threshold: float) -> list[list[trimesh.Trimesh]]:
+    """The pieces of each ``(vertices, faces)``: in this process for one, else in worker
+    processes, one per core at a time (CoACD aborts when two threads run it)."""
+    if len(jobs) <= 1 or (os.cpu_count() or 1) == 1:
+        return [_coacd(trimesh.Trimesh(v, f, process=False), threshold) for v, f in jobs]
+    workers = min(len(jobs), os.cpu_count() or 1)
+    with tempfile.TemporaryDirectory(prefix="dualasm-pieces-") as tmp:
+        folder = Path(tmp)
+        for k, (v, f) in enumerate(jobs):
+            np.savez(folder / f"in{k}.npz", vertices=v, faces=f)
+        running: list[tuple[int, subprocess.Popen]] = []
+        for k in range(len(jobs)):
+            while len(running) >= workers:
+                _finish(running.pop(0))
+            command = [sys.executable, "-m", "dualasm.parts._coacd_worker"]
+            command += [str(folder / f"in{k}.npz"), str(folder / f"out{k}.npz"), repr(threshold)]
+            running.append((k, subprocess.Popen(command, stderr=subprocess.PIPE, text=True)))
+        for job in running:
+            _finish(job)
+        return [read_piece_arrays(folder / f"out{k}.npz") for k in range(len(jobs))]
+
+
+def _finish(job: tuple[int, subprocess.Popen]) -> None:
+    k, process = job
+    _, err = process.communicate()
+    if process.returncode != 0:
+        raise DualasmError(
+            f"convex decomposition of mesh {k + 1} failed (exit {process.returncode}): {err.strip()[-500:]}"
+        )
 
 
 def _coacd(mesh: trimesh.Trimesh, threshold: float) -> list[trimesh.Trimesh]:
