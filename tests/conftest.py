@@ -1,6 +1,7 @@
 """Fixtures shared by the tests: the robot, its sphere model, and the scenes the collision and
 motion tests run in (a task's parts on the table with a part in each hand; the holding arm
-carrying a base with its first part placed, between states that keep that part seated)."""
+carrying a base with its first part placed, between states that keep that part seated); the
+small CAD product the init tests write as meshes."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import trimesh
 
 from dualasm.collision import Attachment, FastChecker, Obstacle, SphereModel
 from dualasm.geometry import invert, make_pose, rpy_to_matrix
@@ -170,3 +172,34 @@ def write_task(tmp_path: Path):
         return path
 
     return write
+
+
+# The small CAD product the init tests share: a plate with a square blind hole, a block resting
+# on it, a peg in the hole.
+def _box(size, centre) -> trimesh.Trimesh:
+    m = trimesh.creation.box(size)
+    m.apply_translation(centre)
+    return m
+
+
+def _write_product(folder, scale: float) -> None:
+    """The product in file units of ``scale`` per metre (1000: mm)."""
+    plate = _box((0.12, 0.08, 0.02), (0, 0, -0.01))
+    plate = trimesh.boolean.difference(
+        [plate, _box((0.0124, 0.0124, 0.016), (0.03, 0, -0.006))], engine="manifold"
+    )
+    meshes = {
+        "plate": plate,
+        "block": _box((0.03, 0.03, 0.02), (-0.03, 0, 0.01)),
+        "peg": _box((0.012, 0.012, 0.04), (0.03, 0, 0.006)),
+    }
+    folder.mkdir()
+    for name, m in meshes.items():
+        m.apply_scale(scale)
+        m.export(folder / f"{name}.stl")
+
+
+@pytest.fixture
+def write_product():
+    """Writes the product as STL files into a new folder, in file units of ``scale`` per metre."""
+    return _write_product
