@@ -488,6 +488,14 @@ def init_task(
         product, graph, base=base_index, threshold_deg=threshold_deg, limit=ORDERS_LISTED
     )
     order = orders[0]
+    from .precedence import ReachMap
+    from .robot import Robot
+
+    robot = Robot.load(robot_name)
+    with console.status("where each arm reaches the table from above (IK)"):
+        reach = (ReachMap.measure(robot, "left"), ReachMap.measure(robot, "right"))
+
+    in_reach: list[bool] = []  # of each task written
 
     def write(rotations=None) -> None:
         text = task_text(
@@ -501,18 +509,18 @@ def init_task(
             threshold_deg=threshold_deg,
             rotations=rotations,
             others=orders[1:],
+            reach=reach,
         )
         write_init(text, out, meshes)
+        in_reach.append(text.in_reach)
 
     write()  # each part on its most upright placement, to rank the placements from
     from .planner import plan_task, start_rotations
-    from .robot import Robot
     from .space import GASpace
     from .task import load_task
 
     loaded = load_task(out)  # what was written loads and validates
     with console.status("start placements: grasps that work at the start and in the assembly"):
-        robot = Robot.load(loaded.robot)
         ga = GASpace.build(loaded, robot.arm("left").gripper)
         ranked = start_rotations(loaded, robot, ga)
     base_part = loaded.base.name
@@ -530,6 +538,10 @@ def init_task(
         write(chosen)
         if tried:
             console.print(f"none of {len(tried)} base placements planned; kept the most promising")
+    if not in_reach[-1]:
+        console.print(
+            "start poses: the parts do not all fit where the arms reach from above; laid out in rows"
+        )
     names = part_names(product)
     touching = [(names[i], names[j]) for i, j in np.argwhere(np.triu(graph.contacts))]
     worst = piece_overlaps(load_task(out), touching)

@@ -19,6 +19,7 @@ from ..parts import decompose_all, read_part_mesh, resting_faces, save_pieces
 from ._blocking import BlockingGraph
 from ._order import AssemblyOrder
 from ._product import Product
+from ._reach import ReachMap
 from ._reorder import insert_distance
 
 #: Where the base starts on the table, table frame [m] (the left hand's side).
@@ -37,6 +38,8 @@ class InitTask:
     """The task file (TOML) with comments."""
     meshes: dict[str, trimesh.Trimesh]
     """Part name -> its mesh in its own frame [m], to write as ``<folder>/<name>.ply``."""
+    in_reach: bool = False
+    """Whether every start position lies where its arm reaches it from above."""
 
 
 def part_names(product: Product) -> list[str]:
@@ -81,6 +84,42 @@ def layout(footprints: list[Array]) -> list[Array]:
     return out
 
 
+def reach_layout(footprints: list[Array], reach: tuple[ReachMap, ReachMap]) -> list[Array] | None:
+    """:func:`layout` within reach: every footprint's corners where its arm (``reach``: the
+    holding arm's for the first part, the other's for the rest) reaches from above. The base
+    at the reached spot nearest :data:`BASE_XY`; each other part at the first spot in reading
+    order (rows from :data:`ROW_START` towards +x, up to :data:`ROW_END_X`, then towards -y,
+    on a :data:`LAYOUT_STEP` grid) that is reached and :data:`GAP` from every part before it.
+    ``None`` when some part has no such spot."""
+    cells = reach[0].cells
+    fits = reach[0].contains((cells[:, None] + _CORNERS * footprints[0]).reshape(-1, 2)).reshape(-1, 4).all(1)
+    if not fits.any():
+        return None
+    near = np.linalg.norm(cells - np.array(BASE_XY), axis=1)
+    out = [cells[int(np.argmin(np.where(fits, near, np.inf)))]]
+    x0 = np.arange(ROW_START[0], ROW_END_X + 1e-9, LAYOUT_STEP)  # a footprint's -x edge
+    y0 = ROW_START[1] - np.arange(0.0, ROWS_DEPTH + 1e-9, LAYOUT_STEP)  # its +y edge
+    corner = np.stack(np.meshgrid(x0, y0, indexing="xy"), axis=-1).reshape(-1, 2)  # reading order
+    for k, size in enumerate(footprints[1:], start=1):
+        f = np.asarray(size, dtype=float)
+        centre = corner + np.array([f[0] / 2, -f[1] / 2])
+        ok = (corner[:, 0] + f[0] <= ROW_END_X + 1e-9) & reach[1].contains(
+            (centre[:, None] + _CORNERS * f).reshape(-1, 2)
+        ).reshape(-1, 4).all(axis=1)
+        for c, g in zip(out[1:], footprints[1:k], strict=True):  # apart along x or along y
+            ok &= np.any(np.abs(centre - c) >= (f + g) / 2 + GAP, axis=1)
+        if not ok.any():
+            return None
+        out.append(centre[int(np.argmax(ok))])
+    return out
+
+
+_CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]]) / 2
+#: The grid [m] a part's position is chosen on, and how far towards -y its rows go [m].
+LAYOUT_STEP = 0.01
+ROWS_DEPTH = 0.3
+
+
 def _margin(order: AssemblyOrder) -> str:
     m = order.gravity_margin_deg
     return "" if np.isnan(m) else f" (gravity margin {m:.1f} deg)"
@@ -103,10 +142,12 @@ def task_text(
     threshold_deg: float = 90.0,
     rotations: dict[str, Array] | None = None,
     others: list[AssemblyOrder] | tuple[AssemblyOrder, ...] = (),
+    reach: tuple[ReachMap, ReachMap] | None = None,
 ) -> InitTask:
     """The task file of ``product`` in ``order`` (``others``: the next best orders, listed in
     comments); start rotations (table frame, by part name) from ``rotations`` where given, else
-    each part's most upright stable placement."""
+    each part's most upright stable placement; start positions in the reach ``(holding arm,
+    other arm)`` of the arm that fetches each part where given, else in rows."""
     names = part_names(product)
     centres = [np.asarray(m.bounds.mean(axis=0)) for m in product.meshes]
     own = {}
@@ -120,7 +161,8 @@ def task_text(
     turned = {i: own[names[i]].vertices @ turn[i].T for i in parts}
     footprints = [np.ptp(turned[i], axis=0)[:2] for i in parts]
     lift = {i: -float(turned[i][:, 2].min()) for i in parts}  # resting on the table top
-    where = dict(zip(parts, layout(footprints), strict=True))
+    spots = reach_layout(footprints, reach) if reach is not None else None
+    where = dict(zip(parts, spots or layout(footprints), strict=True))
     base = order.base
     touching = [f"{names[i]}-{names[j]}" for i, j in np.argwhere(np.triu(graph.contacts))]
     description = description or f"{len(product)} parts from CAD ({', '.join(names)})"
@@ -152,7 +194,14 @@ def task_text(
             if rotations
             else ["# Start poses: each part on its most upright stable placement;"]
         ),
-        "# the base on the left, the others on the right. Explicit values you write here win.",
+        (
+            "# the base on the left, the others in rows on the right, each where its arm reaches it from"
+            if spots
+            else "# the base on the left, the others in rows on the right (they do not all fit where the"
+        ),
+        "# above (measured by IK). Explicit values you write here win."
+        if spots
+        else "# arms reach from above: some may be out of reach). Explicit values you write here win.",
         f"name = {json.dumps(name)}",
         f"robot = {json.dumps(robot)}",
         f"description = {json.dumps(description)}",
@@ -185,7 +234,7 @@ def task_text(
             f"removal = {_vec(step.removal)}",
             f"insert_distance = {insert:.4f}",
         ]
-    return InitTask("\n".join(lines) + "\n", own)
+    return InitTask("\n".join(lines) + "\n", own, in_reach=spots is not None)
 
 
 def write_init(task: InitTask, out: Path, meshes_folder: Path) -> None:

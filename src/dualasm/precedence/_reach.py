@@ -1,0 +1,96 @@
+"""Where on the table an arm reaches a part from above, measured by IK: a grid of table
+positions (x, y as in the world frame; the table frame only moves z to the top), each tried
+with a top-down grasp at several yaws; a position counts as reached when at least half of the
+yaws solve. Computed once per robot (cached by its files)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..cache import cache_dir, content_key, save_arrays
+from ..geometry import Array
+from ..robot import Robot, solve_ik
+
+#: Grid step [m] and extent (table frame, from the table's centre line y = 0) of the map.
+STEP = 0.02
+X_RANGE = (0.0, 0.7)
+Y_REACH = 0.6
+#: Height [m] of the tool-centre point above the table top, and the yaws [deg] tried there.
+GRASP_HEIGHT = 0.03
+YAWS_DEG = (0.0, 45.0, 90.0, 135.0)
+#: Bumped when the measurement changes.
+REACH_VERSION = 1
+
+
+@dataclass(frozen=True)
+class ReachMap:
+    """Table cells an arm reaches from above."""
+
+    xs: Array
+    ys: Array
+    reached: np.ndarray
+    """``(len(xs), len(ys)) bool``."""
+
+    @classmethod
+    def measure(cls, robot: Robot, side: str, *, use_cache: bool = True) -> ReachMap:
+        key = content_key(
+            robot.config.urdf.read_bytes(),
+            json.dumps(
+                [
+                    side,
+                    robot.home.tolist(),
+                    sorted(robot.config.fixed.items()),
+                    STEP,
+                    X_RANGE,
+                    Y_REACH,
+                    GRASP_HEIGHT,
+                    YAWS_DEG,
+                    REACH_VERSION,
+                ]
+            ),
+        )
+        path = cache_dir() / f"reach-{robot.config.name}-{side}-{key}.npz"
+        if use_cache and path.is_file():
+            with np.load(path, allow_pickle=False) as data:
+                return cls(data["xs"], data["ys"], data["reached"])
+        xs = np.arange(X_RANGE[0], X_RANGE[1] + 1e-9, STEP)
+        ys = np.arange(-Y_REACH, Y_REACH + 1e-9, STEP)
+        X, Y = np.meshgrid(xs, ys, indexing="ij")
+        T = _top_down(X.ravel(), Y.ravel(), robot.config.table.height + GRASP_HEIGHT)
+        solved = solve_ik(robot, side, T.reshape(-1, 4, 4), rng=np.random.default_rng(0)).success
+        reached = solved.reshape(X.size, len(YAWS_DEG)).mean(axis=1).reshape(X.shape) >= 0.5
+        if use_cache:
+            save_arrays(path, {"xs": xs, "ys": ys, "reached": reached})
+        return cls(xs, ys, reached)
+
+    def contains(self, points: Array) -> np.ndarray:
+        """``(n,) bool``: whether each table point ``(n, 2)`` [m] lies in a reached cell."""
+        p = np.atleast_2d(points)
+        i = np.rint((p[:, 0] - self.xs[0]) / STEP).astype(int)
+        j = np.rint((p[:, 1] - self.ys[0]) / STEP).astype(int)
+        inside = (i >= 0) & (i < len(self.xs)) & (j >= 0) & (j < len(self.ys))
+        out = np.zeros(len(p), dtype=bool)
+        out[inside] = self.reached[i[inside], j[inside]]
+        return out
+
+    @property
+    def cells(self) -> Array:
+        """``(k, 2)`` the reached cells' centres [m]."""
+        i, j = np.nonzero(self.reached)
+        return np.column_stack([self.xs[i], self.ys[j]])
+
+
+def _top_down(x: Array, y: Array, z: float) -> Array:
+    """``(n, yaws, 4, 4)`` tool frames over each point: approach (+x) straight down, the jaws'
+    axis (+y) turned by each yaw about the vertical."""
+    yaw = np.radians(np.asarray(YAWS_DEG))
+    T = np.zeros((len(x), len(yaw), 4, 4))
+    T[..., :3, 0] = [0.0, 0.0, -1.0]
+    T[..., 0, 1], T[..., 1, 1] = np.cos(yaw), np.sin(yaw)
+    T[..., 0, 2], T[..., 1, 2] = np.sin(yaw), -np.cos(yaw)  # z = x × y
+    T[..., 0, 3], T[..., 1, 3] = x[:, None], y[:, None]
+    T[..., 2, 3], T[..., 3, 3] = z, 1.0
+    return T
