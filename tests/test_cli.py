@@ -1,3 +1,5 @@
+import pytest
+
 from dualasm.cli import main
 
 
@@ -37,8 +39,6 @@ def test_grasps_writes_the_grasps_of_a_part(capsys, tmp_path, monkeypatch):
 
 def test_every_plan_knob_is_a_flag_with_its_default_and_unit(capsys):
     import dataclasses
-
-    import pytest
 
     from dualasm.planner import PlanConfig
 
@@ -96,8 +96,6 @@ def test_a_bad_knob_names_its_flag(capsys, tmp_path):
 
 
 def test_outputs_and_sizes_are_checked_before_any_work(tmp_path, capsys):
-    import pytest
-
     assert main(["grasps", "rings", "--out", str(tmp_path / "missing" / "g.npz")]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert main(["plan", "peg", "--out", str(tmp_path / "p"), "--positions", "2000000"]) == 2
@@ -106,3 +104,28 @@ def test_outputs_and_sizes_are_checked_before_any_work(tmp_path, capsys):
     with pytest.raises(SystemExit) as exited:  # argparse refuses a count below 1: exit 2
         main(["bench", "fk", "--configs", "-5"])
     assert exited.value.code == 2 and "expected a whole number >= 1" in capsys.readouterr().err
+
+
+def test_the_light_commands_start_without_the_planner():
+    """`dualasm --help` and `dualasm tasks` import neither the planner nor trimesh (a fast start)."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys\nfrom dualasm.cli import main\n"
+        "for argv in (['tasks'], ['--help']):\n"
+        "    try:\n        main(argv)\n    except SystemExit:\n        pass\n"
+        "print(sorted(m for m in ('dualasm.planner', 'trimesh', 'numba') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
+
+
+def test_a_command_still_gets_its_generated_flags(capsys):
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    out = capsys.readouterr().out
+    assert "--edge-margin" in out and "--orientations" in out  # from GraspConfig and SpaceConfig
+    with pytest.raises(SystemExit):
+        main(["bench", "plan", "--help"])
+    assert "--edge-margin" in capsys.readouterr().out

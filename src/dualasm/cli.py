@@ -16,16 +16,15 @@ from .errors import DualasmError
 def _cmd_tasks(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from .task import builtin_tasks, load_task
+    from .files import builtin_task_files, read_toml
 
     console = Console()
-    names = sorted(builtin_tasks())
-    width = max(len(n) for n in names)
-    for name in names:
-        task = load_task(name)
-        console.print(
-            f"[bold]{name:<{width}}[/] {len(task.parts)} parts, {len(task.steps)} steps: {task.description}"
-        )
+    files = builtin_task_files()
+    width = max(len(n) for n in files)
+    for name in sorted(files):  # read, not loaded: `dualasm show NAME` validates one
+        data = read_toml(files[name])
+        parts, steps = len(data.get("parts", [])), len(data.get("steps", []))
+        console.print(f"[bold]{name:<{width}}[/] {parts} parts, {steps} steps: {data.get('description', '')}")
     return 0
 
 
@@ -615,7 +614,14 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return run_bench(args)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(words: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The command line. ``words``: the arguments that are not options; the planner's and the
+    grasps' generated flags (which import the planner) are added only to a command named among
+    them, so ``dualasm --help`` and the light commands start without it (``None``: to all)."""
+
+    def wanted(command: str) -> bool:
+        return words is None or command in words
+
     parser = argparse.ArgumentParser(
         prog="dualasm",
         description="Dual-arm robotic assembly planning that respects gravity. "
@@ -652,7 +658,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--part", help="only this part")
     p.add_argument("--out", metavar="FILE", help="write the grasps (part frame) to FILE.json or FILE.npz")
     p.add_argument("--no-cache", action="store_true", help="synthesise again and do not write the cache")
-    grasp_flags(p)
+    if wanted("grasps"):
+        grasp_flags(p)
     p.set_defaults(func=_cmd_grasps)
 
     p = sub.add_parser(
@@ -692,7 +699,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--seed", type=int, default=0, metavar="N", help="seed of every random choice (default: 0)"
     )
-    add_plan_flags(p)
+    if wanted("plan"):
+        add_plan_flags(p)
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser(
@@ -824,12 +832,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .bench import add_bench_parser
 
-    add_bench_parser(sub, _cmd_bench)
+    add_bench_parser(sub, _cmd_bench, with_plan_flags=wanted("bench") and wanted("plan"))
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser([a for a in argv if not a.startswith("-")])
     args = parser.parse_args(argv)
     level = [logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)]
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")

@@ -44,3 +44,9 @@ def read_json(path: str | Path) -> object:
         raise DualasmError(f"{path}: not valid JSON ({exc})") from None
     except RecursionError:
         raise DualasmError(f"{path}: nested too deeply to be a file dualasm wrote") from None
+
+
+def builtin_task_files() -> dict[str, Path]:
+    """Built-in task names and their files (found without importing the task package)."""
+    folder = Path(__file__).parent / "task" / "builtin"
+    return {f.stem: f for f in folder.iterdir() if f.suffix == ".toml"}

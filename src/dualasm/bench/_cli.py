@@ -13,7 +13,7 @@ from ._machine import machine_report
 _count, _seed, _seconds = whole(1), whole(0), positive
 
 
-def add_bench_parser(sub, handler) -> None:
+def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
     bench = sub.add_parser("bench", help="benchmarks (speed against reference libraries)")
     which = bench.add_subparsers(dest="bench", required=True, metavar="BENCH")
     fk = which.add_parser(
@@ -116,9 +116,10 @@ def add_bench_parser(sub, handler) -> None:
     pl.add_argument("--tasks", default="rings,blocks", help="comma-separated tasks (default: rings,blocks)")
     pl.add_argument("--seeds", default="0-9", help="seeds, as 0-9 or 0,3,5 (default: 0-9)")
     pl.add_argument("--check", action="store_true", help="re-check every solved bundle (slower)")
-    from ..cli import add_plan_flags
+    if with_plan_flags:  # they import the planner: only for `bench plan` itself
+        from ..cli import add_plan_flags
 
-    add_plan_flags(pl)
+        add_plan_flags(pl)
     pl.set_defaults(func=handler)
     vw = which.add_parser(
         "view",

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from ..errors import DualasmError, did_you_mean
-from ..files import read_toml
+from ..files import builtin_task_files, read_toml
 from ..geometry import tolerances
 from ..parts import DEFAULT_DENSITY, Part, decompose_all, read_part_mesh, read_pieces
 from ._checks import check_no_overlap, check_stable, settle
@@ -44,8 +43,7 @@ MAX_INSERT_DISTANCE = 0.5
 
 def builtin_tasks() -> dict[str, Path]:
     """Built-in task names and their files."""
-    folder = resources.files("dualasm.task") / "builtin"
-    return {Path(f.name).stem: Path(str(f)) for f in folder.iterdir() if f.name.endswith(".toml")}
+    return builtin_task_files()
 
 
 def resolve_task(name_or_path: str | Path) -> Path:
