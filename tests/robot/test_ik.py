@@ -115,3 +115,17 @@ def test_ik_config_refuses_bad_values(field, value):
 
     with pytest.raises(ConfigError, match=field):
         IkConfig(**{field: value})
+
+
+def test_the_ik_kernel_is_compiled_for_one_layout(nextage):
+    """Seeds given once, per target, or as a slice all reach the kernel C-ordered: one compilation
+    (a second one costs about 6 s on a first run)."""
+    from dualasm.robot import _ik
+
+    T = nextage.tcp(np.tile(nextage.home, (3, 1)), "left")
+    rng = np.random.default_rng(0)
+    solve_ik(nextage, "left", T, rng=rng)
+    solve_ik(nextage, "left", T, rng=rng, seed=np.tile(nextage.home, (3, 1)))
+    solve_ik(nextage, "left", T, rng=rng, seed=np.asfortranarray(np.tile(nextage.home, (3, 1))))
+    layouts = {str(sig[1]) for sig in _ik._ik_kernel.signatures}
+    assert layouts == {"array(float64, 2d, C)"}, layouts

@@ -94,7 +94,7 @@ def solve_ik(
     hi = chain.upper - config.limit_margin
     if np.any(lo > hi):
         raise DualasmError(f"ik: limit_margin {config.limit_margin} leaves no range for some joint")
-    qa0 = np.clip(seeds[:, chain.columns], lo, hi)
+    qa0 = np.ascontiguousarray(np.clip(seeds[:, chain.columns], lo, hi))  # one layout: one compilation
     restarts = rng.uniform(lo, hi, size=(n, config.restarts, chain.dof))
     qa = np.empty((n, chain.dof))
     attempts = np.zeros(n, dtype=np.int64)
