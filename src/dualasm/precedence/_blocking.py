@@ -74,12 +74,6 @@ class _Meshes:
             coal.distance(self.inset[moving], _at(offset), self.exact[still], self._identity, req, res)
         )
 
-    def collide(self, moving: int, offset: Array, still: int) -> bool:
-        req, res = coal.CollisionRequest(), coal.CollisionResult()
-        return bool(
-            coal.collide(self.inset[moving], _at(offset), self.exact[still], self._identity, req, res)
-        )
-
     def exact_distance(self, a: int, b: int) -> float:
         req, res = coal.DistanceRequest(), coal.DistanceResult()
         return float(coal.distance(self.exact[a], self._identity, self.exact[b], self._identity, req, res))
@@ -202,9 +196,9 @@ def sweep_blocked(meshes: _Meshes, moving: int, still: int, d: Array) -> bool:
 def _swept_into(meshes: _Meshes, moving: int, still: int, d: Array, length: float) -> bool:
     """Conservative advancement of the inset ``moving`` part along ``d`` for ``length`` [m]."""
     s = 0.0
-    while s <= length:
+    while s <= length:  # a positive distance between the surfaces: no face crosses another
         gap = meshes.distance(moving, s * d, still)
-        if gap <= 0.0 or (gap < MIN_ADVANCE_M and meshes.collide(moving, s * d, still)):
+        if gap <= 0.0:
             return True
         s += max(gap, MIN_ADVANCE_M)
     return False
