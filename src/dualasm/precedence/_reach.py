@@ -12,17 +12,22 @@ import numpy as np
 
 from ..cache import cache_dir, content_key, save_arrays
 from ..geometry import Array
-from ..robot import Robot, solve_ik
+from ..robot import IkConfig, Robot, solve_ik
 
-#: Grid step [m] and extent (table frame, from the table's centre line y = 0) of the map.
+#: Grid step [m] and extent of the map: x, and y on the arm's own side up to Y_REACH, on the
+#: other side up to Y_ACROSS from the centre line y = 0 [m].
 STEP = 0.02
 X_RANGE = (0.0, 0.7)
 Y_REACH = 0.6
+Y_ACROSS = 0.2
+#: IK restarts per target: a few, as most cells of the grid are out of reach (a cell reached only
+#: after many restarts is at the edge, where a planner would struggle too).
+RESTARTS = 8
 #: Height [m] of the tool-centre point above the table top, and the yaws [deg] tried there.
 GRASP_HEIGHT = 0.03
 YAWS_DEG = (0.0, 45.0, 90.0, 135.0)
 #: Bumped when the measurement changes.
-REACH_VERSION = 1
+REACH_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -46,6 +51,8 @@ class ReachMap:
                     STEP,
                     X_RANGE,
                     Y_REACH,
+                    Y_ACROSS,
+                    RESTARTS,
                     GRASP_HEIGHT,
                     YAWS_DEG,
                     REACH_VERSION,
@@ -57,10 +64,17 @@ class ReachMap:
             with np.load(path, allow_pickle=False) as data:
                 return cls(data["xs"], data["ys"], data["reached"])
         xs = np.arange(X_RANGE[0], X_RANGE[1] + 1e-9, STEP)
-        ys = np.arange(-Y_REACH, Y_REACH + 1e-9, STEP)
+        ys = (
+            np.arange(-Y_ACROSS, Y_REACH + 1e-9, STEP)
+            if side == "left"
+            else np.arange(-Y_REACH, Y_ACROSS + 1e-9, STEP)
+        )
         X, Y = np.meshgrid(xs, ys, indexing="ij")
         T = _top_down(X.ravel(), Y.ravel(), robot.config.table.height + GRASP_HEIGHT)
-        solved = solve_ik(robot, side, T.reshape(-1, 4, 4), rng=np.random.default_rng(0)).success
+        config = IkConfig(restarts=RESTARTS)
+        solved = solve_ik(
+            robot, side, T.reshape(-1, 4, 4), rng=np.random.default_rng(0), config=config
+        ).success
         reached = solved.reshape(X.size, len(YAWS_DEG)).mean(axis=1).reshape(X.shape) >= 0.5
         if use_cache:
             save_arrays(path, {"xs": xs, "ys": ys, "reached": reached})
