@@ -467,6 +467,7 @@ def init_task(
     import numpy as np
 
     from .precedence import (
+        ReachMap,
         assembly_orders,
         blocking_graph,
         part_names,
@@ -475,10 +476,12 @@ def init_task(
         task_text,
         write_init,
     )
+    from .robot import Robot
 
     meshes = out.with_name(f"{out.stem}_meshes")
     product = read_product(sources, units)
     base_index = None if base is None else _base_index(product, base)  # before any slow work
+    robot = Robot.load(robot_name)
     for note in product.notes:
         console.print(note)
     with console.status(f"blocking graph of {len(product)} parts"):
@@ -487,10 +490,6 @@ def init_task(
         product, graph, base=base_index, threshold_deg=threshold_deg, limit=ORDERS_LISTED
     )
     order = orders[0]
-    from .precedence import ReachMap
-    from .robot import Robot
-
-    robot = Robot.load(robot_name)
     with console.status("where each arm reaches the table from above (IK)"):
         reach = (ReachMap.measure(robot, "left"), ReachMap.measure(robot, "right"))
 
