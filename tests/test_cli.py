@@ -129,3 +129,26 @@ def test_a_command_still_gets_its_generated_flags(capsys):
     with pytest.raises(SystemExit):
         main(["bench", "plan", "--help"])
     assert "--edge-margin" in capsys.readouterr().out
+
+
+def test_grasp_counts_that_stop_a_plan_are_named():
+    from dualasm.cli import grasp_warnings
+
+    assert grasp_warnings("a", 40, 10, 12, 5) == []
+    assert "no grasp: no pair of parallel flat faces" in grasp_warnings("a", 0, 0, 0, 0)[0]
+    assert "none of its 8 grasps is clear of the other parts" in grasp_warnings("a", 8, 3, 0, 0)[0]
+    assert "regrasp" in grasp_warnings("a", 8, 3, 2, 0)[0]
+    assert "start pose" in grasp_warnings("a", 8, 0, 8, 0)[0]
+
+
+def test_grasps_names_the_parts_without_a_usable_grasp(capsys):
+    assert main(["grasps", "fabrica-gamepad"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "part1: no grasp: no pair of parallel flat faces" in out  # a round button
+    assert "part2: none of its" in out and "clear of the other parts in the assembly" in out
+
+
+def test_the_plan_summary_names_its_regrasps(tmp_path, capsys):
+    assert main(["plan", "regrasp", "--out", str(tmp_path / "b")]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "regrasps before step 1, through stable placements: bolt (1 placement)" in out

@@ -117,27 +117,61 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
         "grasps",
         "facet pairs",
         "free at start",
+        "free in assembly",
+        "both",
         "placements",
         "synthesis [s]",
         title=f"grasps of {task.name}" + (" (from the cache)" if ga.from_cache else ""),
     )
     shown = [args.part] if args.part else names
+    warnings = []
     for name in shown:
         g = ga.grasps[name]
         free = ga.free_at_start(name, robot.config.table.height)
+        # in the assembly: clear of the parts before it (the base: of every part, it holds them all)
+        present = names if name == names[0] else names[: names.index(name) + 1]
+        useful = ga.free_in_assembly(name, present)
         table.add_row(
             name,
             str(len(g)),
             str(g.facet_pairs),
             str(int(free.sum())),
+            str(int(useful.sum())),
+            str(int((free & useful).sum())),
             str(len(ga.placements[name])),
             f"{ga.synthesis_s[name]:.2f}",
         )
-    Console().print(table)
+        warnings += grasp_warnings(
+            name, len(g), int(free.sum()), int(useful.sum()), int((free & useful).sum())
+        )
+    console = Console()
+    console.print(table)
+    for line in warnings:
+        console.print(f"[yellow]{line}[/]")
     if args.out:
         write_grasps(args.out, {n: ga.grasps[n] for n in shown})
         Console().print(f"wrote {args.out}")
     return 0
+
+
+def grasp_warnings(name: str, total: int, at_start: int, in_assembly: int, both: int) -> list[str]:
+    """What a part's grasp counts mean for planning, one line each (none when all is well)."""
+    if total == 0:
+        return [
+            f"{name}: no grasp: no pair of parallel flat faces wide enough inside their edges "
+            "(smaller --edge-margin or --spacing find more on thin or curved parts)"
+        ]
+    out = []
+    if in_assembly == 0:
+        out.append(f"{name}: none of its {total} grasps is clear of the other parts in the assembly")
+    elif both == 0:
+        out.append(
+            f"{name}: none of the {in_assembly} grasps that work in the assembly can be taken at its start "
+            "pose (the planner then tries a regrasp through its stable placements)"
+        )
+    elif at_start == 0:
+        out.append(f"{name}: none of its {total} grasps can be taken at its start pose")
+    return out
 
 
 def check_out_file(path: str, suffixes: tuple[str, ...] = (), *, new: bool = False):
@@ -337,6 +371,13 @@ def print_plan_summary(console, plan, path) -> None:
         f"poses tried {counts['poses_tried']}, pairs tried {counts['pairs_tried']}, "
         f"rounds {counts['attempts']}"
     )
+    if counts.get("regrasps"):
+        from collections import Counter
+
+        turned = ", ".join(
+            f"{n} ({k} placement{'s' if k > 1 else ''})" for n, k in Counter(counts["regrasps"]).items()
+        )
+        console.print(f"regrasps before step 1, through stable placements: {turned}")
     if plan.status == "solved":
         motion = plan.segments[-1].t[-1]
         console.print(
