@@ -298,6 +298,9 @@ def _plan_and_write(args: argparse.Namespace, config, console) -> int:
     task = load_planned_task(args)
     check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
     robot = Robot.load(task.robot)
+    from .threads import fit_to_load
+
+    fit_to_load()  # the cores other processes leave free: faster on a busy machine, the same plan
     with console.status(f"planning {task.name} (seed {args.seed})") as status:
 
         def plan_one(task, what: str = ""):

@@ -242,7 +242,8 @@ def run_bench(args: argparse.Namespace) -> int:
             def show(seed, row, name=name):
                 extra = f" check {row['check']}" if "check" in row else ""
                 console.print(
-                    f"  {name} seed {seed}: {row['status']} in {row['wall_s']:.2f} s, plan {row['digest']}"
+                    f"  {name} seed {seed}: {row['status']} in {row['wall_s']:.2f} s on {row['threads']} "
+                    f"thread{'s' if row['threads'] > 1 else ''}, plan {row['digest']}"
                     f"{extra} {row['reason']}"
                 )
 

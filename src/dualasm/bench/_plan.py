@@ -14,6 +14,7 @@ from ..plan import check_bundle, read_bundle, write_bundle
 from ..planner import PlanConfig, plan_task
 from ..robot import Robot
 from ..task import Task
+from ..threads import fit_to_load
 
 
 def bench_plan(
@@ -29,6 +30,7 @@ def bench_plan(
     plan_task(task, robot, seed=seeds[0], config=config)  # warm-up: kernels, caches
     rows = []
     for seed in seeds:
+        threads = fit_to_load()  # as `dualasm plan` does: the cores other processes leave free
         t = time.perf_counter()
         plan = plan_task(task, robot, seed=seed, config=config)
         wall = time.perf_counter() - t
@@ -38,6 +40,7 @@ def bench_plan(
             "digest": plan.digest(),
             "reason": plan.reason,
             "wall_s": wall,
+            "threads": threads,
             "first": plan.stats["process_s_first_step"],
             "later": plan.stats["process_s_later_steps"],
             "poses_tried": plan.stats["counts"]["poses_tried"],
