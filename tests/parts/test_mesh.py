@@ -123,3 +123,14 @@ def test_a_mesh_beyond_mending_is_refused_naming_the_file(tmp_path):
     open_box.export(path)
     with pytest.raises(DualasmError, match=r"open\.stl: mesh is not watertight"):
         Part.from_mesh("open", path)
+
+
+def test_a_failing_decomposition_worker_is_a_clear_error(cache, monkeypatch):
+    import sys
+
+    a, b = l_shape(), l_shape()
+    b.apply_scale([1.0, 2.0, 1.0])
+    monkeypatch.setattr(sys, "executable", "/bin/false")  # every worker exits 1 at once
+    monkeypatch.setattr(_mesh.os, "cpu_count", lambda: 2)
+    with pytest.raises(DualasmError, match=r"convex decomposition of mesh \d failed \(exit 1\)"):
+        _mesh.decompose_all([a, b], 0.05, use_cache=False)

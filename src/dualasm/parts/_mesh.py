@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -185,23 +186,35 @@ def _decompose_jobs(jobs: list[tuple[Array, np.ndarray]], threshold: float) -> l
         for k, (v, f) in enumerate(jobs):
             np.savez(folder / f"in{k}.npz", vertices=v, faces=f)
         running: list[tuple[int, subprocess.Popen]] = []
-        for k in range(len(jobs)):
-            while len(running) >= workers:
-                _finish(running.pop(0))
-            command = [sys.executable, "-m", "dualasm.parts._coacd_worker"]
-            command += [str(folder / f"in{k}.npz"), str(folder / f"out{k}.npz"), repr(threshold)]
-            running.append((k, subprocess.Popen(command, stderr=subprocess.PIPE, text=True)))
-        for job in running:
-            _finish(job)
+        try:
+            for k in range(len(jobs)):
+                while len(running) >= workers:  # a core frees when any worker ends
+                    done = [job for job in running if job[1].poll() is not None]
+                    for job in done:
+                        running.remove(job)
+                        _finish(job, folder)
+                    if not done:
+                        time.sleep(0.02)
+                command = [sys.executable, "-m", "dualasm.parts._coacd_worker"]
+                command += [str(folder / f"in{k}.npz"), str(folder / f"out{k}.npz"), repr(threshold)]
+                with open(folder / f"err{k}.txt", "w", encoding="utf-8") as err:  # a file: never a full pipe
+                    running.append((k, subprocess.Popen(command, stderr=err)))
+            while running:
+                _finish(running.pop(0), folder)
+        finally:
+            for _, process in running:  # after a failure or Ctrl-C: no worker left behind
+                process.kill()
+                process.wait()
         return [read_piece_arrays(folder / f"out{k}.npz") for k in range(len(jobs))]
 
 
-def _finish(job: tuple[int, subprocess.Popen]) -> None:
+def _finish(job: tuple[int, subprocess.Popen], folder: Path) -> None:
     k, process = job
-    _, err = process.communicate()
+    process.wait()
     if process.returncode != 0:
+        err = (folder / f"err{k}.txt").read_text(encoding="utf-8", errors="replace").strip()
         raise DualasmError(
-            f"convex decomposition of mesh {k + 1} failed (exit {process.returncode}): {err.strip()[-500:]}"
+            f"convex decomposition of mesh {k + 1} failed (exit {process.returncode}): {err[-500:]}"
         )
 
 
