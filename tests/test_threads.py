@@ -14,9 +14,21 @@ def test_threads_are_the_cores_left(cores, busy, expected):
     assert threads.threads_for(cores, busy) == expected
 
 
-def test_the_run_queue_is_read_from_proc():
-    busy = threads.others_running()
-    assert busy is None or busy >= 0
+def test_the_run_queue_is_read_from_proc(monkeypatch):
+    import io
+    from pathlib import Path
+
+    if Path("/proc/loadavg").exists():
+        busy = threads.others_running()
+        assert isinstance(busy, int) and busy >= 0
+    # four running tasks, this reader among them: three others
+    monkeypatch.setattr(
+        threads, "open", lambda *a, **k: io.StringIO("0.52 0.40 0.31 4/213 9876\n"), raising=False
+    )
+    monkeypatch.setattr(threads, "SAMPLE_GAP_S", 0.0)
+    assert threads.others_running() == 3
+    monkeypatch.setattr(threads, "open", lambda *a, **k: io.StringIO("garbage"), raising=False)
+    assert threads.others_running() is None
 
 
 def test_fitting_to_the_load_sets_the_kernels_threads(monkeypatch):

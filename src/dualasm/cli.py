@@ -128,9 +128,7 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
     for name in shown:
         g = ga.grasps[name]
         free = ga.free_at_start(name, robot.config.table.height)
-        # in the assembly: clear of the parts before it (the base: of every part, it holds them all)
-        present = names if name == names[0] else names[: names.index(name) + 1]
-        useful = ga.free_in_assembly(name, present)
+        useful = ga.free_in_assembly(name, task.assembled_with(name))
         table.add_row(
             name,
             str(len(g)),
@@ -321,11 +319,9 @@ def _plan_and_write(args: argparse.Namespace, config, console) -> int:
             )
             status.update("other orders: the blocking graph of the assembled parts")
             for k, other in enumerate(other_orders(task, args.orders - 1), start=2):
-                what = f", order {k}: {' -> '.join(p.name for p in other.parts)}"
-                tried = plan_one(other, what)
-                console.print(
-                    f"order {k}: {' -> '.join(p.name for p in other.parts)}: {tried.status} {tried.reason}"
-                )
+                what = f"order {k}: {' -> '.join(p.name for p in other.parts)}"
+                tried = plan_one(other, f", {what}")
+                console.print(f"{what}: {tried.status} {tried.reason}")
                 if tried.status == "solved":
                     plan = tried
                     break

@@ -30,7 +30,8 @@ def resting_faces(mesh: trimesh.Trimesh, com: Array, min_margin: float = 1e-3) -
     hull = mesh.convex_hull
     groups = _coplanar_groups(hull)
     normals, margins, heights = [], [], []
-    area = np.array([hull.area_faces[f].sum() for f in groups])
+    group = np.repeat(np.arange(len(groups)), [len(f) for f in groups])
+    area = np.bincount(group, weights=hull.area_faces[np.concatenate(groups)], minlength=len(groups))
     # a projection min_margin inside a facet has a disc of that radius around it in the facet:
     # a smaller facet cannot hold the part (a curved part's hull has thousands of those)
     for faces in (g for g, a in zip(groups, area, strict=True) if a >= np.pi * min_margin**2):

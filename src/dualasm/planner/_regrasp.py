@@ -57,11 +57,10 @@ def plan_regrasps(
     names = setting.names
     hops: list[Hop] = []
     stuck: list[str] = []
-    for k, name in enumerate(names):
+    for name in names:
         if parts is not None and name not in parts:
             continue
-        present = names if k == 0 else names[: k + 1]
-        in_asm = setting.free_in_assembly(name, present)
+        in_asm = setting.free_in_assembly(name, setting.task.assembled_with(name))
         if _takeable(setting, name, setting.layout[name], in_asm, rng, config):
             continue
         found = _hops_for(setting, name, in_asm, rng, lift, config)

@@ -38,9 +38,8 @@ def start_rotations(
     base = task.base.name
     clear = clear_of_insertions(task, robot.arm("left").gripper, ga.grasps[base], config.along)
     out = {}
-    for k, name in enumerate(names):
-        present = names if name == base else names[: k + 1]
-        useful = ga.free_in_assembly(name, present)
+    for name in names:
+        useful = ga.free_in_assembly(name, task.assembled_with(name))
         if name == base:
             useful &= clear
         ranked = []

@@ -9,7 +9,6 @@ from ._fit import Overlap as Overlap
 from ._fit import piece_overlaps as piece_overlaps
 from ._order import AssemblyOrder as AssemblyOrder
 from ._order import OrderStep as OrderStep
-from ._order import assembly_order as assembly_order
 from ._order import assembly_orders as assembly_orders
 from ._order import default_base as default_base
 from ._order import gravity_margin as gravity_margin

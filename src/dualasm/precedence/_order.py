@@ -136,11 +136,6 @@ def assembly_orders(
     return [dataclasses.replace(orders[k], gravity_margin_deg=margins[k]) for k in ranked[:limit]]
 
 
-def assembly_order(product: Product, graph: BlockingGraph, *, base: int | None = None) -> AssemblyOrder:
-    """The best of :func:`assembly_orders`."""
-    return assembly_orders(product, graph, base=base, limit=1)[0]
-
-
 def gravity_margin(order: AssemblyOrder, gravity: Array, threshold_deg: float) -> float:
     """How far [deg] the hardest prefix of ``order`` keeps its removal directions past the
     gravity threshold, for the best of the unit ``gravity`` directions ``(g, 3)``: for every

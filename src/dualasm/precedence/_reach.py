@@ -90,11 +90,20 @@ class ReachMap:
         out[inside] = self.reached[i[inside], j[inside]]
         return out
 
+    def holds(self, centres: Array, footprint: Array) -> np.ndarray:
+        """``(n,) bool``: whether a ``(2,)`` footprint [m] centred at each of ``centres (n, 2)``
+        has all four corners in reached cells."""
+        corners = np.asarray(centres)[:, None, :] + _CORNERS * np.asarray(footprint, dtype=float)
+        return np.asarray(self.contains(corners.reshape(-1, 2)).reshape(-1, 4).all(axis=1))
+
     @property
     def cells(self) -> Array:
         """``(k, 2)`` the reached cells' centres [m]."""
         i, j = np.nonzero(self.reached)
         return np.column_stack([self.xs[i], self.ys[j]])
+
+
+_CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]]) / 2
 
 
 def _top_down(x: Array, y: Array, z: float) -> Array:

@@ -92,7 +92,7 @@ def reach_layout(footprints: list[Array], reach: tuple[ReachMap, ReachMap]) -> l
     on a :data:`LAYOUT_STEP` grid) that is reached and :data:`GAP` from every part before it.
     ``None`` when some part has no such spot."""
     cells = reach[0].cells
-    fits = reach[0].contains((cells[:, None] + _CORNERS * footprints[0]).reshape(-1, 2)).reshape(-1, 4).all(1)
+    fits = reach[0].holds(cells, footprints[0])
     if not fits.any():
         return None
     near = np.linalg.norm(cells - np.array(BASE_XY), axis=1)
@@ -103,9 +103,7 @@ def reach_layout(footprints: list[Array], reach: tuple[ReachMap, ReachMap]) -> l
     for k, size in enumerate(footprints[1:], start=1):
         f = np.asarray(size, dtype=float)
         centre = corner + np.array([f[0] / 2, -f[1] / 2])
-        ok = (corner[:, 0] + f[0] <= ROW_END_X + 1e-9) & reach[1].contains(
-            (centre[:, None] + _CORNERS * f).reshape(-1, 2)
-        ).reshape(-1, 4).all(axis=1)
+        ok = (corner[:, 0] + f[0] <= ROW_END_X + 1e-9) & reach[1].holds(centre, f)
         for c, g in zip(out[1:], footprints[1:k], strict=True):  # apart along x or along y
             ok &= np.any(np.abs(centre - c) >= (f + g) / 2 + GAP, axis=1)
         if not ok.any():
@@ -114,7 +112,6 @@ def reach_layout(footprints: list[Array], reach: tuple[ReachMap, ReachMap]) -> l
     return out
 
 
-_CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]]) / 2
 #: The grid [m] a part's position is chosen on, and how far towards -y its rows go [m].
 LAYOUT_STEP = 0.01
 ROWS_DEPTH = 0.3

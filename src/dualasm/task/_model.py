@@ -76,6 +76,12 @@ class Task:
     def base(self) -> TaskPart:
         return self.parts[0]
 
+    def assembled_with(self, name: str) -> list[str]:
+        """The parts a grasp of ``name`` in the assembly must clear (with ``name``): every part for
+        the base, which holds them all; the parts up to it for the others."""
+        names = [p.name for p in self.parts]
+        return names if name == names[0] else names[: names.index(name) + 1]
+
     def T_asm_part(self, name: str) -> Array:
         """Assembled pose of any part (identity for the base)."""
         for s in self.steps:
