@@ -152,3 +152,18 @@ def test_the_plan_summary_names_its_regrasps(tmp_path, capsys):
     assert main(["plan", "regrasp", "--out", str(tmp_path / "b")]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "regrasps before step 1, through stable placements: bolt (1 placement)" in out
+
+
+def test_a_flag_given_wins_over_the_task_s_assembly_space():
+    from dualasm.cli import build_parser, plan_config
+    from dualasm.task import load_task
+
+    task = load_task("regrasp")  # its [space] asks for icosphere2
+    words = ["plan", "regrasp", "--out", "x"]
+    args = build_parser(words).parse_args(words)
+    args.given = set()
+    assert plan_config(args, task).space.orientations == "icosphere2"
+    words += ["--orientations", "icosphere1"]
+    args = build_parser(words).parse_args(words)
+    args.given = {"--orientations"}
+    assert plan_config(args, task).space.orientations == "icosphere1"

@@ -78,6 +78,9 @@ def _cmd_show(args: argparse.Namespace) -> int:
             f"{s.threshold_deg:.1f}",
         )
     console.print(steps)
+    if task.space:
+        given = ", ".join(f"{k} {v}" for k, v in task.space.items())
+        console.print(f"assembly space: {given} (the task's [space]; a plan flag given wins)")
     console.print("[green]task file is valid[/]")
     return 0
 
@@ -225,11 +228,16 @@ def _write_grasps(out, grasps: dict) -> None:
         )
 
 
-def plan_config(args: argparse.Namespace):
-    """The planner's settings from the flags of :func:`add_plan_flags` (``plan``, ``bench plan``)."""
+def plan_config(args: argparse.Namespace, task=None):
+    """The planner's settings from the flags of :func:`add_plan_flags` (``plan``, ``bench plan``),
+    with the assembly-space settings ``task`` needs where no flag gives them."""
     from .planner import PlanConfig
 
-    return config_from_args(args, PlanConfig)
+    config = config_from_args(args, PlanConfig)
+    if task is None:
+        return config
+    given = getattr(args, "given", set())
+    return config.for_task(task, [k for k in task.space if f"--{k.replace('_', '-')}" in given])
 
 
 def load_planned_task(args: argparse.Namespace, name: str | None = None):
@@ -294,11 +302,18 @@ def _plan_and_write(args: argparse.Namespace, config, console) -> int:
     from .robot import Robot
 
     task = load_planned_task(args)
+    config = plan_config(args, task)
     check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
     robot = Robot.load(task.robot)
     from .threads import fit_to_load
 
     fit_to_load()  # the cores other processes leave free: faster on a busy machine, the same plan
+    judge = None
+    if args.verify:
+        from .sim import PhysicsJudge
+        from .sim._cli import replay_settings
+
+        judge = PhysicsJudge(**replay_settings(args))
     with console.status(f"planning {task.name} (seed {args.seed})") as status:
 
         def plan_one(task, what: str = ""):
@@ -308,6 +323,7 @@ def _plan_and_write(args: argparse.Namespace, config, console) -> int:
                 seed=args.seed,
                 config=config,
                 progress=lambda text: status.update(f"planning {task.name}{what} (seed {args.seed}): {text}"),
+                judge=judge,
             )
 
         plan = plan_one(task)
@@ -330,6 +346,15 @@ def _plan_and_write(args: argparse.Namespace, config, console) -> int:
         status.update(f"writing the bundle to {args.out}")
         path = write_bundle(plan, args.out, force=args.force)
     print_plan_summary(Console(), plan, path)
+    if judge is not None and judge.last is not None and plan.status == "solved":
+        import json
+
+        from .files import write_text_atomically
+
+        report = judge.last
+        verify = path.parent / "verify.json"
+        write_text_atomically(verify, json.dumps(report.to_json(), indent=1, allow_nan=False))
+        Console().print(f"physics: {report.summary()}; {verify}")
     return 0 if plan.status == "solved" else 1
 
 
@@ -738,6 +763,16 @@ def build_parser(words: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument(
         "--seed", type=int, default=0, metavar="N", help="seed of every random choice (default: 0)"
     )
+    p.add_argument(
+        "--verify",
+        action="store_true",
+        help="replay every plan whose motions succeed in physics (as `dualasm verify`); a part leaving its "
+        "seat rules out that step's pose and grasp pair and the search goes on; the last replay's report "
+        "goes into the bundle as verify.json",
+    )
+    from .sim._cli import add_physics_flags
+
+    add_physics_flags(p)
     if wanted("plan"):
         add_plan_flags(p)
     p.set_defaults(func=_cmd_plan)
@@ -869,6 +904,9 @@ def build_parser(words: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument("--port", type=whole(0, 65535), default=8080, help="port (default: 8080; 0: any free one)")
     p.set_defaults(func=_cmd_view)
 
+    from .sim._cli import add_sim_parsers
+
+    add_sim_parsers(sub)
     from .bench import add_bench_parser
 
     add_bench_parser(sub, _cmd_bench, with_plan_flags=wanted("bench") and wanted("plan"))
@@ -879,6 +917,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser([a for a in argv if not a.startswith("-")])
     args = parser.parse_args(argv)
+    args.given = {a.split("=")[0] for a in argv if a.startswith("--")}  # the flags the user gave
     level = [logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)]
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     try:

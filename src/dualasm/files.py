@@ -46,6 +46,19 @@ def read_json(path: str | Path) -> object:
         raise DualasmError(f"{path}: nested too deeply to be a file dualasm wrote") from None
 
 
+def write_text_atomically(path: str | Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` whole or not at all: into a hidden file beside it, then
+    moved in its place."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise DualasmError(f"{path}: cannot be written ({exc.strerror or exc})") from None
+
+
 def builtin_task_files() -> dict[str, Path]:
     """Built-in task names and their files (found without importing the task package)."""
     folder = Path(__file__).parent / "task" / "builtin"

@@ -154,3 +154,20 @@ def test_not_toml_and_unknown_task(write_task):
         load_task(write_task(text="name = [unclosed"))
     with pytest.raises(DualasmError, match="did you mean 'rings'"):
         load_task("ring")
+
+
+def test_a_task_gives_the_assembly_space_it_needs(write_task):
+    from dualasm.planner import PlanConfig
+    from dualasm.task import load_task
+
+    header = 'robot = "nextage"\n'
+    task = load_task(write_task((header, header + '\n[space]\norientations = "icosphere2"\nspins = 6\n')))
+    assert task.space == {"orientations": "icosphere2", "spins": 6}
+    config = PlanConfig().for_task(task)
+    assert config.space.orientations == "icosphere2" and config.space.spins == 6
+    kept = PlanConfig().for_task(task, chosen=["orientations"])  # a setting the user gave wins
+    assert kept.space.orientations == PlanConfig().space.orientations and kept.space.spins == 6
+    with pytest.raises(DualasmError, match=r"space\.orientations: found 'icosphere9'; expected one of"):
+        load_task(write_task((header, header + '\n[space]\norientations = "icosphere9"\n')))
+    with pytest.raises(DualasmError, match=r"space\.turns: unknown key"):
+        load_task(write_task((header, header + "\n[space]\nturns = 3\n")))

@@ -248,7 +248,7 @@ def run_bench(args: argparse.Namespace) -> int:
                 )
 
             task = load_planned_task(args, name)
-            r = bench_plan(task, seeds, plan_config(args), args.check, show)
+            r = bench_plan(task, seeds, plan_config(args, task), args.check, show)
             target = f" (target {targets[name]:g} s)" if name in targets else ""
             console.print(
                 f"plan {name}: {r['solved']}/{len(seeds)} solved, median {r['median_s']:.2f} s{target}, "

@@ -2,6 +2,7 @@
 
 from ._bundle import Bundle as Bundle
 from ._bundle import BundleSegment as BundleSegment
+from ._bundle import bundle_of as bundle_of
 from ._bundle import plan_json as plan_json
 from ._bundle import read_bundle as read_bundle
 from ._bundle import write_bundle as write_bundle

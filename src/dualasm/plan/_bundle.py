@@ -204,6 +204,25 @@ def plan_json(plan: Plan, urdf: str = "robot/robot.urdf", config: str = "robot/r
     }
 
 
+def bundle_of(plan: Plan) -> Bundle:
+    """``plan`` as the bundle :func:`write_bundle` would write, without writing it (its folder is
+    the current one): what a reader of bundles, such as the physics replay, can judge at once."""
+    segments = [
+        BundleSegment(
+            ts.segment.name,
+            ts.segment.step,
+            ts.segment.kind,
+            ts.t,
+            ts.q,
+            {side: dict(ts.segment.attached[side]) for side in ARMS},
+            ts.segment.gravity,
+            dict(ts.segment.opening),
+        )
+        for ts in plan.segments
+    ]
+    return Bundle(Path("."), plan_json(plan), plan.task, plan.robot, segments)
+
+
 def read_bundle(folder: str | Path) -> Bundle:
     """Read and validate a bundle: ``plan.json`` against the schema, the task and robot it names."""
     folder = Path(folder)
@@ -279,6 +298,8 @@ def _task_toml(task: Task, config: str) -> str:
     if task.holding_arm is not None:
         data["holding_arm"] = task.holding_arm
     data["gravity"] = {"threshold_deg": task.threshold_deg}
+    if task.space:
+        data["space"] = dict(task.space)
     data["parts"] = [
         {
             "name": p.name,

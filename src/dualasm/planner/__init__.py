@@ -10,6 +10,7 @@ from ._ikcache import IkCache as IkCache
 from ._insertion import clear_of_hold as clear_of_hold
 from ._insertion import clear_of_insertions as clear_of_insertions
 from ._insertion import insertion_poses as insertion_poses
+from ._plan import Judge as Judge
 from ._plan import Plan as Plan
 from ._plan import TimedSegment as TimedSegment
 from ._plan import plan_task as plan_task

@@ -4,7 +4,8 @@ help text, with units), and each config checks its values when it is made."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Collection
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 from ..config import check_fields, config_error
@@ -13,6 +14,7 @@ from ..grasps import GraspConfig
 from ..motion import PLANNERS, RrtConfig, SmoothConfig
 from ..robot import IkConfig
 from ..space import SpaceConfig
+from ..task import Task
 
 
 @dataclass(frozen=True)
@@ -127,3 +129,9 @@ class PlanConfig:
 
     def __post_init__(self) -> None:
         check_fields(self, positive=("max_joint_step", "acceleration", "time_limit", "attempts"))
+
+    def for_task(self, task: Task, chosen: Collection[str] = ()) -> PlanConfig:
+        """These settings with the assembly-space settings ``task`` needs (its ``[space]``),
+        except the fields named in ``chosen`` (settings the user gave)."""
+        given = {k: v for k, v in task.space.items() if k not in chosen}
+        return replace(self, space=replace(self.space, **given)) if given else self

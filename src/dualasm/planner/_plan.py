@@ -27,6 +27,10 @@ from ._state import Motion, Segment, Status, WorldState
 
 PROCESSES = ("grasps", "regrasp", "cd", "ik", "rrt", "smooth", "linear")
 
+#: A judge of a whole plan (for example a physics replay): ``None`` when it accepts the plan, else
+#: the step whose choice it rejects and why.
+Judge = Callable[["Plan"], "tuple[int, str] | None"]
+
 
 @dataclass(frozen=True, eq=False)
 class TimedSegment:
@@ -104,10 +108,15 @@ def plan_task(
     seed: int = 0,
     config: PlanConfig | None = None,
     progress: Callable[[str], None] | None = None,
+    judge: Judge | None = None,
 ) -> Plan:
     """Plan ``task`` on ``robot``; a plan that fails still comes back, with ``status`` and
-    ``reason``. ``progress(text)`` hears what the planner is doing."""
-    config = config or PlanConfig()
+    ``reason``. ``config``: the settings (default: the defaults with the assembly-space settings
+    the task needs, ``PlanConfig().for_task(task)``). ``progress(text)`` hears what the planner is
+    doing. ``judge``: asked about every
+    plan whose motions succeed; a rejection excludes the rejected step's choice (its pose and
+    grasp pair), like a failed motion, and the search goes on."""
+    config = config or PlanConfig().for_task(task)
     table = robot.config.table
     check_on_table(task, table.center, table.size, robot.config.name)  # bad input: an error, not a plan
     say = progress or (lambda _text: None)
@@ -128,25 +137,43 @@ def plan_task(
     )
     mover = Mover(task, robot, model, config.sequence, motion_rng, deadline)
     streams = (select_rng, regrasp_rng)
-    choices, motion, reason = _search(setting, mover, config, streams, deadline, tally, say)
+
+    def solved(choices: list[StepChoice], motion: Motion) -> Plan:
+        say("timing the path")
+        timed, t_end = [], 0.0
+        for s in motion.segments:
+            ts, qs = time_path(s.q, robot.velocity, config.acceleration, config.max_joint_step)
+            timed.append(TimedSegment(s, ts + t_end, qs))
+            t_end = float(timed[-1].t[-1])
+        return Plan(task, robot, seed, "solved", "", choices, timed, config, tally.stats())
+
+    def accept(choices: list[StepChoice], motion: Motion) -> tuple[int, str] | None:
+        if judge is None:
+            return None
+        say("judging the plan")
+        return judge(solved(choices, motion))
+
+    choices, motion, reason = _search(setting, mover, config, streams, deadline, tally, say, accept)
     if motion is None:
         return Plan(task, robot, seed, "failed", reason, choices, [], config, tally.stats())
     tally.motions(mover.seconds)
-    say("timing the path")
-    timed, t_end = [], 0.0
-    for s in motion.segments:
-        ts, qs = time_path(s.q, robot.velocity, config.acceleration, config.max_joint_step)
-        timed.append(TimedSegment(s, ts + t_end, qs))
-        t_end = float(timed[-1].t[-1])
-    return Plan(task, robot, seed, "solved", "", choices, timed, config, tally.stats())
+    return solved(choices, motion)
 
 
 def _search(
-    setting: Setting, mover: Mover, config: PlanConfig, streams, deadline: float, tally: _Tally, say
+    setting: Setting,
+    mover: Mover,
+    config: PlanConfig,
+    streams,
+    deadline: float,
+    tally: _Tally,
+    say,
+    accept: Callable[[list[StepChoice], Motion], tuple[int, str] | None],
 ) -> tuple[list[StepChoice], Motion | None, str]:
     """Rounds of choice and motion. Returns the last round's choices, the motion (``None`` when
     the plan failed) and the reason it failed. ``streams``: the random streams of the choices
-    and of the regrasps."""
+    and of the regrasps; ``accept``: the judge of a plan whose motions succeed (``None``: it
+    holds; else the step it rejects and why)."""
     rng, regrasp_rng = streams
     start = WorldState.at_start(setting.task, setting.robot)
     hops: list[Hop] = []
@@ -188,7 +215,15 @@ def _search(
             mover, start, choices, setting.grasps, config.select, gravity=config.gravity, hops=hops
         )
         if motion.solved:
-            return choices, motion, ""
+            rejected = accept(choices, motion)
+            if rejected is None:
+                return choices, motion, ""
+            step, reason = rejected
+            c = choices[step - 1]
+            assert c.chosen is not None
+            picked = (c.holding_arm, c.step, c.chosen.pose, c.chosen.hold_grasp, c.chosen.add_grasp)
+            exclude = exclude.adding(pairs=[picked])
+            continue
         reason = motion.reason
         if motion.step == 0:
             return choices, None, reason  # a regrasp's motion: nothing the choices of the steps can change

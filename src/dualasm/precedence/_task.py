@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from ..files import write_text_atomically
 from ..geometry import Array, matrix_to_rpy, rotation_onto
 from ..parts import decompose_all, read_part_mesh, resting_faces, save_pieces
 from ._blocking import BlockingGraph
@@ -245,6 +246,4 @@ def write_init(task: InitTask, out: Path, meshes_folder: Path) -> None:
     pieces = dict(zip(concave, decompose_all([written[n] for n in concave]), strict=True))
     for name, mesh in written.items():
         save_pieces(meshes_folder / f"{name}_pieces.npz", pieces.get(name, [mesh]))
-    tmp = out.with_name(f".{out.name}.tmp")
-    tmp.write_text(task.text, encoding="utf-8")
-    tmp.replace(out)
+    write_text_atomically(out, task.text)

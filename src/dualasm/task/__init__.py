@@ -1,6 +1,8 @@
 """Tasks: the TOML task file, its validation, and the built-in tasks."""
 
 from ._checks import check_on_table as check_on_table
+from ._edit import with_step_thresholds as with_step_thresholds
+from ._edit import write_step_thresholds as write_step_thresholds
 from ._load import builtin_tasks as builtin_tasks
 from ._load import load_task as load_task
 from ._load import parse_task as parse_task

@@ -10,13 +10,13 @@ import trimesh
 
 from ..errors import DualasmError, did_you_mean
 from ..files import builtin_task_files, read_toml
-from ..geometry import tolerances
+from ..geometry import DIRECTION_SETS, tolerances
 from ..parts import DEFAULT_DENSITY, Part, decompose_all, read_part_mesh, read_pieces
 from ._checks import check_no_overlap, check_stable, settle
 from ._model import ARMS, Step, Task, TaskPart
 from ._schema import Reader
 
-TOP_KEYS = {"name", "robot", "description", "holding_arm", "gravity", "parts", "steps"}
+TOP_KEYS = {"name", "robot", "description", "holding_arm", "gravity", "space", "parts", "steps"}
 PART_KEYS = {
     "name",
     "mesh",
@@ -79,6 +79,7 @@ def parse_task(data: dict, path: Path) -> Task:
     if holding is not None and holding not in ARMS:
         raise top.error("holding_arm", holding, "'left' or 'right'")
 
+    space = _parse_space(top.sub("space", {}))
     parts = _parse_parts(top, path.parent)
     steps = _parse_steps(top, [p.name for p in parts], threshold)
     by_name = {p.name: p.part for p in parts}
@@ -103,7 +104,25 @@ def parse_task(data: dict, path: Path) -> Task:
         threshold_deg=threshold,
         holding_arm=holding,
         source=path,
+        space=space,
     )
+
+
+def _parse_space(r: Reader) -> dict:
+    """The ``[space]`` table: the assembly poses' orientation set and spins this task needs."""
+    r.check_keys({"orientations", "spins"})
+    out: dict = {}
+    if "orientations" in r.table:
+        name = r.get("orientations", str)
+        if name not in DIRECTION_SETS:
+            raise r.error("orientations", name, f"one of {', '.join(DIRECTION_SETS)}")
+        out["orientations"] = name
+    if "spins" in r.table:
+        spins = r.get("spins", int)
+        if not 1 <= spins <= 72:
+            raise r.error("spins", spins, "an integer in [1, 72]")
+        out["spins"] = spins
+    return out
 
 
 def _robot_path(value: str, folder: Path) -> str:

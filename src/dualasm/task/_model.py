@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -65,6 +67,9 @@ class Task:
     holding_arm: str | None = None
     """``"left"``/``"right"`` when the task fixes which arm holds the sub-assembly."""
     source: Path | None = None
+    space: Mapping[str, Any] = field(default_factory=dict)
+    """Assembly-space settings its plans need (``orientations``, ``spins``: the planner's
+    ``SpaceConfig`` fields), replacing the planner's defaults (a setting the user gives wins)."""
 
     def part(self, name: str) -> TaskPart:
         for p in self.parts:

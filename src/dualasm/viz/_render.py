@@ -138,6 +138,34 @@ def frames_at(bundle: Bundle, fps: float, speed: float) -> list[Waypoint]:
     return [every[i] for i in idx] + [every[-1]]
 
 
+def render_replay(
+    bundle: Bundle,
+    frames: list[tuple[float, dict[str, Array]]],
+    out: str | Path,
+    *,
+    fps: float = 15.0,
+    width: int = 640,
+    height: int = 480,
+) -> int:
+    """Write ``out`` (GIF or MP4, ``fps`` frames per second): the robot where the plan has it and
+    the parts where a simulation put them, ``frames`` being ``(t, part -> T_world_part)``.
+    Returns the number of images."""
+    import imageio.v2 as imageio
+
+    every = list(waypoints(bundle))
+    t = np.array([w.t for w in every])
+    scene = Scene(bundle, width, height)
+    images: list[Any] = []
+    for time, parts in frames:
+        w = every[int(np.clip(np.searchsorted(t, time, side="right") - 1, 0, len(every) - 1))]
+        images.append(scene.render(w._replace(parts=parts)))
+    if Path(out).suffix == ".gif":
+        imageio.mimwrite(out, images, duration=1000.0 / fps, loop=0)
+    else:
+        imageio.mimwrite(out, images, fps=fps, macro_block_size=1)
+    return len(images)
+
+
 def render_file(
     bundle: Bundle,
     out: str | Path,

@@ -1,0 +1,203 @@
+"""A bundle's physical world in MuJoCo: the table, every part as a free body made of its convex
+pieces (with the part's own mass, centre of mass and inertia), and for each hand a kinematic
+handle (a mocap body at its tool-centre point) with a weld to every part, off until that hand
+closes on the part."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import DualasmError
+from ..geometry import Array
+from ..robot import ARMS
+from ..task import Task
+from ._settings import FRICTION, TIMESTEP, WELD_SOLREF
+
+
+def mujoco() -> Any:
+    """MuJoCo, or an error saying how to install it."""
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on the CPU, no display
+    try:
+        import mujoco
+    except ImportError:
+        raise DualasmError("physics needs mujoco (a dependency of dualasm): pip install mujoco") from None
+    return mujoco
+
+
+def wxyz(R: Array) -> Array:
+    """The ``wxyz`` quaternion (MuJoCo's order) of a rotation matrix ``(3, 3)``."""
+    from scipy.spatial.transform import Rotation
+
+    x, y, z, w = Rotation.from_matrix(R).as_quat()
+    return np.array([w, x, y, z])
+
+
+@dataclass
+class World:
+    """A compiled MuJoCo model and its data, with the ids a replay needs."""
+
+    mj: Any
+    model: Any
+    data: Any
+    body: dict[str, int]
+    """Part name -> body id."""
+    qpos: dict[str, int]
+    """Part name -> the address of its free joint in ``qpos``."""
+    handle: dict[str, int]
+    """Arm -> mocap index of its handle."""
+    weld: dict[tuple[str, str], int]
+    """(arm, part) -> equality id of the weld between that hand's handle and the part."""
+    seat_weld: dict[str, int]
+    """Part -> equality id of a weld keeping it on its seat on the base (parts whose seat the
+    pieces cannot show, see :func:`build_world`)."""
+
+    def part_poses(self) -> dict[str, Array]:
+        """Part name -> ``T_world_part`` now."""
+        out = {}
+        for name, b in self.body.items():
+            T = np.eye(4)
+            T[:3, :3] = self.data.xmat[b].reshape(3, 3)
+            T[:3, 3] = self.data.xpos[b]
+            out[name] = T
+        return out
+
+    def set_part(self, name: str, T: Array) -> None:
+        a = self.qpos[name]
+        self.data.qpos[a : a + 3] = T[:3, 3]
+        self.data.qpos[a + 3 : a + 7] = wxyz(T[:3, :3])
+
+    def set_handle(self, arm: str, pos: Array, quat: Array) -> None:
+        self.data.mocap_pos[self.handle[arm]] = pos
+        self.data.mocap_quat[self.handle[arm]] = quat
+
+    def hold(self, arm: str, part: str, T_tcp_part: Array | None) -> None:
+        """Close ``arm``'s weld on ``part`` at ``T_tcp_part`` (``None``: open it)."""
+        self._weld(self.weld[arm, part], T_tcp_part)
+
+    def fix_to_seat(self, part: str, T_base_part: Array) -> None:
+        """Keep ``part`` at ``T_base_part`` on the base from now on."""
+        self._weld(self.seat_weld[part], T_base_part)
+
+    def _weld(self, e: int, T_tcp_part: Array | None) -> None:
+        if T_tcp_part is None:
+            self.data.eq_active[e] = 0
+            return
+        self.model.eq_data[e] = weld_data(T_tcp_part, len(self.model.eq_data[e]))
+        self.data.eq_active[e] = 1
+
+
+def weld_data(T_1_2: Array, size: int) -> Array:
+    """MuJoCo's data of a weld that keeps body 2 at ``T_1_2`` in body 1's frame: the anchor (3,
+    at body 2's origin), that pose (position 3, quaternion wxyz 4), the torque scale (1)."""
+    data = np.zeros(size)
+    data[3:6], data[6:10], data[10] = T_1_2[:3, 3], wxyz(T_1_2[:3, :3]), 1.0
+    return data
+
+
+def add_part_body(mj: Any, spec: Any, parent: Any, task: Task, name: str, friction: float, **body: Any):
+    """Add ``name``'s body to ``parent``: one mesh geom per convex piece, the part's mass
+    properties given explicitly (the pieces may overlap or cover the mesh only roughly)."""
+    part = task.part(name).part
+    b = parent.add_body(name=f"part_{name}", **body)
+    b.explicitinertial = True
+    b.mass, b.ipos = part.mass, np.asarray(part.com).tolist()
+    I = np.asarray(part.inertia)  # noqa: E741
+    b.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+    for k, piece in enumerate(part.pieces):
+        mesh = spec.add_mesh(
+            name=f"{name}_piece{k}",
+            uservert=np.asarray(piece.vertices, dtype=float).ravel().tolist(),
+            userface=np.asarray(piece.faces).ravel().tolist(),
+        )
+        mesh.inertia = mj.mjtMeshInertia.mjMESH_INERTIA_CONVEX
+        b.add_geom(
+            type=mj.mjtGeom.mjGEOM_MESH,
+            meshname=f"{name}_piece{k}",
+            friction=[friction, 0.005, 0.0001],
+            density=0.0,
+            group=1,
+        )
+    return b
+
+
+def build_world(
+    task: Task,
+    table: Any,
+    *,
+    friction: float = FRICTION,
+    timestep: float = TIMESTEP,
+    unseen: Iterable[tuple[str, str]] = (),
+    spec: Any = None,
+) -> World:
+    """The table (``table``: the robot config's), the task's parts as free bodies at their start
+    poses, a handle per hand and the welds (all open). ``unseen``: pairs (part, mate) whose convex
+    pieces overlap at the assembled pose: they do not touch in the simulation, and the part gets
+    a weld to its seat on the base (``World.fix_to_seat``) so that it stays a mate of the others
+    without being judged. ``spec``: an ``MjSpec`` to add all this to (e.g. one holding the robot's
+    links for display); default a new one."""
+    mj = mujoco()
+    spec = spec if spec is not None else mj.MjSpec()
+    spec.option.timestep = timestep
+    spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC
+    world = spec.worldbody
+    world.add_geom(
+        name="table",
+        type=mj.mjtGeom.mjGEOM_BOX,
+        size=[table.size[0] / 2, table.size[1] / 2, table.thickness / 2],
+        pos=[table.center[0], table.center[1], table.height - table.thickness / 2],
+        friction=[friction, 0.005, 0.0001],
+        rgba=[0.55, 0.5, 0.45, 1.0],
+    )
+    h = table.height
+    for p in task.parts:
+        T = task.T_world_start(p.name, h)
+        b = add_part_body(
+            mj, spec, world, task, p.name, friction, pos=T[:3, 3].tolist(), quat=wxyz(T[:3, :3])
+        )
+        b.add_freejoint(name=f"free_{p.name}")
+    for arm in ARMS:
+        world.add_body(name=f"handle_{arm}", mocap=True)
+        for p in task.parts:
+            spec.add_equality(
+                name=f"weld_{arm}_{p.name}",
+                type=mj.mjtEq.mjEQ_WELD,
+                objtype=mj.mjtObj.mjOBJ_BODY,
+                name1=f"handle_{arm}",
+                name2=f"part_{p.name}",
+                active=False,
+                solref=list(WELD_SOLREF),
+            )
+    unseen = list(unseen)
+    base = task.base.name
+    for part, mate in unseen:
+        spec.add_exclude(bodyname1=f"part_{part}", bodyname2=f"part_{mate}")
+    seats = sorted({part for part, _ in unseen})
+    for part in seats:
+        spec.add_equality(
+            name=f"seat_{part}",
+            type=mj.mjtEq.mjEQ_WELD,
+            objtype=mj.mjtObj.mjOBJ_BODY,
+            name1=f"part_{base}",
+            name2=f"part_{part}",
+            active=False,
+            solref=list(WELD_SOLREF),
+        )
+    model = spec.compile()
+    data = mj.MjData(model)
+    mj.mj_forward(model, data)
+    names = [p.name for p in task.parts]
+    return World(
+        mj,
+        model,
+        data,
+        body={n: model.body(f"part_{n}").id for n in names},
+        qpos={n: int(model.joint(f"free_{n}").qposadr[0]) for n in names},
+        handle={arm: int(model.body(f"handle_{arm}").mocapid[0]) for arm in ARMS},
+        weld={(arm, n): model.equality(f"weld_{arm}_{n}").id for arm in ARMS for n in names},
+        seat_weld={n: model.equality(f"seat_{n}").id for n in seats},
+    )

@@ -1,0 +1,170 @@
+"""Gravity thresholds from physics: each step's part seated on the sub-assembly before it (held
+still), gravity turned slowly away from the part's seat about an axis across its removal
+direction, until the part leaves its seat. The angle between its removal direction and gravity
+at that moment is what friction and shape allow; a threshold a margin above it is safe."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry import Array
+from ..task import Task
+from ._model import add_part_body, mujoco, wxyz
+from ._replay import seat_errors
+from ._settings import (
+    AZIMUTHS,
+    FRICTION,
+    MARGIN_DEG,
+    OVERLAP_M,
+    RATE_DEG_S,
+    TIMESTEP,
+    TOLERANCE_DEG,
+    TOLERANCE_M,
+)
+
+#: Settling before gravity turns [s].
+SETTLE_BEFORE_S = 0.5
+
+#: [m/s^2]
+G = 9.81
+
+
+@dataclass(frozen=True)
+class ProbeResult:
+    step: int
+    part: str
+    threshold_deg: float
+    """The task's threshold for this step."""
+    left_at_deg: float | None
+    """The largest angle between the removal direction and gravity [deg] at which the part left
+    its seat over every axis tried (``None``: it stayed even upside down)."""
+    axis: Array | None
+    """The axis (assembly frame) of that run."""
+    suggested_deg: float | None
+    """``left_at_deg`` plus the margin, at most 180 (``None``: not measurable, see ``note``)."""
+    note: str = ""
+
+
+def _across(d: Array, k: int) -> list[Array]:
+    """``k`` unit axes perpendicular to ``d``, evenly spaced over half a turn (opposite axes tip
+    the same way reversed, so half a turn covers every direction of tipping)."""
+    d = d / np.linalg.norm(d)
+    e1 = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(d, e1)
+    return [np.cos(a) * e1 + np.sin(a) * e2 for a in np.arange(k) * np.pi / k]
+
+
+def _rotate(v: Array, axis: Array, angle: float) -> Array:
+    """``v`` turned by ``angle`` [rad] about the unit ``axis`` (Rodrigues)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return v * c + np.cross(axis, v) * s + axis * np.dot(axis, v) * (1 - c)
+
+
+def tilt_until_left(
+    task: Task,
+    step: int,
+    axis: Array,
+    *,
+    friction: float = FRICTION,
+    tolerance_m: float = TOLERANCE_M,
+    tolerance_deg: float = TOLERANCE_DEG,
+    rate_deg_s: float = RATE_DEG_S,
+    timestep: float = TIMESTEP,
+) -> float | None:
+    """Seat step ``step``'s part on the parts before it (fixed, at their assembled poses in the
+    assembly frame), then turn gravity from straight into the seat (angle 180° to the removal
+    direction) about ``axis`` until the part leaves its tolerance. Returns the angle [deg]
+    between the removal direction and gravity at that moment, ``None`` if it never left."""
+    mj = mujoco()
+    s = task.steps[step - 1]
+    names = [p.name for p in task.parts]
+    before = names[: names.index(s.part)]
+    spec = mj.MjSpec()
+    spec.option.timestep = timestep
+    spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC
+    for name in before:
+        T = task.T_asm_part(name)
+        add_part_body(
+            mj, spec, spec.worldbody, task, name, friction, pos=T[:3, 3].tolist(), quat=wxyz(T[:3, :3])
+        )
+    T = s.T_asm_part
+    body = add_part_body(
+        mj, spec, spec.worldbody, task, s.part, friction, pos=T[:3, 3].tolist(), quat=wxyz(T[:3, :3])
+    )
+    body.add_freejoint()
+    model = spec.compile()
+    data = mj.MjData(model)
+    b = model.body(f"part_{s.part}").id
+    d = s.removal / np.linalg.norm(s.removal)
+    com = np.asarray(task.part(s.part).part.com, dtype=float)[None]
+    settle = int(SETTLE_BEFORE_S / timestep)
+    n = settle + int(np.ceil(180.0 / rate_deg_s / timestep))
+    for k in range(n):
+        tilt = np.radians(max(0, k - settle) * timestep * rate_deg_s)
+        model.opt.gravity[:] = _rotate(-d, axis, tilt) * G
+        mj.mj_step(model, data)
+        if k % 5:
+            continue
+        Tp = np.eye(4)
+        Tp[:3, :3], Tp[:3, 3] = data.xmat[b].reshape(3, 3), data.xpos[b]
+        drift, angle = seat_errors(np.eye(4), Tp[None], T[None], com)
+        if drift[0] > tolerance_m or angle[0] > tolerance_deg:
+            return 180.0 - float(np.degrees(tilt))
+    return None
+
+
+def probe_task(
+    task: Task,
+    *,
+    friction: float = FRICTION,
+    tolerance_m: float = TOLERANCE_M,
+    tolerance_deg: float = TOLERANCE_DEG,
+    rate_deg_s: float = RATE_DEG_S,
+    azimuths: int = AZIMUTHS,
+    margin_deg: float = MARGIN_DEG,
+    timestep: float = TIMESTEP,
+    progress: Callable[[str], None] | None = None,
+) -> list[ProbeResult]:
+    """Every step's part tilted out of its seat about ``azimuths`` axes across its removal
+    direction (see :func:`tilt_until_left`): the worst angle and the threshold it suggests."""
+    from ..precedence import piece_overlaps
+
+    names = [p.name for p in task.parts]
+    out = []
+    for s in task.steps:
+        before = names[: names.index(s.part)]
+        deep = [o for o in piece_overlaps(task, [(s.part, m) for m in before]) if o.depth > OVERLAP_M]
+        if deep:
+            o = deep[0]
+            note = f"{o.part}'s convex pieces reach {o.depth * 1e3:.1f} mm into {o.mate}: unverifiable"
+            out.append(ProbeResult(s.index, s.part, s.threshold_deg, None, None, None, note))
+            continue
+        worst, worst_axis = None, None
+        for j, axis in enumerate(_across(s.removal, azimuths)):
+            if progress is not None:
+                progress(f"step {s.index} ({s.part}): axis {j + 1} of {azimuths}")
+            left = tilt_until_left(
+                task,
+                s.index,
+                axis,
+                friction=friction,
+                tolerance_m=tolerance_m,
+                tolerance_deg=tolerance_deg,
+                rate_deg_s=rate_deg_s,
+                timestep=timestep,
+            )
+            if left is not None and (worst is None or left > worst):
+                worst, worst_axis = left, axis
+        if worst is None:
+            out.append(ProbeResult(s.index, s.part, s.threshold_deg, None, None, 0.0, "stays at every tilt"))
+        elif worst >= 180.0 - 1e-9:
+            note = "leaves its seat before gravity turns: not seated"
+            out.append(ProbeResult(s.index, s.part, s.threshold_deg, worst, worst_axis, None, note))
+        else:
+            suggested = min(180.0, worst + margin_deg)
+            out.append(ProbeResult(s.index, s.part, s.threshold_deg, worst, worst_axis, suggested))
+    return out

@@ -1,0 +1,343 @@
+"""Replay a plan bundle in physics: the hands' handles follow the plan's tool-centre points,
+interpolated at every physics step (never jumping from waypoint to waypoint); a closed hand
+welds the part it grips; every other part is a free body under gravity and friction. Each part
+placed on the sub-assembly is tracked against its seat, relative to the base it rests on."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..geometry import Array
+from ..plan import Bundle, BundleSegment
+from ..precedence import piece_overlaps
+from ..robot import ARMS
+from ._model import build_world
+from ._settings import (
+    ASAP_DISPLACEMENT_M,
+    FRICTION,
+    OVERLAP_M,
+    SETTLE_S,
+    TIMESTEP,
+    TOLERANCE_DEG,
+    TOLERANCE_M,
+)
+
+#: The seats are measured every this many physics steps.
+MEASURE_EVERY = 5
+
+
+@dataclass(frozen=True)
+class Departure:
+    """Where a part first left its tolerance."""
+
+    t: float
+    """[s] from the start of the plan."""
+    segment: str
+    step: int
+    """The segment's step (whose choice of pose and grasps moved the sub-assembly)."""
+    waypoint: int
+    """Index of the last waypoint of ``segment`` at or before ``t``."""
+    drift_mm: float
+    angle_deg: float
+
+
+@dataclass
+class Seat:
+    """How one placed part kept its seat through the replay."""
+
+    part: str
+    step: int
+    status: str = "seated"
+    """``seated``, ``left`` (out of tolerance at some time) or ``unverifiable`` (see :data:`OVERLAP_M`)."""
+    worst_mm: float = 0.0
+    """Largest drift of its centre of mass from its seat, relative to the base [mm]."""
+    worst_deg: float = 0.0
+    final_mm: float = float("nan")
+    """Drift after the settling time [mm] (ASAP's displacement)."""
+    final_deg: float = float("nan")
+    overlap_mm: float = 0.0
+    """Deepest reach of its or a mate's convex pieces into the other at the assembled pose [mm]."""
+    left: Departure | None = None
+
+    @property
+    def asap_stable(self) -> bool:
+        """Whether ASAP's rule calls it stable: displaced at most :data:`ASAP_DISPLACEMENT_M`."""
+        return bool(self.final_mm <= ASAP_DISPLACEMENT_M * 1e3)
+
+
+@dataclass
+class VerifyReport:
+    task: str
+    seed: int
+    seats: list[Seat]
+    settings: dict
+    simulated_s: float = 0.0
+    wall_s: float = 0.0
+    first_failure: Seat | None = field(default=None, repr=False)
+
+    @property
+    def passed(self) -> bool:
+        return not any(s.status == "left" for s in self.seats)
+
+    @property
+    def verdict(self) -> str:
+        if not self.passed:
+            return "failed"
+        return "unverifiable" if any(s.status == "unverifiable" for s in self.seats) else "passed"
+
+    def summary(self) -> str:
+        """One line: the verdict, the seats kept, the time simulated and how fast."""
+        kept = sum(s.status == "seated" for s in self.seats)
+        rate = self.simulated_s / self.wall_s if self.wall_s > 0 else float("inf")
+        return (
+            f"{self.verdict}: {kept} of {len(self.seats)} seats kept; {self.simulated_s:.1f} s simulated "
+            f"in {self.wall_s:.1f} s ({rate:.1f} x real time)"
+        )
+
+    def to_json(self) -> dict:
+        def seat(s: Seat) -> dict:
+            d = asdict(s)
+            d["asap_stable"] = s.asap_stable
+            return {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in d.items()}
+
+        return {
+            "format": "dualasm.verify/1",
+            "task": self.task,
+            "seed": self.seed,
+            "verdict": self.verdict,
+            "settings": self.settings,
+            "seats": [seat(s) for s in self.seats],
+            "asap": {
+                "displacement_m": ASAP_DISPLACEMENT_M,
+                "stable": sum(s.asap_stable for s in self.seats if s.status != "unverifiable"),
+                "of": sum(s.status != "unverifiable" for s in self.seats),
+            },
+            "simulated_s": self.simulated_s,
+            "wall_s": self.wall_s,
+        }
+
+
+def gripped(bundle: Bundle, seg: BundleSegment) -> dict[str, dict[str, Array]]:
+    """Per arm, the part its closed jaws hold in ``seg`` (part -> ``T_tcp_part``): the base for the
+    hand carrying the sub-assembly (the parts seated on it are only listed with it), else what the
+    hand carries."""
+    base = bundle.task.base.name
+    out = {}
+    for arm in ARMS:
+        attached = seg.attached[arm]
+        out[arm] = {base: attached[base]} if base in attached else dict(attached)
+    return out
+
+
+def seated(bundle: Bundle, seg: BundleSegment) -> list[str]:
+    """The parts seated on the sub-assembly in ``seg``: carried with the base, not gripped."""
+    base = bundle.task.base.name
+    for arm in ARMS:
+        if base in seg.attached[arm]:
+            return [n for n in seg.attached[arm] if n != base]
+    return []
+
+
+def _tcp_track(bundle: Bundle) -> tuple[Array, dict[str, Array]]:
+    """Every waypoint's time ``(n,)`` and, per arm, its tool-centre point ``(n, 4, 4)``."""
+    robot = bundle.robot
+    t = np.concatenate([s.t for s in bundle.segments])
+    T = {arm: [] for arm in ARMS}
+    for s in bundle.segments:
+        Ts = robot.fk(s.q, s.opening)
+        for arm in ARMS:
+            T[arm].append(Ts[:, robot.flange_index[arm]] @ robot.arm(arm).T_flange_tcp)
+    return t, {arm: np.concatenate(v) for arm, v in T.items()}
+
+
+def _quat_wxyz(R: Array) -> Array:
+    from scipy.spatial.transform import Rotation
+
+    return np.roll(Rotation.from_matrix(R).as_quat(), 1, axis=-1)
+
+
+def interpolate_poses(t_way: Array, T_way: Array, t: Array) -> tuple[Array, Array]:
+    """Positions ``(m, 3)`` and ``wxyz`` quaternions ``(m, 4)`` at times ``t`` ``(m,)``, linear
+    between the waypoints' poses ``T_way`` ``(n, 4, 4)`` at ``t_way`` (quaternions normalised; a
+    repeated time takes the later waypoint)."""
+    i = np.clip(np.searchsorted(t_way, t, side="right") - 1, 0, len(t_way) - 1)
+    j = np.minimum(i + 1, len(t_way) - 1)
+    span = t_way[j] - t_way[i]
+    a = np.where(span > 0, (t - t_way[i]) / np.where(span > 0, span, 1.0), 0.0)[:, None]
+    q = _quat_wxyz(T_way[:, :3, :3])
+    qi, qj = q[i], q[j]
+    qj = np.where(np.einsum("ij,ij->i", qi, qj)[:, None] < 0, -qj, qj)
+    quat = (1 - a) * qi + a * qj
+    pos = (1 - a) * T_way[i, :3, 3] + a * T_way[j, :3, 3]
+    return pos, quat / np.linalg.norm(quat, axis=1, keepdims=True)
+
+
+def seat_errors(T_base: Array, T_parts: Array, T_asm_parts: Array, coms: Array) -> tuple[Array, Array]:
+    """How far parts are from their seats on the base: the drift of each centre of mass [m] and
+    the rotation [deg], ``(k,)`` each, from world poses ``T_base`` ``(4, 4)``, ``T_parts`` ``(k, 4, 4)``,
+    the seats ``T_asm_parts`` ``(k, 4, 4)`` (base frame) and the centres ``coms`` ``(k, 3)`` (part frames)."""
+    rel = np.linalg.inv(T_base) @ T_parts
+    now = np.einsum("kij,kj->ki", rel[:, :3, :3], coms) + rel[:, :3, 3]
+    seat = np.einsum("kij,kj->ki", T_asm_parts[:, :3, :3], coms) + T_asm_parts[:, :3, 3]
+    R = np.einsum("kji,kjl->kil", T_asm_parts[:, :3, :3], rel[:, :3, :3])
+    cos = np.clip((np.trace(R, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
+    return np.linalg.norm(now - seat, axis=1), np.degrees(np.arccos(cos))
+
+
+def seat_overlaps(bundle: Bundle) -> dict[tuple[str, str], float]:
+    """(placed part, earlier mate) -> the deepest reach [m] of either's convex pieces into the
+    other at the assembled pose, for every pair of parts that reach into each other at all."""
+    task = bundle.task
+    names = [p.name for p in task.parts]
+    pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
+    out: dict[tuple[str, str], float] = {}
+    for o in piece_overlaps(task, pairs):
+        if o.depth > 0:
+            key = (o.part, o.mate) if names.index(o.part) > names.index(o.mate) else (o.mate, o.part)
+            out[key] = max(out.get(key, 0.0), o.depth)
+    return out
+
+
+@dataclass
+class Frame:
+    """The simulated parts at one time, for a video."""
+
+    t: float
+    segment: int
+    parts: dict[str, Array]
+
+
+def replay(
+    bundle: Bundle,
+    *,
+    friction: float = FRICTION,
+    tolerance_m: float = TOLERANCE_M,
+    tolerance_deg: float = TOLERANCE_DEG,
+    settle_s: float = SETTLE_S,
+    timestep: float = TIMESTEP,
+    overlap_m: float = OVERLAP_M,
+    frame_every_s: float | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> tuple[VerifyReport, list[Frame]]:
+    """Replay ``bundle`` (a solved plan) in MuJoCo and judge every placed part's seat. Returns the
+    report and, when ``frame_every_s`` is given, the parts' simulated poses at that interval.
+    ``progress`` is called with the share of the replay done."""
+    started = time.perf_counter()
+    task, segments = bundle.task, bundle.segments
+    base = task.base.name
+    seats = {s.part: Seat(s.part, s.index) for s in task.steps if s.part != base}
+    overlaps = seat_overlaps(bundle)
+    for (part, _), depth in overlaps.items():
+        seats[part].overlap_mm = max(seats[part].overlap_mm, float(depth) * 1e3)
+    unseen = [pair for pair, depth in overlaps.items() if depth > overlap_m]
+    for part, _ in unseen:
+        seats[part].status = "unverifiable"
+    world = build_world(task, bundle.robot.config.table, friction=friction, timestep=timestep, unseen=unseen)
+    mj, model, data = world.mj, world.model, world.data
+    T_asm = {n: task.T_asm_part(n) for n in seats}
+    coms = {n: np.asarray(task.part(n).part.com, dtype=float) for n in seats}
+
+    t_way, T_way = _tcp_track(bundle)
+    end = float(t_way[-1])
+    n_motion = int(np.ceil(end / timestep))
+    n_steps = n_motion + int(np.ceil(settle_s / timestep))
+    times = np.minimum(np.arange(n_steps) * timestep, end)
+    handles = {arm: interpolate_poses(t_way, T_way[arm], times) for arm in ARMS}
+    starts = np.array([s.t[0] for s in segments])
+    seg_of = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
+    frame_step = None if frame_every_s is None else max(1, round(frame_every_s / timestep))
+    frames: list[Frame] = []
+
+    current, tracked = -1, []
+    for k in range(n_steps):
+        if seg_of[k] != current:
+            current = int(seg_of[k])
+            seg = segments[current]
+            hold = gripped(bundle, seg)
+            for arm in ARMS:
+                for name in world.body:
+                    world.hold(arm, name, hold[arm].get(name))
+            for name in set(seated(bundle, seg)) - set(tracked):
+                if name in world.seat_weld:  # its seat cannot be shown: kept there, not judged
+                    world.fix_to_seat(name, T_asm[name])
+            tracked = seated(bundle, seg)
+        for arm in ARMS:
+            world.set_handle(arm, handles[arm][0][k], handles[arm][1][k])
+        mj.mj_step(model, data)
+        if tracked and (k % MEASURE_EVERY == 0 or k == n_steps - 1):
+            poses = world.part_poses()
+            drift, angle = seat_errors(
+                poses[base],
+                np.array([poses[n] for n in tracked]),
+                np.array([T_asm[n] for n in tracked]),
+                np.array([coms[n] for n in tracked]),
+            )
+            for n, d, a in zip(tracked, drift, angle, strict=True):
+                s = seats[n]
+                s.worst_mm, s.worst_deg = max(s.worst_mm, float(d) * 1e3), max(s.worst_deg, float(a))
+                if s.left is None and (d > tolerance_m or a > tolerance_deg):
+                    seg = segments[current]
+                    w = int(np.clip(np.searchsorted(seg.t, times[k], side="right") - 1, 0, len(seg.t) - 1))
+                    s.left = Departure(float(data.time), seg.name, seg.step, w, float(d) * 1e3, float(a))
+                    if s.status == "seated":
+                        s.status = "left"
+                if k == n_steps - 1:
+                    s.final_mm, s.final_deg = float(d) * 1e3, float(a)
+        if frame_step is not None and (k % frame_step == 0 or k == n_steps - 1):
+            frames.append(Frame(float(data.time), current, world.part_poses()))
+        if progress is not None and k % 2000 == 0:
+            progress(k / n_steps)
+    if progress is not None:
+        progress(1.0)
+    failures = [s for s in seats.values() if s.status == "left" and s.left is not None]
+    report = VerifyReport(
+        task=task.name,
+        seed=int(bundle.data.get("seed", 0)),
+        seats=list(seats.values()),
+        settings={
+            "friction": friction,
+            "tolerance_mm": tolerance_m * 1e3,
+            "tolerance_deg": tolerance_deg,
+            "settle_s": settle_s,
+            "timestep_s": timestep,
+            "overlap_mm": overlap_m * 1e3,
+        },
+        simulated_s=float(data.time),
+        wall_s=time.perf_counter() - started,
+        first_failure=min(failures, key=lambda s: s.left.t if s.left else 0.0) if failures else None,
+    )
+    return report, frames
+
+
+def describe(seat: Seat) -> str:
+    """One line on how a part left its seat."""
+    d = seat.left
+    assert d is not None
+    return (
+        f"{seat.part} left its seat at t = {d.t:.2f} s in {d.segment} (waypoint {d.waypoint}): "
+        f"{d.drift_mm:.1f} mm, {d.angle_deg:.1f} deg; worst {seat.worst_mm:.0f} mm, {seat.worst_deg:.0f} deg"
+    )
+
+
+class PhysicsJudge:
+    """A judge for the planner (``plan_task(judge=...)``): the plan replayed (:func:`replay` with
+    ``settings``); a part leaving its seat rejects the choice of the step it left in. ``last``:
+    the report on the last plan judged."""
+
+    def __init__(self, **settings) -> None:
+        self.settings = settings
+        self.last: VerifyReport | None = None
+
+    def __call__(self, plan) -> tuple[int, str] | None:
+        from ..plan import bundle_of
+
+        self.last, _ = replay(bundle_of(plan), **self.settings)
+        seat = self.last.first_failure
+        if seat is None or seat.left is None:
+            return None
+        hint = "is its threshold too low for friction? `dualasm probe` derives one"
+        return max(seat.left.step, 1), f"physics: {describe(seat)} ({hint})"

@@ -1,0 +1,107 @@
+"""The physics replay: the weld holds a part where the plan says, handles move continuously,
+seats are measured relative to the base, and the gravity constraint is what keeps parts on
+their seats (the negative controls: the same tasks planned without it lose parts)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from dualasm.geometry import make_pose
+from dualasm.plan import bundle_of
+from dualasm.planner import PlanConfig, plan_task
+from dualasm.sim import build_world, interpolate_poses, replay, seat_errors
+from dualasm.task import load_task
+
+
+@pytest.fixture(scope="module")
+def plans(nextage):
+    """rings and blocks (seed 0), each planned with and without the gravity constraint."""
+    out = {}
+    for name in ("rings", "blocks"):
+        task = load_task(name)
+        for gravity in (True, False):
+            plan = plan_task(task, nextage, seed=0, config=PlanConfig(gravity=gravity))
+            assert plan.status == "solved", plan.reason
+            out[name, gravity] = plan
+    return out
+
+
+def test_a_closed_hand_holds_its_part_at_the_planned_grip(nextage):
+    task = load_task("rings")
+    world = build_world(task, nextage.config.table)
+    R = Rotation.from_euler("xyz", [0.4, -0.3, 1.1]).as_matrix()
+    T_world_tcp = make_pose(R, np.array([0.3, 0.1, 0.15]))
+    T_tcp_part = make_pose(
+        Rotation.from_euler("xyz", [0.2, 0.0, -0.5]).as_matrix(), np.array([0.01, 0, 0.03])
+    )
+    world.set_handle("left", T_world_tcp[:3, 3], np.roll(Rotation.from_matrix(R).as_quat(), 1))
+    world.hold("left", "base", T_tcp_part)
+    for _ in range(1500):  # 3 s under gravity, lifted off the table
+        world.mj.mj_step(world.model, world.data)
+    T = world.part_poses()["base"]
+    expected = T_world_tcp @ T_tcp_part
+    assert np.linalg.norm(T[:3, 3] - expected[:3, 3]) < 1e-3  # the weld sags under 1 mm
+    assert np.allclose(T[:3, :3], expected[:3, :3], atol=1e-2)
+    world.hold("left", "base", None)
+    for _ in range(500):  # released: it falls
+        world.mj.mj_step(world.model, world.data)
+    assert world.part_poses()["base"][2, 3] < expected[2, 3] - 0.05
+
+
+def test_handles_pass_through_every_waypoint_and_move_between_them():
+    rng = np.random.default_rng(0)
+    T = np.stack(
+        [make_pose(Rotation.random(random_state=k).as_matrix(), rng.normal(size=3)) for k in range(4)]
+    )
+    t_way = np.array([0.0, 1.0, 1.0, 3.0])  # a repeated time: the later waypoint holds from then on
+    pos, quat = interpolate_poses(t_way, T, np.array([0.0, 0.5, 1.0, 2.0, 3.0]))
+    assert np.allclose(pos[[0, 2, 4]], T[[0, 2, 3], :3, 3])
+    assert np.allclose(pos[1], (T[0, :3, 3] + T[1, :3, 3]) / 2)
+    assert np.allclose(pos[3], (T[2, :3, 3] + T[3, :3, 3]) / 2)
+    R = Rotation.from_quat(np.roll(quat, -1, axis=1)).as_matrix()
+    assert np.allclose(R[[0, 2, 4]], T[[0, 2, 3], :3, :3], atol=1e-9)
+    assert np.allclose(np.linalg.norm(quat, axis=1), 1.0)
+
+
+def test_seat_errors_are_relative_to_the_base():
+    base = make_pose(Rotation.from_euler("z", 0.7).as_matrix(), np.array([0.2, 0.1, 0.3]))
+    seat = make_pose(np.eye(3), np.array([0.0, 0.0, 0.05]))
+    com = np.array([[0.0, 0.0, 0.01]])
+    on_seat = base @ seat
+    drift, angle = seat_errors(base, on_seat[None], seat[None], com)
+    assert drift[0] < 1e-12 and angle[0] < 1e-6
+    turned = on_seat @ make_pose(Rotation.from_euler("x", np.radians(30)).as_matrix(), np.zeros(3))
+    moved = base @ make_pose(np.eye(3), np.array([0.003, 0.0, 0.0])) @ seat
+    drift, angle = seat_errors(base, np.stack([turned, moved]), np.stack([seat, seat]), np.vstack([com, com]))
+    assert np.isclose(angle[0], 30.0) and np.isclose(drift[0], 2 * 0.01 * np.sin(np.radians(15)))
+    assert np.isclose(drift[1], 0.003) and angle[1] < 1e-6
+
+
+@pytest.mark.parametrize("name", ["rings", "blocks"])
+def test_the_gravity_constraint_keeps_parts_seated_and_without_it_they_fall(plans, name):
+    kept, _ = replay(bundle_of(plans[name, True]))
+    assert kept.verdict == "passed", [(s.part, s.worst_mm) for s in kept.seats]
+    assert all(s.worst_mm < 5.0 and s.final_mm < 5.0 for s in kept.seats)
+    lost, _ = replay(bundle_of(plans[name, False]))
+    assert lost.verdict == "failed"
+    fallen = [s for s in lost.seats if s.status == "left"]
+    assert fallen and all(s.worst_mm > 50.0 for s in fallen)  # fallen off, not nudged
+    first = lost.first_failure
+    assert first is not None and first.left is not None
+    assert first.left.segment.startswith(f"step{first.left.step}/")
+    assert not first.asap_stable
+
+
+def test_a_seat_the_pieces_cannot_show_is_unverifiable_not_failed(nextage):
+    task = load_task("fabrica-beam")  # the base's pieces fill part of its mortises
+    plan = plan_task(task, nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    report, frames = replay(bundle_of(plan), frame_every_s=5.0)
+    deep = [s for s in report.seats if s.overlap_mm > 0.5]
+    assert deep and all(s.status == "unverifiable" for s in deep)
+    assert report.passed and report.verdict in ("unverifiable", "passed")
+    assert all(s.worst_mm < 5.0 for s in deep)  # kept on their seats, mates of the others
+    assert len(frames) >= plan.segments[-1].t[-1] / 5.0
+    assert set(frames[-1].parts) == {p.name for p in task.parts}
