@@ -65,18 +65,28 @@ def test_handles_pass_through_every_waypoint_and_move_between_them():
     assert np.allclose(np.linalg.norm(quat, axis=1), 1.0)
 
 
-def test_seat_errors_are_relative_to_the_base():
+def test_seat_errors_are_relative_to_the_base_and_blind_to_a_turn_about_the_removal_axis():
     base = make_pose(Rotation.from_euler("z", 0.7).as_matrix(), np.array([0.2, 0.1, 0.3]))
-    seat = make_pose(np.eye(3), np.array([0.0, 0.0, 0.05]))
-    com = np.array([[0.0, 0.0, 0.01]])
+    seat = make_pose(Rotation.from_euler("y", 0.3).as_matrix(), np.array([0.0, 0.0, 0.05]))
+    com, axis = np.array([[0.0, 0.0, 0.01]]), np.array([[0.0, 0.0, 1.0]])  # removal along the base's z
     on_seat = base @ seat
-    drift, angle = seat_errors(base, on_seat[None], seat[None], com)
-    assert drift[0] < 1e-12 and angle[0] < 1e-6
-    turned = on_seat @ make_pose(Rotation.from_euler("x", np.radians(30)).as_matrix(), np.zeros(3))
+    drift, angle = seat_errors(base, on_seat[None], seat[None], com, axis)
+    assert drift[0] < 1e-12 and angle[0] < 1e-4
+
+    spun = base @ make_pose(Rotation.from_rotvec([0, 0, 0.9]).as_matrix(), np.zeros(3)) @ seat
+    tilted = base @ make_pose(Rotation.from_rotvec([np.radians(30), 0, 0]).as_matrix(), np.zeros(3)) @ seat
     moved = base @ make_pose(np.eye(3), np.array([0.003, 0.0, 0.0])) @ seat
-    drift, angle = seat_errors(base, np.stack([turned, moved]), np.stack([seat, seat]), np.vstack([com, com]))
-    assert np.isclose(angle[0], 30.0) and np.isclose(drift[0], 2 * 0.01 * np.sin(np.radians(15)))
-    assert np.isclose(drift[1], 0.003) and angle[1] < 1e-6
+    k = 3
+    drift, angle = seat_errors(
+        base,
+        np.stack([spun, tilted, moved]),
+        np.stack([seat] * k),
+        np.vstack([com] * k),
+        np.vstack([axis] * k),
+    )
+    assert angle[0] < 1e-4  # a turn about the removal axis: still seated
+    assert np.isclose(angle[1], 30.0)
+    assert np.isclose(drift[2], 0.003) and angle[2] < 1e-4
 
 
 @pytest.mark.parametrize("name", ["rings", "blocks"])

@@ -121,6 +121,18 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
 
         add_plan_flags(pl)
     pl.set_defaults(func=handler)
+    vf = which.add_parser(
+        "verify",
+        help="plans replayed in physics over seeds: verdicts, time to verify, simulated s per wall s",
+        description="Plan each task once per seed and replay it in MuJoCo (as `dualasm verify`, default "
+        "settings): the verdict, the worst drift of a placed part [mm], the replay's wall time and its "
+        "simulated seconds per wall second. --controls also plans every seed without the gravity "
+        "constraint: those replays should lose parts.",
+    )
+    vf.add_argument("--tasks", default="rings,blocks", help="comma-separated tasks (default: rings,blocks)")
+    vf.add_argument("--seeds", default="0-9", help="seeds, as 0-9 or 0,3,5 (default: 0-9)")
+    vf.add_argument("--controls", action="store_true", help="also plan without gravity (negative controls)")
+    vf.set_defaults(func=handler)
     vw = which.add_parser(
         "view",
         help="the browser viewer playing a plan: scene updates/s and the page's frames/s",
@@ -256,6 +268,37 @@ def run_bench(args: argparse.Namespace) -> int:
             )
             for label, per in (("step 1", r["first_median"]), ("later steps", r["later_median"])):
                 console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))
+    elif args.bench == "verify":
+        from ..task import load_task
+        from ._verify import bench_verify
+
+        for name in args.tasks.split(","):
+
+            def line(row, name=name):
+                what = f"{name} seed {row['seed']}{'' if row['gravity'] else ' without gravity'}"
+                if "verdict" not in row:
+                    console.print(f"  {what}: {row['status']} {row['reason']}")
+                    return
+                console.print(
+                    f"  {what}: {row['verdict']}, worst drift {row['worst_mm']:.1f} mm {row['left']}; "
+                    f"{row['simulated_s']:.0f} s simulated in {row['wall_s']:.2f} s"
+                )
+
+            r = bench_verify(load_task(name), _seeds(args.seeds), controls=args.controls, progress=line)
+            rows = r["rows"]
+            kept = [x for x in rows if x["gravity"]]
+            lost = [x for x in rows if not x["gravity"] and "verdict" in x]
+            console.print(
+                f"verify {name}: {sum(x.get('verdict') == 'passed' for x in kept)}/{len(kept)} plans pass, "
+                f"median {r['median_wall_s']:.2f} s to verify a plan, {r['median_rate']:.1f} simulated s "
+                "per wall s"
+                + (
+                    f"; without gravity {sum(x['verdict'] == 'failed' for x in lost)}/{len(lost)} replays "
+                    "lose a part"
+                    if args.controls
+                    else ""
+                )
+            )
     elif args.bench == "view":
         import tempfile
 

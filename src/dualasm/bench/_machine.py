@@ -18,7 +18,9 @@ def _cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
-def machine_report(packages: tuple[str, ...] = ("numpy", "numba", "pin", "trimesh", "coal", "ompl")) -> str:
+def machine_report(
+    packages: tuple[str, ...] = ("numpy", "numba", "pin", "trimesh", "coal", "ompl", "mujoco"),
+) -> str:
     versions = []
     for name in packages:
         try:

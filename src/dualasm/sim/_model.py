@@ -16,7 +16,7 @@ from ..errors import DualasmError
 from ..geometry import Array
 from ..robot import ARMS
 from ..task import Task
-from ._settings import FRICTION, TIMESTEP, WELD_SOLREF
+from ._settings import FRICTION, IMPRATIO, TIMESTEP, WELD_SOLREF
 
 
 def mujoco() -> Any:
@@ -144,6 +144,7 @@ def build_world(
     spec = spec if spec is not None else mj.MjSpec()
     spec.option.timestep = timestep
     spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = IMPRATIO  # frictional constraints as stiff as normal ones: no creep
     world = spec.worldbody
     world.add_geom(
         name="table",

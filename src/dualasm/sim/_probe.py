@@ -17,6 +17,7 @@ from ._replay import seat_errors
 from ._settings import (
     AZIMUTHS,
     FRICTION,
+    IMPRATIO,
     MARGIN_DEG,
     OVERLAP_M,
     RATE_DEG_S,
@@ -86,6 +87,7 @@ def tilt_until_left(
     spec = mj.MjSpec()
     spec.option.timestep = timestep
     spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = IMPRATIO
     for name in before:
         T = task.T_asm_part(name)
         add_part_body(
@@ -111,7 +113,7 @@ def tilt_until_left(
             continue
         Tp = np.eye(4)
         Tp[:3, :3], Tp[:3, 3] = data.xmat[b].reshape(3, 3), data.xpos[b]
-        drift, angle = seat_errors(np.eye(4), Tp[None], T[None], com)
+        drift, angle = seat_errors(np.eye(4), Tp[None], T[None], com, d[None])
         if drift[0] > tolerance_m or angle[0] > tolerance_deg:
             return 180.0 - float(np.degrees(tilt))
     return None

@@ -56,6 +56,7 @@ class Seat:
     worst_mm: float = 0.0
     """Largest drift of its centre of mass from its seat, relative to the base [mm]."""
     worst_deg: float = 0.0
+    """Largest tilt of its removal axis from the seat's, relative to the base [deg]."""
     final_mm: float = float("nan")
     """Drift after the settling time [mm] (ASAP's displacement)."""
     final_deg: float = float("nan")
@@ -176,16 +177,21 @@ def interpolate_poses(t_way: Array, T_way: Array, t: Array) -> tuple[Array, Arra
     return pos, quat / np.linalg.norm(quat, axis=1, keepdims=True)
 
 
-def seat_errors(T_base: Array, T_parts: Array, T_asm_parts: Array, coms: Array) -> tuple[Array, Array]:
+def seat_errors(
+    T_base: Array, T_parts: Array, T_asm_parts: Array, coms: Array, axes: Array
+) -> tuple[Array, Array]:
     """How far parts are from their seats on the base: the drift of each centre of mass [m] and
-    the rotation [deg], ``(k,)`` each, from world poses ``T_base`` ``(4, 4)``, ``T_parts`` ``(k, 4, 4)``,
-    the seats ``T_asm_parts`` ``(k, 4, 4)`` (base frame) and the centres ``coms`` ``(k, 3)`` (part frames)."""
+    the tilt [deg] of each part's removal axis, ``(k,)`` each (a turn about that axis, as of a
+    ring about its branch, does not unseat it and is not counted). From world poses ``T_base``
+    ``(4, 4)`` and ``T_parts`` ``(k, 4, 4)``, the seats ``T_asm_parts`` ``(k, 4, 4)`` and the removal
+    directions ``axes`` ``(k, 3)`` (base frame), and the centres ``coms`` ``(k, 3)`` (part frames)."""
     rel = np.linalg.inv(T_base) @ T_parts
     now = np.einsum("kij,kj->ki", rel[:, :3, :3], coms) + rel[:, :3, 3]
     seat = np.einsum("kij,kj->ki", T_asm_parts[:, :3, :3], coms) + T_asm_parts[:, :3, 3]
-    R = np.einsum("kji,kjl->kil", T_asm_parts[:, :3, :3], rel[:, :3, :3])
-    cos = np.clip((np.trace(R, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
-    return np.linalg.norm(now - seat, axis=1), np.degrees(np.arccos(cos))
+    in_part = np.einsum("kji,kj->ki", T_asm_parts[:, :3, :3], axes)  # each axis in its part's frame
+    turned = np.einsum("kij,kj->ki", rel[:, :3, :3], in_part)
+    cos = np.einsum("ki,ki->k", turned, axes) / np.linalg.norm(axes, axis=1) ** 2
+    return np.linalg.norm(now - seat, axis=1), np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
 def seat_overlaps(bundle: Bundle) -> dict[tuple[str, str], float]:
@@ -239,6 +245,7 @@ def replay(
     world = build_world(task, bundle.robot.config.table, friction=friction, timestep=timestep, unseen=unseen)
     mj, model, data = world.mj, world.model, world.data
     T_asm = {n: task.T_asm_part(n) for n in seats}
+    axes = {s.part: np.asarray(s.removal, dtype=float) for s in task.steps}
     coms = {n: np.asarray(task.part(n).part.com, dtype=float) for n in seats}
 
     t_way, T_way = _tcp_track(bundle)
@@ -275,6 +282,7 @@ def replay(
                 np.array([poses[n] for n in tracked]),
                 np.array([T_asm[n] for n in tracked]),
                 np.array([coms[n] for n in tracked]),
+                np.array([axes[n] for n in tracked]),
             )
             for n, d, a in zip(tracked, drift, angle, strict=True):
                 s = seats[n]

@@ -4,6 +4,10 @@
 FRICTION = 0.5
 #: Physics step [s].
 TIMESTEP = 0.002
+#: MuJoCo's ratio of frictional to normal constraint impedance. At 1 (its default) soft contacts
+#: creep: a ring on a branch 15 degrees below horizontal slid 11 mm in 30 s where friction holds
+#: it; at 10 (MuJoCo's advice for elliptic cones) it stays, at no extra cost.
+IMPRATIO = 10.0
 #: How stiff a closed hand's weld is: MuJoCo's (time constant [s], damping ratio).
 WELD_SOLREF = (0.005, 1.0)
 #: A placed part has left its seat when its centre of mass moves this far [m] from it, relative
