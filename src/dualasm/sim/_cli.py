@@ -45,7 +45,8 @@ def add_physics_flags(p: argparse.ArgumentParser, *, settle: bool = True) -> Non
         type=positive,
         default=TOLERANCE_DEG,
         metavar="DEG",
-        help=f"... or when it has turned this far from it [deg] (default: {TOLERANCE_DEG:g})",
+        help="... or when its removal axis has tilted this far from the seat's [deg] "
+        f"(default: {TOLERANCE_DEG:g})",
     )
     g.add_argument(
         "--timestep",
@@ -96,10 +97,10 @@ def add_sim_parsers(sub) -> None:
         "on the table; a closed hand holds its part by a weld to a handle that follows the plan's "
         "tool-centre point continuously (interpolated at every physics step); a released part is free. "
         "Reports, per placed part, its worst drift from its seat relative to the base (centre of mass [mm], "
-        "rotation [deg]), when and where it first left the tolerance, its pose errors after settling, and "
-        "ASAP's stability score (displacement after settling at most 2 mm). Seats whose mates' convex "
-        "pieces overlap at the assembled pose are kept on their seat and reported as unverifiable. Writes "
-        "DIR/verify.json; exit status 1 when a part leaves its seat.",
+        "tilt of its removal axis [deg]), when and where it first left the tolerance, its errors after "
+        "settling, and ASAP's stability score (displacement after settling at most 2 mm). Seats whose "
+        "mates' convex pieces overlap at the assembled pose are kept on their seat and reported as "
+        "unverifiable. Writes DIR/verify.json; exit status 1 when a part leaves its seat.",
     )
     p.add_argument("bundle", metavar="DIR", help="a folder written by `dualasm plan`")
     p.add_argument("--video", metavar="FILE", help="also write FILE.mp4 or FILE.gif of the simulated replay")

@@ -161,33 +161,28 @@ def build_world(
             mj, spec, world, task, p.name, friction, pos=T[:3, 3].tolist(), quat=wxyz(T[:3, :3])
         )
         b.add_freejoint(name=f"free_{p.name}")
+
+    def weld(name: str, body1: str, body2: str) -> None:  # open until the replay closes it
+        spec.add_equality(
+            name=name,
+            type=mj.mjtEq.mjEQ_WELD,
+            objtype=mj.mjtObj.mjOBJ_BODY,
+            name1=body1,
+            name2=body2,
+            active=False,
+            solref=list(WELD_SOLREF),
+        )
+
     for arm in ARMS:
         world.add_body(name=f"handle_{arm}", mocap=True)
         for p in task.parts:
-            spec.add_equality(
-                name=f"weld_{arm}_{p.name}",
-                type=mj.mjtEq.mjEQ_WELD,
-                objtype=mj.mjtObj.mjOBJ_BODY,
-                name1=f"handle_{arm}",
-                name2=f"part_{p.name}",
-                active=False,
-                solref=list(WELD_SOLREF),
-            )
+            weld(f"weld_{arm}_{p.name}", f"handle_{arm}", f"part_{p.name}")
     unseen = list(unseen)
-    base = task.base.name
     for part, mate in unseen:
         spec.add_exclude(bodyname1=f"part_{part}", bodyname2=f"part_{mate}")
     seats = sorted({part for part, _ in unseen})
     for part in seats:
-        spec.add_equality(
-            name=f"seat_{part}",
-            type=mj.mjtEq.mjEQ_WELD,
-            objtype=mj.mjtObj.mjOBJ_BODY,
-            name1=f"part_{base}",
-            name2=f"part_{part}",
-            active=False,
-            solref=list(WELD_SOLREF),
-        )
+        weld(f"seat_{part}", f"part_{task.base.name}", f"part_{part}")
     model = spec.compile()
     data = mj.MjData(model)
     mj.mj_forward(model, data)
