@@ -142,10 +142,13 @@ def test_grasp_counts_that_stop_a_plan_are_named():
 
 
 def test_grasps_names_the_parts_without_a_usable_grasp(capsys):
-    assert main(["grasps", "fabrica-gamepad"]) == 0
+    assert main(["grasps", "fabrica-gamepad", "--antipodal-below", "0"]) == 0  # planar facets only
     out = " ".join(capsys.readouterr().out.split())
     assert "part1: no grasp: no pair of parallel flat faces" in out  # a round button
     assert "part2: none of its" in out and "clear of the other parts in the assembly" in out
+    assert main(["grasps", "fabrica-gamepad"]) == 0  # with antipodal grasps on the curved faces
+    out = " ".join(capsys.readouterr().out.split())
+    assert "part1: no grasp" not in out and "part2: none of its" not in out
 
 
 def test_the_plan_summary_names_its_regrasps(tmp_path, capsys):

@@ -119,6 +119,7 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
         "part",
         "grasps",
         "facet pairs",
+        "antipodal",
         "free at start",
         "free in assembly",
         "both",
@@ -136,6 +137,7 @@ def _cmd_grasps(args: argparse.Namespace) -> int:
             name,
             str(len(g)),
             str(g.facet_pairs),
+            str(g.antipodal),
             str(int(free.sum())),
             str(int(useful.sum())),
             str(int((free & useful).sum())),
@@ -159,8 +161,9 @@ def grasp_warnings(name: str, total: int, at_start: int, in_assembly: int, both:
     """What a part's grasp counts mean for planning, one line each (none when all is well)."""
     if total == 0:
         return [
-            f"{name}: no grasp: no pair of parallel flat faces wide enough inside their edges "
-            "(smaller --edge-margin or --spacing find more on thin or curved parts)"
+            f"{name}: no grasp: no pair of parallel flat faces wide enough inside their edges, and no "
+            "antipodal pair of contacts on its curved faces that the jaws span (smaller --edge-margin or "
+            "--spacing, a wider --cone-deg, or more --antipodal-points find more on thin or curved parts)"
         ]
     out = []
     if in_assembly == 0:
@@ -714,7 +717,8 @@ def build_parser(words: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "grasps",
         help="synthesise the grasps of a task's parts",
-        description="Grasps on planar facets for every part (or one): counts, facet pairs, "
+        description="Grasps on planar facets for every part (or one), and antipodal ones on curved faces "
+        "where the facets give few: counts, facet pairs, antipodal grasps, "
         "how many the table and the other parts leave free at the start poses, and the stable "
         "placements. Cached on disk (~/.cache/dualasm or $DUALASM_CACHE).",
     )

@@ -19,6 +19,9 @@ from ._facets import Facets, sample_facets
 
 log = logging.getLogger(__name__)
 
+#: Shallow antipodal grasps: how far [m] the fingertips reach past the contacts.
+TIP_CLEARANCE = 0.002
+
 
 @dataclass(frozen=True)
 class GraspConfig:
@@ -38,15 +41,33 @@ class GraspConfig:
     """Grasp centre at most this far from the centre of mass [m] (torque)."""
     min_width: float = 0.002
     """Narrowest jaw opening [m]."""
+    antipodal_below: int = 64
+    """A part with fewer facet grasps than this also gets antipodal grasps on its curved faces
+    (0: never)."""
+    antipodal_points: int = 800
+    """Contact points sampled on a part's curved faces for antipodal grasps."""
+    cone_deg: float = 15.0
+    """Antipodal grasps: the line between the contacts within this of both surface normals [deg]
+    (inside the friction cone, tan 15 deg = 0.27 against a friction of 0.5)."""
     seed: int = field(default=0, metadata={"flag": "grasp-seed"})
     """Seeds the choice among contact points when a facet has more than ``max_per_facet``."""
 
     def __post_init__(self) -> None:
         check_fields(
             self,
-            positive=("spacing", "max_per_facet", "approaches", "normal_tol_deg", "max_com_distance"),
-            non_negative=("edge_margin", "min_width"),
+            positive=(
+                "spacing",
+                "max_per_facet",
+                "approaches",
+                "normal_tol_deg",
+                "max_com_distance",
+                "antipodal_points",
+                "cone_deg",
+            ),
+            non_negative=("edge_margin", "min_width", "antipodal_below"),
         )
+        if self.cone_deg >= 90.0:
+            raise config_error("cone_deg", self.cone_deg, "degrees in (0, 90)")
         if self.normal_tol_deg > 90.0:
             raise config_error("normal_tol_deg", self.normal_tol_deg, "degrees in (0, 90]")
 
@@ -57,13 +78,14 @@ class GraspSet:
 
     part: str
     T_part_tcp: Array = field(repr=False)
-    """``(g, 4, 4)``: TCP x = approach, y = closing axis, origin at the middle of the contacts."""
+    """``(g, 4, 4)``: TCP x = approach, y = closing axis, origin at the middle of the contacts (a
+    shallow antipodal grasp's back along the approach, its fingertips just past the contacts)."""
     width: Array = field(repr=False)
     """``(g,)`` jaw width at contact [m]."""
     contacts: Array = field(repr=False)
     """``(g, 2, 3)`` contact points [m], part frame."""
     facets: np.ndarray = field(repr=False)
-    """``(g, 2)`` facet index of each contact."""
+    """``(g, 2)`` facet index of each contact (-1: an antipodal contact on a curved face)."""
 
     def __len__(self) -> int:
         return len(self.width)
@@ -85,9 +107,70 @@ class GraspSet:
             np.concatenate([self.facets, self.facets[:, ::-1]]),
         )
 
+    @classmethod
+    def joined(cls, a: GraspSet, b: GraspSet) -> GraspSet:
+        """The grasps of ``a`` followed by those of ``b`` (the same part)."""
+        return cls(
+            a.part,
+            np.concatenate([a.T_part_tcp, b.T_part_tcp]),
+            np.concatenate([a.width, b.width]),
+            np.concatenate([a.contacts, b.contacts]),
+            np.concatenate([a.facets, b.facets]),
+        )
+
     @property
     def facet_pairs(self) -> int:
-        return len({tuple(p) for p in self.facets.tolist()})
+        """Pairs of planar facets grasped (antipodal grasps not counted)."""
+        return len({tuple(p) for p in self.facets.tolist() if p[0] >= 0})
+
+    @property
+    def antipodal(self) -> int:
+        """How many of the grasps are antipodal ones on curved faces."""
+        return int((self.facets[:, 0] < 0).sum()) if len(self) else 0
+
+
+def part_grasps(part: Part, gripper: GripperConfig, config: GraspConfig = GraspConfig()) -> GraspSet:
+    """The grasps of ``part``: on its planar facets, and antipodal ones on its curved faces when
+    the facets give fewer than ``config.antipodal_below``."""
+    facet = parallel_grasps(part, gripper, config)
+    if len(facet) >= config.antipodal_below:
+        return facet
+    return GraspSet.joined(facet, antipodal_grasps(part, gripper, config))
+
+
+def antipodal_grasps(part: Part, gripper: GripperConfig, config: GraspConfig = GraspConfig()) -> GraspSet:
+    """Antipodal grasps of ``part`` on its curved faces (see :mod:`dualasm.grasps._antipodal`),
+    ``config.approaches`` about each closing axis, clear of the part itself."""
+    from ._antipodal import antipodal_contacts
+
+    contacts, axis = antipodal_contacts(
+        part,
+        gripper,
+        points=config.antipodal_points,
+        cone_deg=config.cone_deg,
+        spacing=config.spacing,
+        edge_margin=config.edge_margin,
+        min_width=config.min_width,
+        max_com_distance=config.max_com_distance,
+        seed=config.seed,
+    )
+    k = config.approaches
+    width = np.linalg.norm(contacts[:, 1] - contacts[:, 0], axis=1)
+    deep = _frames(axis, contacts.mean(axis=1), k)
+    shallow = deep.copy()  # a thin part on the table: the fingertips must not reach below it
+    shallow[:, :3, 3] -= deep[:, :3, 0] * max(gripper.finger_tip - TIP_CLEARANCE, 0.0)
+    grasps = GraspSet(
+        part.name,
+        np.concatenate([deep, shallow]),
+        np.tile(np.repeat(width, k), 2),
+        np.tile(np.repeat(contacts, k, axis=0), (2, 1, 1)),
+        np.full((2 * len(width) * k, 2), -1),
+    )
+    if not len(grasps):
+        return grasps
+    free = hands_free(gripper, grasps.T_part_tcp, grasps.width, ConvexSet(part.pieces))[0]
+    log.info("%s: %d antipodal contact pairs, %d grasps clear of the part", part.name, len(width), free.sum())
+    return grasps.subset(free)
 
 
 def parallel_grasps(part: Part, gripper: GripperConfig, config: GraspConfig = GraspConfig()) -> GraspSet:

@@ -174,9 +174,10 @@ def select_step(
     poses = setting.allowed_poses(k)
     if not len(poses):
         n = len(setting.ga.assembly)
+        why = setting.ga.assembly.why_none_seated(setting.task, k)
         return clock.failed(
-            "no assembly pose keeps the placed parts seated "
-            f"(their gravity thresholds exclude every orientation of the {n} poses)"
+            f"no assembly pose keeps the placed parts seated (their gravity thresholds exclude every "
+            f"orientation of the {n} poses): {why}"
         )
     with clock.timing("cd"):
         cand = grasp_candidates(ctx, ex_hold, ex_add, hold_grasp)

@@ -10,7 +10,7 @@ import numpy as np
 from ..config import check_fields, config_error
 from ..errors import DualasmError
 from ..geometry import DIRECTION_SETS, Array, directions, make_pose, orientation_set
-from ..gravity import gravity_ok
+from ..gravity import gravity_ok, removal_angles
 from ..task import Task
 
 #: The most assembly poses a space may hold, and what each costs in memory as the planner uses it
@@ -101,6 +101,31 @@ class AssemblySpace:
         removals = np.array([s.removal for s in placed]).reshape(-1, 3)
         thresholds = np.array([s.threshold_deg for s in placed])
         return np.flatnonzero(self.feasible(removals, thresholds))
+
+    def why_none_seated(self, task: Task, k: int) -> str:
+        """Why no pose passes the gravity filter at step ``k``: the two placed parts whose removal
+        directions are the most opposed, and the largest threshold that would leave poses."""
+        placed = [s for s in task.steps if s.index <= k]
+        d = np.array([s.removal / np.linalg.norm(s.removal) for s in placed])
+        R = self.T_world_asm[: self.n_orientations, :3, :3]  # position-major: each orientation once
+        best = float(removal_angles(R, d).min(axis=1).max())
+        lines = []
+        if len(placed) > 1:
+            cos = d @ d.T
+            i, j = np.unravel_index(np.argmin(cos), cos.shape)
+            apart = float(np.degrees(np.arccos(np.clip(cos[i, j], -1.0, 1.0))))
+            a, b = placed[int(i)], placed[int(j)]
+            lines.append(
+                f"{a.part} and {b.part} slide off {apart:.0f} deg apart, so no orientation keeps both "
+                f"more than {a.threshold_deg:g} and {b.threshold_deg:g} deg from gravity"
+                if apart > 90.0
+                else f"{a.part} and {b.part} slide off {apart:.0f} deg apart"
+            )
+        lines.append(
+            f"the best pose keeps every placed part {best:.1f} deg from gravity: thresholds below that "
+            "leave poses (--threshold-deg, or the steps' threshold_deg)"
+        )
+        return "; ".join(lines)
 
 
 def assembled_centre(task: Task) -> Array:

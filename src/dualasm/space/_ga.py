@@ -17,15 +17,17 @@ import trimesh
 
 from ..cache import cache_dir, save_arrays
 from ..collision import ConvexSet, Obstacle, hands_free
+from ..config import ConfigError
+from ..errors import DualasmError, did_you_mean
 from ..geometry import Array
-from ..grasps import GraspConfig, GraspSet, parallel_grasps
+from ..grasps import GraspConfig, GraspSet, part_grasps
 from ..placements import Placements, stable_placements
 from ..robot import GripperConfig
 from ..task import Task
 from ._assembly import AssemblySpace, SpaceConfig
 
 log = logging.getLogger(__name__)
-CACHE_VERSION = 1
+CACHE_VERSION = 2  # 2: antipodal grasps on curved faces
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,7 +65,7 @@ class GASpace:
         grasps, placements, seconds = {}, {}, {}
         for p in task.parts:
             t = time.perf_counter()
-            grasps[p.name] = parallel_grasps(p.part, gripper, grasp_config)
+            grasps[p.name] = part_grasps(p.part, gripper, part_grasp_config(grasp_config, task, p.name))
             placements[p.name] = stable_placements(p.part, grasps[p.name], gripper)
             seconds[p.name] = time.perf_counter() - t
         if use_cache:
@@ -127,10 +129,31 @@ def table_slab(height: float) -> Obstacle:
     return Obstacle("table", (slab,))
 
 
+def part_grasp_config(config: GraspConfig, task: Task, name: str) -> GraspConfig:
+    """``config`` with the grasp settings the task gives part ``name`` (its ``grasps`` table)."""
+    p = task.part(name)
+    if not p.grasps:
+        return config
+    where = f"{task.source or task.name}: parts[{name}].grasps"
+    fields = {f.name for f in dataclasses.fields(config)}
+    values = {}
+    for key, value in p.grasps.items():
+        if key not in fields:
+            raise DualasmError(f"{where}.{key}: unknown key; {did_you_mean(key, fields)}")
+        if isinstance(getattr(config, key), int) and not float(value).is_integer():
+            raise DualasmError(f"{where}.{key}: found {value!r}; expected an integer")
+        values[key] = type(getattr(config, key))(value)
+    try:
+        return dataclasses.replace(config, **values)
+    except ConfigError as exc:
+        raise DualasmError(f"{where}.{exc.key}: found {exc.found!r}; expected {exc.expected}") from None
+
+
 def cache_key(task: Task, gripper: GripperConfig, config: GraspConfig) -> str:
     h = hashlib.sha256()
     for p in task.parts:
         h.update(p.name.encode())
+        h.update(json.dumps(dict(p.grasps), sort_keys=True).encode())
         h.update(np.ascontiguousarray(p.part.mesh.vertices).tobytes())
         h.update(np.ascontiguousarray(p.part.mesh.faces).tobytes())
         h.update(np.asarray(p.part.com).tobytes())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +29,7 @@ PART_KEYS = {
     "mass",
     "density",
     "start",
+    "grasps",
 }
 #: CoACD's concavity threshold (relative to a part's size) unless a part sets its own.
 DEFAULT_DECOMPOSE_THRESHOLD = 0.05
@@ -142,7 +144,19 @@ def _parse_parts(top: Reader, folder: Path) -> list[TaskPart]:
         part = spec.part()
         T = settle(part, r.pose("start"), f"{top.file}: {r.path('start')}")
         check_stable(part, T, f"{top.file}: {r.path('start')}")
-        out.append(TaskPart(part=part, T_table_start=T, **spec.entry))
+        out.append(TaskPart(part=part, T_table_start=T, grasps=_grasp_settings(r), **spec.entry))
+    return out
+
+
+def _grasp_settings(r: Reader) -> dict:
+    """A part's ``grasps`` table: numbers by name (which names and values the grasp synthesis
+    takes is checked where it runs)."""
+    g = r.sub("grasps", {})
+    out = {}
+    for key, value in g.table.items():
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise g.error(key, value, "a finite number")
+        out[key] = value
     return out
 
 

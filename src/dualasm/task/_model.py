@@ -29,6 +29,8 @@ class TaskPart:
     """The file its convex pieces were read from (``None``: decomposed, or a builder's)."""
     builder: str | None = None
     params: dict = field(default_factory=dict, repr=False)
+    grasps: Mapping[str, float] = field(default_factory=dict)
+    """Grasp settings of this part (``GraspConfig`` fields), replacing the planner's."""
 
     @property
     def name(self) -> str:
