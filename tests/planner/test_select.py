@@ -120,3 +120,17 @@ def test_a_later_step_without_a_choice_backs_up_to_another_holding_grasp(nextage
     first, second = chosen[0].chosen, chosen[1].chosen
     assert first is not None and second is not None
     assert first.hold_grasp != calls[0][1] and second.hold_grasp == first.hold_grasp
+
+
+def test_a_step_without_a_holding_grasp_names_the_part_in_the_way():
+    import numpy as np
+
+    from dualasm.planner._rank import Ranking
+
+    empty = np.zeros(0, dtype=np.int64)
+    blocked = Ranking(empty, empty, None, {"post1": 3, "beam0": 0})
+    assert blocked.in_the_way("base", 12).startswith("every holding grasp of base is in the way of beam0:")
+    split = Ranking(empty, empty, None, {"post1": 3, "beam0": 2})
+    text = split.in_the_way("base", 12)
+    assert "no holding grasp of base leaves the other hand a way to every later part" in text
+    assert "of 12 holding grasps, those that leave a way: post1 3, beam0 2" in text

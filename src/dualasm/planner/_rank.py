@@ -20,6 +20,23 @@ class Ranking(NamedTuple):
     blocked: str | None
     """The first later part the other arm cannot take for the assembly at all (then nothing is
     ranked)."""
+    room_for: dict[str, int] = {}  # noqa: RUF012  (a NamedTuple's default, never mutated)
+    """Later part -> how many of the holding grasps leave the other hand a way to insert it."""
+
+    def in_the_way(self, base: str, held: int) -> str:
+        """Why no holding grasp of ``base`` (of ``held``) serves every later part: the parts
+        every grasp is in the way of, else how many grasps serve each."""
+        none = [p for p, n in self.room_for.items() if n == 0]
+        if none:
+            return (
+                f"every holding grasp of {base} is in the way of {', '.join(none)}: the holding hand "
+                "crosses the path of each grasp the other hand can take it with for the assembly"
+            )
+        each = ", ".join(f"{p} {n}" for p, n in self.room_for.items())
+        return (
+            f"no holding grasp of {base} leaves the other hand a way to every later part (of {held} "
+            f"holding grasps, those that leave a way: {each})"
+        )
 
 
 def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Generator) -> Ranking:
@@ -35,6 +52,7 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
     gripper = s.robot.arm(arm).gripper
     unranked = Ranking(np.arange(len(idx)), np.zeros(len(idx), dtype=np.int64), None)
     room = np.zeros(len(idx), dtype=np.int64)
+    room_for: dict[str, int] = {}
     reach = []
     for k in range(2, len(s.task.steps) + 1):
         part = s.task.steps[k - 1].part
@@ -52,6 +70,7 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
             ]
         )
         room += np.where(clear > 0, 1 + (10 * clear) // max(1, int(add.sum())), -100)
+        room_for[part] = int((clear > 0).sum())
         poses = s.allowed_poses(k, limit=False)
         if not len(poses):  # the step fails anyway, with its own reason
             return unranked
@@ -61,4 +80,4 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
         reach.append(ok.reshape(len(poses), len(idx)).sum(axis=0))
     reach = np.array(reach)
     steps, poses = (reach > 0).sum(axis=0), reach.sum(axis=0)
-    return Ranking(np.lexsort((-poses, -steps, -room)), room, None)
+    return Ranking(np.lexsort((-poses, -steps, -room)), room, None, room_for)

@@ -112,9 +112,7 @@ def pick_ups_for_step(ctx: StepContext, cand: Candidates, rng: np.random.Generat
             ]  # the others leave some later part no way in
             hold = PickUps(*(a[order] for a in hold))
             if not len(hold.idx):
-                return StepPickUps(
-                    "failed", "no holding grasp leaves the other hand a way to every later part"
-                )
+                return StepPickUps("failed", ranked.in_the_way(ctx.base, len(ranked.order)))
             score = ranked.score[order]
             best = np.flatnonzero(score == score.max())
             if len(best) < len(hold.idx):  # the best holding grasps at every pose first
