@@ -91,12 +91,14 @@ class VerifyReport:
         return "unverifiable" if any(s.status == "unverifiable" for s in self.seats) else "passed"
 
     def summary(self) -> str:
-        """One line: the verdict, the seats kept, the time simulated and how fast."""
+        """One line: the verdict, the seats kept of those judged, the time simulated and how fast."""
         kept = sum(s.status == "seated" for s in self.seats)
+        unseen = sum(s.status == "unverifiable" for s in self.seats)
         rate = self.simulated_s / self.wall_s if self.wall_s > 0 else float("inf")
+        more = f" ({unseen} more unverifiable)" if unseen else ""
         return (
-            f"{self.verdict}: {kept} of {len(self.seats)} seats kept; {self.simulated_s:.1f} s simulated "
-            f"in {self.wall_s:.1f} s ({rate:.1f} x real time)"
+            f"{self.verdict}: {kept} of {len(self.seats) - unseen} seats kept{more}; "
+            f"{self.simulated_s:.1f} s simulated in {self.wall_s:.1f} s ({rate:.1f} x real time)"
         )
 
     def to_json(self) -> dict:
