@@ -27,9 +27,9 @@ def curved_faces(part: Part, spacing: float, edge_margin: float) -> np.ndarray:
     the narrow strips a tessellated cylinder is made of."""
     facets = Facets.of(part.mesh)
     _, sampled = sample_facets(facets, spacing, edge_margin, 1, np.random.default_rng(0))
-    flat = np.zeros(len(facets.area) + 1, dtype=bool)
+    flat = np.zeros(len(facets), dtype=bool)
     flat[np.unique(sampled)] = True
-    return ~flat[facets.face_facet]  # face_facet -1 (no facet) reads the last, False
+    return ~flat[facets.face_facet]
 
 
 def last_crossings(mesh: trimesh.Trimesh, origins: Array, directions: Array) -> tuple[Array, Array]:

@@ -50,13 +50,13 @@ class ProbeResult:
 
 
 def _across(d: Array, k: int) -> list[Array]:
-    """``k`` unit axes perpendicular to ``d``, evenly spaced over half a turn (opposite axes tip
-    the same way reversed, so half a turn covers every direction of tipping)."""
+    """``k`` unit axes perpendicular to ``d``, evenly spaced over a full turn (opposite axes tip
+    the part opposite ways, which an asymmetric seat tells apart)."""
     d = d / np.linalg.norm(d)
     e1 = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(d, e1)
-    return [np.cos(a) * e1 + np.sin(a) * e2 for a in np.arange(k) * np.pi / k]
+    return [np.cos(a) * e1 + np.sin(a) * e2 for a in np.arange(k) * 2 * np.pi / k]
 
 
 def _rotate(v: Array, axis: Array, angle: float) -> Array:
