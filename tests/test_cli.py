@@ -170,3 +170,12 @@ def test_a_flag_given_wins_over_the_task_s_assembly_space():
     args = build_parser(words).parse_args(words)
     args.given = {"--orientations"}
     assert plan_config(args, task).space.orientations == "icosphere1"
+
+
+def test_show_names_a_part_with_no_grasp(write_task, capsys):
+    path = write_task(
+        ('name = "block"\n', 'name = "block"\ngrasps = { antipodal_below = 0, edge_margin = 0.02 }\n')
+    )
+    assert main(["show", str(path)]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "block: no grasp: no pair of parallel flat faces" in out and "plate: no grasp" not in out

@@ -40,6 +40,10 @@ def _cmd_show(args: argparse.Namespace) -> int:
     check_on_table(task, robot.config.table.center, robot.config.table.size, robot.config.name)
     console = Console()
     console.print(f"[bold]{task.name}[/]: {task.description}  (robot {task.robot}, file {task.source})")
+    from .space import GASpace
+
+    with Console(stderr=True).status("grasps of every part (cached for planning)"):
+        grasps = GASpace.build(task, robot.arm("left").gripper).grasps
     parts = Table(
         "part",
         "from",
@@ -47,6 +51,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
         "size [mm]",
         "volume [cm³]",
         "pieces",
+        "grasps",
         "start xyz [m]",
         title="parts (start poses in the table frame)",
     )
@@ -60,9 +65,13 @@ def _cmd_show(args: argparse.Namespace) -> int:
             size,
             f"{p.part.volume * 1e6:.1f}",
             str(len(p.part.pieces)),
+            str(len(grasps[p.name])),
             xyz,
         )
     console.print(parts)
+    for name, g in grasps.items():
+        for line in grasp_warnings(name, len(g), 1, 1, 1):  # only "no grasp at all": the rest is `grasps`'
+            console.print(f"[yellow]{line}[/]")
     steps = Table(
         "step", "adds", "onto", "removal (asm frame)", "insert [m]", "threshold [deg]", title="steps"
     )
