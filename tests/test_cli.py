@@ -179,3 +179,22 @@ def test_show_names_a_part_with_no_grasp(write_task, capsys):
     assert main(["show", str(path)]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "block: no grasp: no pair of parallel flat faces" in out and "plate: no grasp" not in out
+
+
+def test_bench_peers_writes_its_tables(tmp_path, capsys):
+    import csv
+
+    assert main(["bench", "peers", "--quick", "--repeats", "1", "--out", str(tmp_path)]) == 0
+    assert "wrote" in capsys.readouterr().out
+    md = (tmp_path / "peers.md").read_text()
+    assert md.startswith("# dualasm against its peers") and "machine: " in md and "mujoco" in md
+    rows = [line for line in md.splitlines() if line.startswith("| ") and not line.startswith("| stage")]
+    stages = [r.split(" | ")[0].lstrip("| ") for r in rows]
+    assert stages[:3] == ["FK, every link's pose", "IK, left arm", "collision, robot + scene"]
+    assert any(s.startswith("RRT-Connect, held part") for s in stages[3:])
+    assert all(len(r.split(" | ")) == 9 for r in rows)  # every cell filled, none broken by a "|"
+    with (tmp_path / "peers.csv").open() as f:
+        records = list(csv.DictReader(f))
+    assert len(records) == len(rows) and all(
+        float(r["dualasm"]) > 0 and float(r["peer_value"]) > 0 for r in records
+    )

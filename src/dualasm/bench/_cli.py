@@ -121,6 +121,28 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
 
         add_plan_flags(pl)
     pl.set_defaults(func=handler)
+    pe = which.add_parser(
+        "peers",
+        help="dualasm against the libraries a user would pick: FK and IK (pinocchio), collision (coal), "
+        "RRT (OMPL)",
+        description="In one run, the same work by dualasm and by its peers on the same inputs: forward "
+        "kinematics and IK against pinocchio loops, the fast collision check against coal's exact one "
+        "per configuration, RRT-Connect against OMPL's RRTConnect and BiTRRT (where the installed OMPL "
+        "has it) on held-part queries with and without the gravity constraint. Each measurement is "
+        "repeated (--repeats, seeds counting up); medians, spreads (lowest to highest) and ratios, with "
+        "the machine and versions, go to the terminal and to DIR/peers.md and DIR/peers.csv. Needs "
+        "pinocchio: pip install 'dualasm[bench]'.",
+    )
+    pe.add_argument(
+        "--out", default="bench-results", metavar="DIR", help="folder for the tables (default: bench-results)"
+    )
+    pe.add_argument("--repeats", type=_count, default=3, help="repeats of every measurement (default: 3)")
+    pe.add_argument("--quick", action="store_true", help="small sizes: a minute, to check the outputs")
+    pe.add_argument(
+        "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
+    )
+    pe.add_argument("--seed", type=_seed, default=0, help="seed of the first repeat (default: 0)")
+    pe.set_defaults(func=handler)
     vf = which.add_parser(
         "verify",
         help="plans replayed in physics over seeds: verdicts, time to verify, simulated s per wall s",
@@ -268,6 +290,37 @@ def run_bench(args: argparse.Namespace) -> int:
             )
             for label, per in (("step 1", r["first_median"]), ("later steps", r["later_median"])):
                 console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))
+    elif args.bench == "peers":
+        from ..robot import Robot
+        from ._peers import bench_peers, number, write_peers
+
+        with Console(stderr=True).status("peers") as status:
+            rows = bench_peers(
+                Robot.load(args.robot),
+                repeats=args.repeats,
+                quick=args.quick,
+                seed=args.seed,
+                progress=lambda text: status.update(f"peers: {text}"),
+            )
+        from rich.table import Table
+
+        table = Table(
+            "stage", "unit", "dualasm", "peer", "ratio", "note", title=f"{args.repeats} repeats, medians"
+        )
+        import statistics
+
+        for r in rows:
+            table.add_row(
+                r.stage,
+                r.unit,
+                number(statistics.median(r.ours)),
+                f"{r.peer_name} {number(statistics.median(r.peer))}",
+                f"{r.ratio:.1f} x",
+                r.note,
+            )
+        console.print(table)
+        md, csv_file = write_peers(rows, Path(args.out), machine_report())
+        console.print(f"wrote {md} and {csv_file}")
     elif args.bench == "verify":
         from ..task import load_task
         from ._verify import bench_verify

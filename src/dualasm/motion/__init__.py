@@ -4,6 +4,7 @@ from ._checks import ArmCheck as ArmCheck
 from ._linear import cartesian_line as cartesian_line
 from ._linear import linear_move as linear_move
 from ._ompl import PLANNERS as PLANNERS
+from ._ompl import ompl_has as ompl_has
 from ._ompl import ompl_plan as ompl_plan
 from ._rrt import PathResult as PathResult
 from ._rrt import RrtConfig as RrtConfig

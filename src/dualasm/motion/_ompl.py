@@ -14,6 +14,16 @@ from ._rrt import Check, PathResult, RrtConfig, RrtStats
 PLANNERS = ("RRTConnect", "RRT", "BiTRRT", "KPIECE1", "PRM")
 
 
+def ompl_has(planner: str) -> bool:
+    """Whether the installed OMPL's Python bindings have ``planner`` (the ompl 2.0 wheel lacks
+    BiTRRT)."""
+    try:
+        from ompl import geometric as og
+    except ImportError:
+        return False
+    return hasattr(og, planner)
+
+
 def ompl_plan(
     start: Array,
     goal: Array,
@@ -36,6 +46,11 @@ def ompl_plan(
         from ..errors import did_you_mean
 
         raise DualasmError(f"planner {planner!r} is unknown; {did_you_mean(planner, PLANNERS)}")
+    if not hasattr(og, planner):
+        have = ", ".join(p for p in PLANNERS if hasattr(og, p))
+        raise DualasmError(
+            f"planner {planner!r}: the installed OMPL's Python bindings lack it; expected one of {have}"
+        )
     config = config or RrtConfig()
     t0 = time.perf_counter()
     ou.setLogLevel(ou.LOG_NONE)
