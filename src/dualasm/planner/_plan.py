@@ -113,9 +113,9 @@ def plan_task(
     """Plan ``task`` on ``robot``; a plan that fails still comes back, with ``status`` and
     ``reason``. ``config``: the settings (default: the defaults with the assembly-space settings
     the task needs, ``PlanConfig().for_task(task)``). ``progress(text)`` hears what the planner is
-    doing. ``judge``: asked about every
-    plan whose motions succeed; a rejection excludes the rejected step's choice (its pose and
-    grasp pair), like a failed motion, and the search goes on."""
+    doing. ``judge`` is asked about every plan whose motions succeed; a rejection excludes the
+    rejected step's choice (its pose and grasp pair), like a failed motion, and the search goes
+    on."""
     config = config or PlanConfig().for_task(task)
     table = robot.config.table
     check_on_table(task, table.center, table.size, robot.config.name)  # bad input: an error, not a plan
