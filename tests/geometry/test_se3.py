@@ -51,3 +51,15 @@ def test_batched_transform_points(rng):
     pts = rng.uniform(-1, 1, (5, 7, 3))
     expected = np.array([[Ti[:3, :3] @ p + Ti[:3, 3] for p in P] for Ti, P in zip(T, pts, strict=True)])
     assert np.allclose(transform_points(T, pts), expected)
+
+
+def test_wxyz_quaternions_in_mujoco_s_order_for_one_rotation_and_a_batch():
+    import numpy as np
+
+    from dualasm.geometry import matrix_to_wxyz, rot_z
+
+    q = matrix_to_wxyz(rot_z(np.pi / 2))
+    assert q.shape == (4,) and np.allclose(q, [np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])
+    batch = matrix_to_wxyz(rot_z(np.array([[0.0, np.pi], [np.pi / 3, -np.pi / 3]])))
+    assert batch.shape == (2, 2, 4) and np.allclose(batch[0, 0], [1, 0, 0, 0])
+    assert np.allclose(np.abs(batch[0, 1]), [0, 0, 0, 1]) and np.allclose(np.linalg.norm(batch, axis=-1), 1)

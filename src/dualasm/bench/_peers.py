@@ -16,12 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..motion import RrtConfig, ompl_has, ompl_plan, rrt_connect
+from ..motion import RrtConfig, ompl_has
 from ..robot import Robot
 from ._cd import bench_cd
 from ._fk import bench_fk
 from ._ik import bench_ik
 from ._queries import Queries, held_queries
+from ._rrt import run_queries
 
 
 @dataclass(frozen=True)
@@ -44,8 +45,8 @@ class Sizes:
 class PeerRow:
     stage: str
     unit: str
-    ours: list[float]
     peer_name: str
+    ours: list[float]
     peer: list[float]
     note: str = ""
     faster_is_higher: bool = True
@@ -69,36 +70,9 @@ def _spread(values: list[float]) -> str:
 
 def _rrt_times(queries: Queries, planner: str, seed: int, time_limit: float) -> tuple[float, float]:
     """The median time [ms] of the solved queries, and the share solved."""
-    config = RrtConfig(time_limit=time_limit)
-    check, project = queries.check, queries.gravity.project if queries.gravity is not None else None
-    solved, seconds = [], []
-    for i, (start, goal) in enumerate(zip(queries.starts, queries.goals, strict=True)):
-        if planner == "dualasm":
-            r = rrt_connect(
-                start,
-                goal,
-                check=check,
-                sample=check.sample,
-                rng=np.random.default_rng(seed + i),
-                config=config,
-                project=project,
-            )
-        else:
-            r = ompl_plan(
-                start,
-                goal,
-                check=check,
-                lower=check.lower,
-                upper=check.upper,
-                seed=seed + i,
-                config=config,
-                planner=planner,
-            )
-        solved.append(r.solved)
-        seconds.append(r.stats.total_s)
-    ok = np.array(solved)
-    median = float(np.median(np.array(seconds)[ok])) * 1e3 if ok.any() else float("nan")
-    return median, float(ok.mean())
+    backend = "ours" if planner == "dualasm" else "ompl"
+    ok, seconds = run_queries(queries, backend, RrtConfig(time_limit=time_limit), seed, planner)
+    return (float(np.median(seconds[ok])) * 1e3 if ok.any() else float("nan")), float(ok.mean())
 
 
 def bench_peers(
@@ -113,66 +87,42 @@ def bench_peers(
     """Every peer comparison, each repeated ``repeats`` times with seeds ``seed``, ``seed + 1``, …"""
     size = Sizes.of(quick)
     say = progress or (lambda _text: None)
-    rows: dict[str, dict] = {}
+    rows: dict[str, dict] = {}  # in the order of the table
 
-    def add(key: str, ours: float, peer: float, note: str = "") -> None:
-        r = rows.setdefault(key, {"ours": [], "peer": [], "notes": []})
+    def add(stage: str, unit: str, peer_name: str, ours: float, peer: float, note: str, higher=True):
+        new = {"stage": stage, "unit": unit, "peer_name": peer_name, "ours": [], "peer": []}
+        r = rows.setdefault(f"{stage}|{peer_name}", new)
         r["ours"].append(ours)
         r["peer"].append(peer)
-        if note:
-            r["notes"].append(note)
+        r["note"], r["higher"] = note, higher  # the last repeat's
 
     for k in range(repeats):
         s = seed + k
         say(f"forward kinematics (repeat {k + 1} of {repeats})")
         fk = bench_fk(robot, size.fk_configs, 3, s)
-        add("fk", fk["ours"], fk["pinocchio"], f"max difference {fk['max_error']:.1e}")
+        note = f"max difference {fk['max_error']:.1e}"
+        add("FK, every link's pose", "configurations/s", "pinocchio loop", fk["ours"], fk["pinocchio"], note)
         say(f"inverse kinematics (repeat {k + 1} of {repeats})")
         ik = bench_ik(robot, size.ik_targets, 3, s, size.ik_reference)
-        add(
-            "ik",
-            ik["left_ours"],
-            ik["left_pinocchio"],
-            f"success {ik['left_ours_success']:.0%} vs {ik['left_pinocchio_success']:.0%}",
-        )
+        note = f"success {ik['left_ours_success']:.0%} vs {ik['left_pinocchio_success']:.0%}"
+        add("IK, left arm", "solves/s", "pinocchio loop (DLS)", ik["left_ours"], ik["left_pinocchio"], note)
         say(f"collision checking (repeat {k + 1} of {repeats})")
         cd = bench_cd(robot, task, size.cd_configs, size.cd_exact, 3, s)
-        add("cd", cd["fast"], cd["exact"], f"false negatives {cd['false_negatives']:.0f}")
+        note = f"false negatives {cd['false_negatives']:.0f}"
+        add("collision, robot + scene", "configurations/s", "coal, exact", cd["fast"], cd["exact"], note)
         for gravity in (False, True):
             queries = held_queries(task, size.rrt_queries, s, gravity=gravity)
             ours, solved = _rrt_times(queries, "dualasm", s, 2.0)
+            stage = f"RRT-Connect, held part{', gravity' if gravity else ''}"
             for planner in [p for p in ("RRTConnect", "BiTRRT") if ompl_has(p)]:
                 say(f"RRT-Connect vs OMPL's {planner}, {'with' if gravity else 'without'} gravity")
                 peer, peer_solved = _rrt_times(queries, planner, s, 2.0)
-                add(f"rrt-{gravity}-{planner}", ours, peer, f"solved {solved:.0%} vs {peer_solved:.0%}")
-    out = [
-        PeerRow(
-            "FK, every link's pose",
-            "configurations/s",
-            rows["fk"]["ours"],
-            "pinocchio loop",
-            rows["fk"]["peer"],
-        ),
-        PeerRow("IK, left arm", "solves/s", rows["ik"]["ours"], "pinocchio loop (DLS)", rows["ik"]["peer"]),
-        PeerRow(
-            "collision, robot + scene",
-            "configurations/s",
-            rows["cd"]["ours"],
-            "coal, exact",
-            rows["cd"]["peer"],
-        ),
+                note = f"solved {solved:.0%} vs {peer_solved:.0%}"
+                add(stage, "ms per solved query", f"OMPL {planner}", ours, peer, note, higher=False)
+    return [
+        PeerRow(r["stage"], r["unit"], r["peer_name"], r["ours"], r["peer"], r["note"], r["higher"])
+        for r in rows.values()
     ]
-    for key, r in rows.items():
-        if key.startswith("rrt-"):
-            _, gravity, planner = key.split("-")
-            what = f"RRT-Connect, held part{', gravity' if gravity == 'True' else ''}"
-            out.append(
-                PeerRow(what, "ms per solved query", r["ours"], f"OMPL {planner}", r["peer"], "", False)
-            )
-    for row, key in zip(out, ["fk", "ik", "cd", *[k for k in rows if k.startswith("rrt-")]], strict=True):
-        notes = rows[key]["notes"]
-        object.__setattr__(row, "note", notes[-1] if notes else "")
-    return out
 
 
 def write_peers(rows: list[PeerRow], folder: Path, machine: str) -> tuple[Path, Path]:

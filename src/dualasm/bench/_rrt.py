@@ -11,7 +11,11 @@ from ..motion import RrtConfig, ompl_plan, rrt_connect
 from ._queries import Queries, held_queries
 
 
-def _run(queries: Queries, backend: str, config: RrtConfig, seed: int) -> tuple[np.ndarray, np.ndarray]:
+def run_queries(
+    queries: Queries, backend: str, config: RrtConfig, seed: int, planner: str = "RRTConnect"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each query planned by ``backend`` (``ours``, or ``ompl`` with its ``planner``): whether it
+    was solved ``(n,) bool`` and its seconds ``(n,)``."""
     solved, times = [], []
     check = queries.check
     project = queries.gravity.project if queries.gravity is not None else None
@@ -28,7 +32,14 @@ def _run(queries: Queries, backend: str, config: RrtConfig, seed: int) -> tuple[
             )
         else:
             r = ompl_plan(
-                start, goal, check=check, lower=check.lower, upper=check.upper, seed=seed + i, config=config
+                start,
+                goal,
+                check=check,
+                lower=check.lower,
+                upper=check.upper,
+                seed=seed + i,
+                config=config,
+                planner=planner,
             )
         solved.append(r.solved)
         times.append(r.stats.total_s)
@@ -55,7 +66,7 @@ def bench_rrt(tasks: list[str], n: int, seed: int, time_limit: float) -> list[di
             q = held_queries(task, n, seed, gravity=gravity)
             row = {"label": q.label, "queries": n}
             for backend in ("ours", "ompl"):
-                solved, times = _run(q, backend, config, seed)
+                solved, times = run_queries(q, backend, config, seed)
                 row[backend] = {
                     "success": float(solved.mean()),
                     "median_s": float(np.median(times[solved])) if solved.any() else float("nan"),

@@ -11,6 +11,7 @@ from ._se3 import axis_angle_to_matrix as axis_angle_to_matrix
 from ._se3 import invert as invert
 from ._se3 import make_pose as make_pose
 from ._se3 import matrix_to_rpy as matrix_to_rpy
+from ._se3 import matrix_to_wxyz as matrix_to_wxyz
 from ._se3 import pose_from_xyz_rpy as pose_from_xyz_rpy
 from ._se3 import rot_x as rot_x
 from ._se3 import rot_y as rot_y

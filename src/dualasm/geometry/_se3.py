@@ -117,6 +117,16 @@ def rotation_angle(Ra: ArrayLike, Rb: ArrayLike) -> Array:
     return np.arccos(np.clip((tr - 1.0) / 2.0, -1.0, 1.0))
 
 
+def matrix_to_wxyz(R: ArrayLike) -> Array:
+    """Unit quaternions ``(..., 4)``, ``wxyz`` (MuJoCo's and viser's order), of rotations
+    ``(..., 3, 3)``."""
+    from scipy.spatial.transform import Rotation
+
+    R = np.asarray(R, dtype=float)
+    xyzw = Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat()
+    return np.roll(xyzw, 1, axis=-1).reshape((*R.shape[:-2], 4))
+
+
 def pose_from_xyz_rpy(xyz: ArrayLike, rpy: ArrayLike) -> Array:
     """A pose from a translation [m] and URDF rpy [rad]."""
     return make_pose(rpy_to_matrix(rpy), xyz)

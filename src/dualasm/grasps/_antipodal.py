@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from ..geometry import Array
+from ..geometry import Array, frames_along
 from ..geometry.tolerances import OPEN_MARGIN
 from ..parts import Part
 from ..robot import GripperConfig
@@ -58,9 +58,8 @@ def pads_meet_contacts(mesh: trimesh.Trimesh, contacts: Array, push: Array, radi
     """``(n,) bool``: a flat pad of ``radius`` [m] moved along ``push`` ``(n, 3)`` (unit) onto the
     part meets it first at ``contacts`` ``(n, 3)``, within :data:`PAD_TOLERANCE`."""
     n = len(contacts)
-    e1 = np.cross(push, np.where(np.abs(push[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
-    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    e2 = np.cross(push, e1)
+    F = frames_along(push)  # columns: two axes across each push, and the push
+    e1, e2 = F[:, :, 1], -F[:, :, 0]
     theta = 2 * np.pi * np.arange(PAD_RAYS) / PAD_RAYS
     ring = radius * (np.cos(theta)[None, :, None] * e1[:, None] + np.sin(theta)[None, :, None] * e2[:, None])
     start = contacts - push * PAD_OFFSET

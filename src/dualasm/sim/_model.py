@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DualasmError
-from ..geometry import Array
+from ..geometry import Array, matrix_to_wxyz
 from ..robot import ARMS
 from ..task import Task
 from ._settings import FRICTION, IMPRATIO, TIMESTEP, WELD_SOLREF
@@ -25,16 +25,8 @@ def mujoco() -> Any:
     try:
         import mujoco
     except ImportError:
-        raise DualasmError("physics needs mujoco (a dependency of dualasm): pip install mujoco") from None
+        raise DualasmError("MuJoCo, a dependency of dualasm, is not installed: pip install mujoco") from None
     return mujoco
-
-
-def wxyz(R: Array) -> Array:
-    """The ``wxyz`` quaternion (MuJoCo's order) of a rotation matrix ``(3, 3)``."""
-    from scipy.spatial.transform import Rotation
-
-    x, y, z, w = Rotation.from_matrix(R).as_quat()
-    return np.array([w, x, y, z])
 
 
 @dataclass
@@ -69,7 +61,7 @@ class World:
     def set_part(self, name: str, T: Array) -> None:
         a = self.qpos[name]
         self.data.qpos[a : a + 3] = T[:3, 3]
-        self.data.qpos[a + 3 : a + 7] = wxyz(T[:3, :3])
+        self.data.qpos[a + 3 : a + 7] = matrix_to_wxyz(T[:3, :3])
 
     def set_handle(self, arm: str, pos: Array, quat: Array) -> None:
         self.data.mocap_pos[self.handle[arm]] = pos
@@ -95,7 +87,7 @@ def weld_data(T_1_2: Array, size: int) -> Array:
     """MuJoCo's data of a weld that keeps body 2 at ``T_1_2`` in body 1's frame: the anchor (3,
     at body 2's origin), that pose (position 3, quaternion wxyz 4), the torque scale (1)."""
     data = np.zeros(size)
-    data[3:6], data[6:10], data[10] = T_1_2[:3, 3], wxyz(T_1_2[:3, :3]), 1.0
+    data[3:6], data[6:10], data[10] = T_1_2[:3, 3], matrix_to_wxyz(T_1_2[:3, :3]), 1.0
     return data
 
 
@@ -158,7 +150,7 @@ def build_world(
     for p in task.parts:
         T = task.T_world_start(p.name, h)
         b = add_part_body(
-            mj, spec, world, task, p.name, friction, pos=T[:3, 3].tolist(), quat=wxyz(T[:3, :3])
+            mj, spec, world, task, p.name, friction, pos=T[:3, 3].tolist(), quat=matrix_to_wxyz(T[:3, :3])
         )
         b.add_freejoint(name=f"free_{p.name}")
 

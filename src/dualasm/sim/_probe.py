@@ -10,10 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import Array
+from ..geometry import Array, axis_angle_to_matrix, frames_along, matrix_to_wxyz
 from ..task import Task
-from ._model import add_part_body, mujoco, wxyz
-from ._replay import seat_errors
+from ._model import add_part_body, mujoco
+from ._replay import seat_errors, seat_overlaps
 from ._settings import (
     AZIMUTHS,
     FRICTION,
@@ -52,17 +52,9 @@ class ProbeResult:
 def _across(d: Array, k: int) -> list[Array]:
     """``k`` unit axes perpendicular to ``d``, evenly spaced over a full turn (opposite axes tip
     the part opposite ways, which an asymmetric seat tells apart)."""
-    d = d / np.linalg.norm(d)
-    e1 = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(d, e1)
+    F = frames_along(np.asarray(d, dtype=float)[None])[0]  # columns x, y across d, and d
+    e1, e2 = F[:, 1], -F[:, 0]
     return [np.cos(a) * e1 + np.sin(a) * e2 for a in np.arange(k) * 2 * np.pi / k]
-
-
-def _rotate(v: Array, axis: Array, angle: float) -> Array:
-    """``v`` turned by ``angle`` [rad] about the unit ``axis`` (Rodrigues)."""
-    c, s = np.cos(angle), np.sin(angle)
-    return v * c + np.cross(axis, v) * s + axis * np.dot(axis, v) * (1 - c)
 
 
 def tilt_until_left(
@@ -91,11 +83,25 @@ def tilt_until_left(
     for name in before:
         T = task.T_asm_part(name)
         add_part_body(
-            mj, spec, spec.worldbody, task, name, friction, pos=T[:3, 3].tolist(), quat=wxyz(T[:3, :3])
+            mj,
+            spec,
+            spec.worldbody,
+            task,
+            name,
+            friction,
+            pos=T[:3, 3].tolist(),
+            quat=matrix_to_wxyz(T[:3, :3]),
         )
     T = s.T_asm_part
     body = add_part_body(
-        mj, spec, spec.worldbody, task, s.part, friction, pos=T[:3, 3].tolist(), quat=wxyz(T[:3, :3])
+        mj,
+        spec,
+        spec.worldbody,
+        task,
+        s.part,
+        friction,
+        pos=T[:3, 3].tolist(),
+        quat=matrix_to_wxyz(T[:3, :3]),
     )
     body.add_freejoint()
     model = spec.compile()
@@ -107,7 +113,7 @@ def tilt_until_left(
     n = settle + int(np.ceil(180.0 / rate_deg_s / timestep))
     for k in range(n):
         tilt = np.radians(max(0, k - settle) * timestep * rate_deg_s)
-        model.opt.gravity[:] = _rotate(-d, axis, tilt) * G
+        model.opt.gravity[:] = axis_angle_to_matrix(axis, tilt) @ -d * G
         mj.mj_step(model, data)
         if k % 5:
             continue
@@ -133,16 +139,13 @@ def probe_task(
 ) -> list[ProbeResult]:
     """Every step's part tilted out of its seat about ``azimuths`` axes across its removal
     direction (see :func:`tilt_until_left`): the worst angle and the threshold it suggests."""
-    from ..precedence import piece_overlaps
-
-    names = [p.name for p in task.parts]
+    overlaps = seat_overlaps(task)
     out = []
     for s in task.steps:
-        before = names[: names.index(s.part)]
-        deep = [o for o in piece_overlaps(task, [(s.part, m) for m in before]) if o.depth > OVERLAP_M]
+        deep = sorted((d, m) for (p, m), d in overlaps.items() if p == s.part and d > OVERLAP_M)
         if deep:
-            o = deep[0]
-            note = f"{o.part}'s convex pieces reach {o.depth * 1e3:.1f} mm into {o.mate}: unverifiable"
+            depth, mate = deep[-1]
+            note = f"the convex pieces of {s.part} and {mate} overlap by {depth * 1e3:.1f} mm: unverifiable"
             out.append(ProbeResult(s.index, s.part, s.threshold_deg, None, None, None, note))
             continue
         worst, worst_axis = None, None

@@ -11,10 +11,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..geometry import Array
+from ..geometry import Array, matrix_to_wxyz
 from ..plan import Bundle, BundleSegment
 from ..precedence import piece_overlaps
 from ..robot import ARMS
+from ..task import Task
 from ._model import build_world
 from ._settings import (
     ASAP_DISPLACEMENT_M,
@@ -157,12 +158,6 @@ def _tcp_track(bundle: Bundle) -> tuple[Array, dict[str, Array]]:
     return t, {arm: np.concatenate(v) for arm, v in T.items()}
 
 
-def _quat_wxyz(R: Array) -> Array:
-    from scipy.spatial.transform import Rotation
-
-    return np.roll(Rotation.from_matrix(R).as_quat(), 1, axis=-1)
-
-
 def interpolate_poses(t_way: Array, T_way: Array, t: Array) -> tuple[Array, Array]:
     """Positions ``(m, 3)`` and ``wxyz`` quaternions ``(m, 4)`` at times ``t`` ``(m,)``, linear
     between the waypoints' poses ``T_way`` ``(n, 4, 4)`` at ``t_way`` (quaternions normalised; a
@@ -171,7 +166,7 @@ def interpolate_poses(t_way: Array, T_way: Array, t: Array) -> tuple[Array, Arra
     j = np.minimum(i + 1, len(t_way) - 1)
     span = t_way[j] - t_way[i]
     a = np.where(span > 0, (t - t_way[i]) / np.where(span > 0, span, 1.0), 0.0)[:, None]
-    q = _quat_wxyz(T_way[:, :3, :3])
+    q = matrix_to_wxyz(T_way[:, :3, :3])
     qi, qj = q[i], q[j]
     qj = np.where(np.einsum("ij,ij->i", qi, qj)[:, None] < 0, -qj, qj)
     quat = (1 - a) * qi + a * qj
@@ -196,10 +191,9 @@ def seat_errors(
     return np.linalg.norm(now - seat, axis=1), np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
-def seat_overlaps(bundle: Bundle) -> dict[tuple[str, str], float]:
+def seat_overlaps(task: Task) -> dict[tuple[str, str], float]:
     """(placed part, earlier mate) -> the deepest reach [m] of either's convex pieces into the
     other at the assembled pose, for every pair of parts that reach into each other at all."""
-    task = bundle.task
     names = [p.name for p in task.parts]
     pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
     out: dict[tuple[str, str], float] = {}
@@ -238,7 +232,7 @@ def replay(
     task, segments = bundle.task, bundle.segments
     base = task.base.name
     seats = {s.part: Seat(s.part, s.index) for s in task.steps if s.part != base}
-    overlaps = seat_overlaps(bundle)
+    overlaps = seat_overlaps(task)
     for (part, _), depth in overlaps.items():
         seats[part].overlap_mm = max(seats[part].overlap_mm, float(depth) * 1e3)
     unseen = [pair for pair, depth in overlaps.items() if depth > overlap_m]

@@ -8,7 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..geometry import Array
+from ..geometry import Array, matrix_to_wxyz
 from ..plan import Bundle
 
 
@@ -58,8 +58,5 @@ def waypoints(bundle: Bundle) -> Iterator[Waypoint]:
 def pose_array(T: Array) -> tuple[Array, Array]:
     """Position and ``wxyz`` quaternion (MuJoCo's and viser's order) of a pose ``(4, 4)``, or of
     poses ``(n, 4, 4)`` as ``(n, 3)`` and ``(n, 4)``."""
-    from scipy.spatial.transform import Rotation
-
     T = np.asarray(T, dtype=float)
-    xyzw = Rotation.from_matrix(T[..., :3, :3]).as_quat()
-    return T[..., :3, 3].copy(), np.roll(xyzw, 1, axis=-1)
+    return T[..., :3, 3].copy(), matrix_to_wxyz(T[..., :3, :3])

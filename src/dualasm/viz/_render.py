@@ -4,7 +4,6 @@ own colour) posed at each waypoint, seen from a fixed camera in front of the rob
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +12,7 @@ import numpy as np
 from ..errors import DualasmError
 from ..geometry import Array
 from ..plan import Bundle
+from ..sim._model import mujoco
 from ._poses import Waypoint, pose_array, waypoints
 
 #: Part colours (RGBA) in the order of the task's parts.
@@ -28,15 +28,6 @@ PALETTE = (
 EYE, TARGET = np.array([0.98, -0.42, 0.36]), np.array([0.33, 0.0, 0.03])
 
 
-def _mujoco() -> Any:
-    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen on the CPU, no display needed
-    try:
-        import mujoco
-    except ImportError:
-        raise DualasmError("rendering needs mujoco and imageio: pip install 'dualasm[viz]'") from None
-    return mujoco
-
-
 def _look_at(eye: Array, target: Array) -> Array:
     """MuJoCo's ``xyaxes`` of a camera at ``eye`` looking at ``target`` (z up in the image)."""
     forward = (target - eye) / np.linalg.norm(target - eye)
@@ -49,7 +40,7 @@ class Scene:
     """The bundle's robot, table and parts in MuJoCo, rendered at ``width`` × ``height`` pixels."""
 
     def __init__(self, bundle: Bundle, width: int = 640, height: int = 480):
-        mj = _mujoco()
+        mj = mujoco()
         self.mj, self.bundle, self.width, self.height = mj, bundle, width, height
         robot, task = bundle.robot, bundle.task
         spec = mj.MjSpec.from_file(str(robot.config.urdf))
