@@ -38,6 +38,9 @@ def _cmd_show(args: argparse.Namespace) -> int:
     task = load_task(args.task)
     robot = Robot.load(task.robot)  # an unknown or broken robot is an error here too
     check_on_table(task, robot.config.table.center, robot.config.table.size, robot.config.name)
+    from .planner import check_clear_of_robot
+
+    check_clear_of_robot(task, robot)
     console = Console()
     console.print(f"[bold]{task.name}[/]: {task.description}  (robot {task.robot}, file {task.source})")
     from .space import GASpace
@@ -544,6 +547,7 @@ def init_task(
     import numpy as np
 
     from .precedence import (
+        Headroom,
         ReachMap,
         assembly_orders,
         blocking_graph,
@@ -569,6 +573,7 @@ def init_task(
     order = orders[0]
     with console.status("where each arm reaches the table from above (IK)"):
         reach = (ReachMap.measure(robot, "left"), ReachMap.measure(robot, "right"))
+    headroom = Headroom.measure(robot)
 
     in_reach: list[bool] = []  # of each task written
 
@@ -585,6 +590,7 @@ def init_task(
             rotations=rotations,
             others=orders[1:],
             reach=reach,
+            headroom=headroom,
         )
         write_init(text, out, meshes)
         in_reach.append(text.in_reach)

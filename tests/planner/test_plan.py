@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from dualasm.planner import PlanConfig, plan_task
 from dualasm.task import load_task
@@ -54,3 +55,28 @@ def test_every_waypoint_keeps_placed_rings_seated(nextage):
         T_base = nextage.tcp(s.q, holder) @ s.segment.attached[holder]["base"]
         up = (T_base[:, :3, :3] @ ring1.removal)[:, 2]
         assert np.all(up > 0.0), s.segment.name
+
+
+def test_the_plumbers_block_plans_and_passes_check(nextage, tmp_path):
+    """A Fabrica assembly as `dualasm init` made it, at its own 90 deg (its base stands 145 mm
+    tall, out from under the arms, and its insert slides 71 mm into the base, where most hands
+    holding it would pass through the base): planned, and the bundle passes the exact re-check."""
+    from dualasm.plan import check_bundle, read_bundle, write_bundle
+
+    plan = plan_task(load_task("fabrica-plumbers-block"), nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    write_bundle(plan, tmp_path)
+    report = check_bundle(read_bundle(tmp_path))
+    assert report.ok, report.findings
+    assert report.checked["final poses"] == 4
+
+
+def test_a_part_under_the_arm_at_home_is_refused_naming_it_and_the_link(nextage, write_task):
+    from dualasm.errors import DualasmError
+
+    path = write_task(  # a 16 cm tall block under the right arm's hand at home
+        ('builder = "block"\n', 'builder = "block"\nparams = { size = [0.03, 0.03, 0.16] }\n'),
+        ("[0.30, -0.15, 0.0]", "[0.33, -0.20, 0.0]"),
+    )
+    with pytest.raises(DualasmError, match=r"parts\[1\]\.start: block .* runs into the robot's RARM"):
+        plan_task(load_task(path), nextage, seed=0)

@@ -58,6 +58,47 @@ def test_init_made_tasks_start_where_their_arms_reach(reach):
         task = load_task(name)
         for k, p in enumerate(task.parts):
             v = p.part.mesh.vertices @ p.T_table_start[:3, :3].T + p.T_table_start[:3, 3]
-            lo, hi = v[:, :2].min(axis=0), v[:, :2].max(axis=0)
+            lo, hi = v[:, :2].min(axis=0) + 1e-4, v[:, :2].max(axis=0) - 1e-4  # the file rounds to 0.1 mm
             corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [lo[0], hi[1]], [hi[0], hi[1]]])
             assert (reach[0] if k == 0 else reach[1]).contains(corners).all(), (name, p.name)
+
+
+def test_headroom_keeps_a_fitting_part_clear_of_the_robot_at_home(nextage, model):
+    """Where the headroom map says a box fits, coal finds it clear of the robot at home; the map
+    is finite (limited) under each arm's hand at home, and unlimited far in front."""
+    import trimesh
+
+    from dualasm.collision import ExactChecker, Obstacle
+    from dualasm.precedence import Headroom
+
+    room = Headroom.measure(nextage)
+    links = nextage.fk(nextage.home[None])[0]
+    h = nextage.config.table.height
+    for side in ("left", "right"):
+        tcp = nextage.tcp(nextage.home[None], side)[0, :3, 3]
+        assert room.under(tcp[None, :2], [0.04, 0.04])[0] < tcp[2] - h
+    assert np.isinf(room.under(np.array([[0.6, 0.0]]), [0.04, 0.04])[0])
+    footprint = np.array([0.04, 0.04])
+    limited = np.argwhere(np.isfinite(room.height) & (room.height > 0.03))
+    rng = np.random.default_rng(3)
+    for i, j in limited[rng.choice(len(limited), 12, replace=False)]:
+        centre = np.array([room.xs[i], room.ys[j]])
+        top = float(room.under(centre[None], footprint)[0]) - 0.005
+        box = trimesh.creation.box([*footprint, top])
+        box.apply_translation([*centre, h + top / 2])
+        obstacle = Obstacle("box", (box,), box)
+        assert ExactChecker(nextage, model, [obstacle]).first_contact(links) is None, centre
+
+
+def test_a_layout_with_headroom_keeps_tall_parts_out_from_under_the_arms(nextage, reach):
+    from dualasm.precedence import Headroom
+
+    room = Headroom.measure(nextage)
+    footprints = [np.array([0.04, 0.04]), np.array([0.03, 0.03])]
+    heights = [0.14, 0.14]  # taller than the room under either arm at home
+    without = reach_layout(footprints, reach)
+    spots = reach_layout(footprints, reach, heights, room)
+    assert without is not None and spots is not None
+    assert room.under(without[0][None], footprints[0])[0] < heights[0]  # the default spot is under the arm
+    for c, f, top in zip(spots, footprints, heights, strict=True):
+        assert room.under(c[None], f)[0] >= top

@@ -23,6 +23,7 @@ from ._select import StepCounts as StepCounts
 from ._select import select_all as select_all
 from ._select import select_step as select_step
 from ._stages import grasp_candidates as grasp_candidates
+from ._start import check_clear_of_robot as check_clear_of_robot
 from ._start import start_rotations as start_rotations
 from ._state import Motion as Motion
 from ._state import Segment as Segment

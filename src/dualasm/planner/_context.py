@@ -96,9 +96,10 @@ class Setting:
 
     def free_in_assembly(self, name: str, present: list[str]) -> np.ndarray:
         """``(g,) bool`` of the flipped-extended grasps: clear of the parts ``present`` at their
-        assembled poses."""
+        assembled poses, all along the insertion of a part that is inserted (``config.along``)."""
         return self._mask(
-            ("assembly", name, *present), lambda: np.tile(self.ga.free_in_assembly(name, present), 2)
+            ("assembly", name, *present),
+            lambda: np.tile(self.ga.free_in_assembly(name, present, self.config.along), 2),
         )
 
     def clear_of_insertions(self, arm: str) -> np.ndarray:

@@ -19,10 +19,7 @@ from ..task import Task
 def insertion_poses(task: Task, part: str, along: Sequence[float]) -> Array:
     """``(len(along), 4, 4)``: the part's poses along its insertion, assembly frame, at the
     fractions ``along`` of the insertion distance (0 seated, 1 at the pre-insertion offset)."""
-    step = next(s for s in task.steps if s.part == part)
-    T = np.repeat(step.T_asm_part[None], len(along), axis=0)
-    T[:, :3, 3] += np.outer(along, step.removal * step.insert_distance)
-    return T
+    return next(s for s in task.steps if s.part == part).inserting(along)
 
 
 def clear_of_insertions(

@@ -23,6 +23,7 @@ from ._motions import Mover
 from ._regrasp import Hop, plan_regrasps
 from ._select import Exclusions, StepChoice, select_all
 from ._sequence import build_segments
+from ._start import check_clear_of_robot
 from ._state import Motion, Segment, Status, WorldState
 
 PROCESSES = ("grasps", "regrasp", "cd", "ik", "rrt", "smooth", "linear")
@@ -119,6 +120,7 @@ def plan_task(
     config = config or PlanConfig().for_task(task)
     table = robot.config.table
     check_on_table(task, table.center, table.size, robot.config.name)  # bad input: an error, not a plan
+    check_clear_of_robot(task, robot)
     say = progress or (lambda _text: None)
     # independent streams: the choices, the regrasps and the motions
     select_rng, regrasp_rng, motion_rng = np.random.default_rng(seed).spawn(3)

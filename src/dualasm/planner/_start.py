@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..collision import ExactChecker, Obstacle, SphereModel
+from ..errors import DualasmError
 from ..geometry import Array, rotation_onto
 from ..robot import Robot
 from ..space import GASpace
@@ -39,7 +41,7 @@ def start_rotations(
     clear = clear_of_insertions(task, robot.arm("left").gripper, ga.grasps[base], config.along)
     out = {}
     for name in names:
-        useful = ga.free_in_assembly(name, task.assembled_with(name))
+        useful = ga.free_in_assembly(name, task.assembled_with(name), config.along)
         if name == base:
             useful &= clear
         ranked = []
@@ -49,3 +51,24 @@ def start_rotations(
             ranked.append((R, int((free & useful).sum())))
         out[name] = sorted(ranked, key=lambda r: -r[1])  # stable: ties keep the resting order
     return out
+
+
+def check_clear_of_robot(task: Task, robot: Robot, model: SphereModel | None = None) -> None:
+    """Every part at its start pose clear of the robot at its home configuration (coal, the
+    part's convex pieces against the links' shapes); an error naming the part and the link
+    otherwise: the arms start at home, so no plan could begin."""
+    model = model or SphereModel.for_robot(robot)
+    T_links = robot.fk(robot.home[None])[0]
+    h = robot.config.table.height
+    for i, p in enumerate(task.parts):
+        part = Obstacle.part(p.part, task.T_world_start(p.name, h), name=p.name)
+        hit = ExactChecker(robot, model, [part]).first_contact(T_links)
+        if hit is None:
+            continue
+        at = np.round(p.T_table_start[:3, 3], 3).tolist()
+        top = float(np.ptp(p.part.mesh.vertices @ p.T_table_start[:3, :3].T, axis=0)[2])
+        raise DualasmError(
+            f"{task.source}: parts[{i}].start: {p.name} at xyz {at} m (table frame, {top * 1e3:.0f} mm tall "
+            f"as it rests) runs into the robot's {hit[0]} at its home configuration; expected every part "
+            "clear of the arms at home: move it out from under the arm, or rest it on a lower face"
+        )

@@ -17,6 +17,7 @@ from ._product import Product as Product
 from ._product import guess_units as guess_units
 from ._product import mesh_files as mesh_files
 from ._product import read_product as read_product
+from ._reach import Headroom as Headroom
 from ._reach import ReachMap as ReachMap
 from ._reorder import in_order as in_order
 from ._reorder import other_orders as other_orders

@@ -1,7 +1,8 @@
 """Where on the table an arm reaches a part from above, measured by IK: a grid of table
 positions (x, y as in the world frame; the table frame only moves z to the top), each tried
 with a top-down grasp at several yaws; a position counts as reached when at least half of the
-yaws solve. Computed once per robot (cached by its files)."""
+yaws solve. Computed once per robot (cached by its files). And how tall a part may stand under
+the robot at home (:class:`Headroom`)."""
 
 from __future__ import annotations
 
@@ -104,6 +105,41 @@ class ReachMap:
 
 
 _CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]]) / 2
+
+
+@dataclass(frozen=True)
+class Headroom:
+    """How tall a part may stand on each table cell and stay clear of the robot at its home
+    configuration: the height [m] above the table top of the lowest point of the robot's
+    collision spheres over the cell (``inf`` where nothing of the robot is above it)."""
+
+    xs: Array
+    ys: Array
+    height: Array
+    """``(len(xs), len(ys))`` [m] above the table top."""
+
+    @classmethod
+    def measure(cls, robot: Robot) -> Headroom:
+        from ..collision import SphereModel
+
+        model = SphereModel.for_robot(robot)
+        centres = model.world_centres(robot.fk(robot.home[None]))[0]  # (S, 3)
+        radius = model.radius + STEP / np.sqrt(2.0)  # a sphere over any point of the cell
+        xs = np.arange(X_RANGE[0], X_RANGE[1] + 1e-9, STEP)
+        ys = np.arange(-Y_REACH, Y_REACH + 1e-9, STEP)
+        X, Y = np.meshgrid(xs, ys, indexing="ij")
+        d2 = (X[..., None] - centres[:, 0]) ** 2 + (Y[..., None] - centres[:, 1]) ** 2
+        bottom = np.where(d2 < radius**2, centres[:, 2] - np.sqrt(np.maximum(radius**2 - d2, 0.0)), np.inf)
+        return cls(xs, ys, bottom.min(axis=-1) - robot.config.table.height)
+
+    def under(self, centres: Array, footprint: Array) -> Array:
+        """``(n,)`` the headroom [m] over a ``(2,)`` footprint centred at each of ``centres (n, 2)``:
+        the least over the cells it covers (``inf`` off the map)."""
+        c, half = np.atleast_2d(centres), np.asarray(footprint, dtype=float) / 2
+        inside_x = np.abs(self.xs[None] - c[:, :1]) <= half[0] + STEP / 2  # (n, len(xs))
+        inside_y = np.abs(self.ys[None] - c[:, 1:]) <= half[1] + STEP / 2
+        covered = inside_x[:, :, None] & inside_y[:, None, :]
+        return np.where(covered, self.height[None], np.inf).min(axis=(1, 2))
 
 
 def _top_down(x: Array, y: Array, z: float) -> Array:

@@ -20,7 +20,7 @@ from ..parts import decompose_all, read_part_mesh, resting_faces, save_pieces
 from ._blocking import BlockingGraph
 from ._order import AssemblyOrder
 from ._product import Product
-from ._reach import ReachMap
+from ._reach import Headroom, ReachMap
 from ._reorder import insert_distance
 
 #: Where the base starts on the table, table frame [m] (the left hand's side).
@@ -85,15 +85,27 @@ def layout(footprints: list[Array]) -> list[Array]:
     return out
 
 
-def reach_layout(footprints: list[Array], reach: tuple[ReachMap, ReachMap]) -> list[Array] | None:
+def reach_layout(
+    footprints: list[Array],
+    reach: tuple[ReachMap, ReachMap],
+    heights: list[float] | None = None,
+    headroom: Headroom | None = None,
+) -> list[Array] | None:
     """:func:`layout` within reach: every footprint's corners where its arm (``reach``: the
-    holding arm's for the first part, the other's for the rest) reaches from above. The base
-    at the reached spot nearest :data:`BASE_XY`; each other part at the first spot in reading
-    order (rows from :data:`ROW_START` towards +x, up to :data:`ROW_END_X`, then towards -y,
-    on a :data:`LAYOUT_STEP` grid) that is reached and :data:`GAP` from every part before it.
-    ``None`` when some part has no such spot."""
+    holding arm's for the first part, the other's for the rest) reaches from above, and, given
+    the parts' ``heights`` [m] and the ``headroom`` under the robot at home, each part
+    :data:`HEADROOM_GAP` below the robot. The base at the reached spot nearest :data:`BASE_XY`;
+    each other part at the first spot in reading order (rows from :data:`ROW_START` towards +x,
+    up to :data:`ROW_END_X`, then towards -y, on a :data:`LAYOUT_STEP` grid) that is reached and
+    :data:`GAP` from every part before it. ``None`` when some part has no such spot."""
+
+    def under_robot(centres: Array, k: int) -> np.ndarray:
+        if headroom is None or heights is None:
+            return np.ones(len(centres), dtype=bool)
+        return headroom.under(centres, footprints[k]) >= heights[k] + HEADROOM_GAP
+
     cells = reach[0].cells
-    fits = reach[0].holds(cells, footprints[0])
+    fits = reach[0].holds(cells, footprints[0]) & under_robot(cells, 0)
     if not fits.any():
         return None
     near = np.linalg.norm(cells - np.array(BASE_XY), axis=1)
@@ -104,7 +116,7 @@ def reach_layout(footprints: list[Array], reach: tuple[ReachMap, ReachMap]) -> l
     for k, size in enumerate(footprints[1:], start=1):
         f = np.asarray(size, dtype=float)
         centre = corner + np.array([f[0] / 2, -f[1] / 2])
-        ok = (corner[:, 0] + f[0] <= ROW_END_X + 1e-9) & reach[1].holds(centre, f)
+        ok = (corner[:, 0] + f[0] <= ROW_END_X + 1e-9) & reach[1].holds(centre, f) & under_robot(centre, k)
         for c, g in zip(out[1:], footprints[1:k], strict=True):  # apart along x or along y
             ok &= np.any(np.abs(centre - c) >= (f + g) / 2 + GAP, axis=1)
         if not ok.any():
@@ -113,6 +125,8 @@ def reach_layout(footprints: list[Array], reach: tuple[ReachMap, ReachMap]) -> l
     return out
 
 
+#: A part at rest stays this far [m] below the robot at home.
+HEADROOM_GAP = 0.01
 #: The grid [m] a part's position is chosen on, and how far towards -y its rows go [m].
 LAYOUT_STEP = 0.01
 ROWS_DEPTH = 0.3
@@ -141,11 +155,13 @@ def task_text(
     rotations: dict[str, Array] | None = None,
     others: list[AssemblyOrder] | tuple[AssemblyOrder, ...] = (),
     reach: tuple[ReachMap, ReachMap] | None = None,
+    headroom: Headroom | None = None,
 ) -> InitTask:
     """The task file of ``product`` in ``order`` (``others``: the next best orders, listed in
     comments); start rotations (table frame, by part name) from ``rotations`` where given, else
     each part's most upright stable placement; start positions in the reach ``(holding arm,
-    other arm)`` of the arm that fetches each part where given, else in rows."""
+    other arm)`` of the arm that fetches each part where given (and below the robot at home,
+    given its ``headroom``), else in rows."""
     names = part_names(product)
     centres = [np.asarray(m.bounds.mean(axis=0)) for m in product.meshes]
     own = {}
@@ -159,7 +175,8 @@ def task_text(
     turned = {i: own[names[i]].vertices @ turn[i].T for i in parts}
     footprints = [np.ptp(turned[i], axis=0)[:2] for i in parts]
     lift = {i: -float(turned[i][:, 2].min()) for i in parts}  # resting on the table top
-    spots = reach_layout(footprints, reach) if reach is not None else None
+    heights = [float(np.ptp(turned[i][:, 2])) for i in parts]
+    spots = reach_layout(footprints, reach, heights, headroom) if reach is not None else None
     where = dict(zip(parts, spots or layout(footprints), strict=True))
     base = order.base
     touching = [f"{names[i]}-{names[j]}" for i, j in np.argwhere(np.triu(graph.contacts))]
@@ -197,7 +214,7 @@ def task_text(
             if spots
             else "# the base on the left, the others in rows on the right (they do not all fit where the"
         ),
-        "# above (measured by IK). Explicit values you write here win."
+        "# above (measured by IK) and below its arm at home. Explicit values you write here win."
         if spots
         else "# arms reach from above: some may be out of reach). Explicit values you write here win.",
         f"name = {json.dumps(name)}",

@@ -8,7 +8,7 @@ import hashlib
 import json
 import logging
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -98,9 +98,11 @@ class GASpace:
         g = self.grasps[name]
         return hands_free(self.gripper, g.T_part_tcp, g.width, world, T_world_frame=T_world_part)[0]
 
-    def free_in_assembly(self, name: str, present: list[str]) -> np.ndarray:
+    def free_in_assembly(self, name: str, present: list[str], along: Sequence[float] = (0.0,)) -> np.ndarray:
         """``(g,) bool``: grasps of part ``name`` at its assembled pose that clear the parts
-        ``present`` at theirs (all in the assembly frame, so the same at every assembly pose)."""
+        ``present`` at theirs (all in the assembly frame, so the same at every assembly pose);
+        for a part that is inserted, at every point ``along`` its insertion (fractions of the
+        insertion distance, 0 seated: the hand carrying it must not pass through its mates)."""
         obstacles = [
             Obstacle.part(self.task.part(o).part, self.task.T_asm_part(o)) for o in present if o != name
         ]
@@ -108,9 +110,11 @@ class GASpace:
         if not obstacles:
             return np.ones(len(g), dtype=bool)
         pieces = ConvexSet([piece for o in obstacles for piece in o.pieces])
-        return hands_free(
-            self.gripper, g.T_part_tcp, g.width, pieces, T_world_frame=self.task.T_asm_part(name)
-        )[0]
+        step = next((s for s in self.task.steps if s.part == name), None)
+        T = self.task.T_asm_part(name)[None] if step is None else step.inserting(along)
+        return np.asarray(
+            hands_free(self.gripper, g.T_part_tcp, g.width, pieces, T_world_frame=T).all(axis=0)
+        )
 
     def free_of_table(self, name: str, T_world_asm: Array, table_height: float) -> np.ndarray:
         """``(n, g) bool``: grasps of part ``name`` at its assembled pose in each assembly pose

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -52,6 +52,13 @@ class Step:
     """Length of the straight insertion along ``-removal`` [m]."""
     threshold_deg: float
     """Gravity keeps the part seated while angle(R_world_asm · removal, g) exceeds this [deg]."""
+
+    def inserting(self, along: Sequence[float]) -> Array:
+        """``(len(along), 4, 4)``: the part's poses along its insertion, assembly frame, at the
+        fractions ``along`` of the insertion distance (0 seated, 1 at the pre-insertion offset)."""
+        T = np.repeat(self.T_asm_part[None], len(along), axis=0)
+        T[:, :3, 3] += np.outer(along, self.removal * self.insert_distance)
+        return T
 
 
 @dataclass(frozen=True, eq=False)
