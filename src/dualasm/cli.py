@@ -90,6 +90,11 @@ def _cmd_show(args: argparse.Namespace) -> int:
             f"{s.threshold_deg:.1f}",
         )
     console.print(steps)
+    if task.cones:
+        console.print(
+            "gravity: every free direction of each loose placed part, worked out from the meshes "
+            "when planning ([gravity] cones); the removal directions set the insertions"
+        )
     if task.space:
         given = ", ".join(f"{k} {v}" for k, v in task.space.items())
         console.print(f"assembly space: {given} (the task's [space]; a plan flag given wins)")

@@ -207,3 +207,43 @@ def test_timing_respects_limits():
     assert v.max() <= 0.5 * 1.02  # the peak speed, within sampling
     assert np.allclose(q[0], path[0]) and np.allclose(q[-1], path[-1])
     assert len(densify(path, 0.02)) == len(q)
+
+
+def _cone_gravity(blocks, threshold_deg: float):
+    """The blocks scene's held tray with a block free in the upper half-space (its free cone, as
+    ``with_free_cones`` finds it) instead of one removal direction."""
+    from dualasm.geometry import directions, make_pose
+    from dualasm.gravity import HeldGravity
+
+    d = directions("icosphere2")
+    cone = d[d[:, 2] > 0.05]
+    g = blocks.gravity
+    T = make_pose(g.R_tcp_asm, np.zeros(3))
+    return HeldGravity(g.robot, g.side, T, cone, np.full(len(cone), threshold_deg), q_base=g.q_base)
+
+
+def test_a_cones_jacobian_matches_finite_differences(blocks):
+    g = _cone_gravity(blocks, 70.0)
+    assert len(g.removals) > 50
+    for q in blocks.starts[:3]:
+        h, J = g.jacobian(q)
+        eps = 1e-6
+        fd = np.array(
+            [(g.margins(q + eps * e)[0] - g.margins(q - eps * e)[0]) / (2 * eps) for e in np.eye(len(q))]
+        ).T
+        assert np.allclose(h, g.margins(q)[0]) and np.allclose(J, fd, atol=1e-6)
+
+
+def test_projection_lands_inside_a_cone_constraint(blocks, rng):
+    """Every direction of a half-space cone more than 70 deg from gravity (more rows than joints):
+    the projection still lands."""
+    g = _cone_gravity(blocks, 70.0)
+    raw = np.array([blocks.check.sample(rng) for _ in range(100)])
+    assert g.ok(raw).mean() < 0.05
+    landed = np.array([p for p in (g.project(q) for q in raw) if p is not None])
+    assert len(landed) > 60 and g.ok(landed).all()
+    R = g.robot.tcp(blocks.check.full(landed), g.side)[:, :3, :3] @ g.R_tcp_asm
+    world = R @ g.removals.T  # (n, 3, m): independently of the constraint's code
+    assert np.degrees(np.arccos(np.clip(-world[:, 2], -1, 1))).min() > 70.0
+    # the tray within 20 deg of level, give or take the cone's sampling (directions ~15 deg apart)
+    assert np.degrees(np.arccos(R[:, 2, 2])).max() < 20.0 + 15.0

@@ -164,3 +164,39 @@ def test_cli_plan_rejects_bad_flags(tmp_path, capsys):
     assert "icosphere" in capsys.readouterr().err
     assert main(["plan", "rings", "--planner", "RRTstar", "--out", str(tmp_path)]) == 2
     assert main(["plan", "rings", "--threshold-deg", "200", "--out", str(tmp_path)]) == 2
+
+
+def _blocks_at(tmp_path, threshold: float, cones: bool):
+    text = load_task("blocks").source.read_text()
+    gravity = f"[gravity]\n{'cones = true' if cones else ''}\nthreshold_deg = {threshold}\n"
+    text = text.replace("[gravity]\nthreshold_deg = 175.0\n", gravity)
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("threshold_deg = 1"))
+    path = tmp_path / f"blocks-{threshold}-{cones}.toml"
+    path.write_text(text + "\n")
+    return load_task(path)
+
+
+def test_a_plan_with_free_cones_records_them_and_check_recomputes_them(nextage, tmp_path):
+    """`blocks` with cones at 65 deg: every transfer records a row per free direction naming its
+    block, and the bundle passes check, which works the cones out again from its own meshes. The
+    same task planned with one removal direction per block tilts the tray further than the
+    cones allow: read as a task with cones, that bundle fails the gravity check."""
+    task = _blocks_at(tmp_path, 65.0, cones=True)
+    assert task.cones and all(s.threshold_deg == 65.0 for s in task.steps)
+    plan = plan_task(task, nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    write_bundle(plan, tmp_path / "cones")
+    bundle = read_bundle(tmp_path / "cones")
+    rows = [s.gravity for s in bundle.segments if s.gravity]
+    assert rows and all(len(g["parts"]) == len(g["removal"]) > len(set(g["parts"])) for g in rows)
+    report = check_bundle(bundle, collisions=False)
+    assert report.ok, report.findings
+    single = plan_task(_blocks_at(tmp_path, 65.0, cones=False), nextage, seed=0)
+    assert single.status == "solved", single.reason
+    folder = tmp_path / "single"
+    write_bundle(single, folder)
+    toml = (folder / "task.toml").read_text()
+    assert "cones" not in toml
+    (folder / "task.toml").write_text(toml.replace("[gravity]\n", "[gravity]\ncones = true\n", 1))
+    findings = check_bundle(read_bundle(folder), collisions=False).findings
+    assert findings and {f.check for f in findings} == {"gravity"}

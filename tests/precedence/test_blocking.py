@@ -113,3 +113,47 @@ def test_the_swept_box_prefilter_agrees_with_sampling_the_sweep():
             sampled = np.any(np.all((moved_hi >= bs[0]) & (moved_lo <= bs[1]), axis=1))
             if sampled:  # a meeting the samples see is never filtered out
                 assert meets[k], (bm, bs, d)
+
+
+def test_a_cap_over_the_block_locks_it_in():
+    """Loose in a half-space on the plate; with a cap over it (resting on the plate), no direction
+    is free: it is locked, and only the cap is loose, upwards."""
+    plate = box((0.12, 0.08, 0.02), (0, 0, -0.01))
+    block = box((0.03, 0.03, 0.02), (0, 0, 0.01))
+    cap = trimesh.boolean.difference(
+        [box((0.05, 0.05, 0.03), (0, 0, 0.015)), box((0.0302, 0.0302, 0.0201), (0, 0, 0.01))],
+        engine="manifold",
+    )
+    g = blocking_graph(Product(("plate", "block", "cap"), (plate, block, cap), (), "m"), sphere="icosphere1")
+    up = g.directions[:, 2]
+    assert g.free(1, [0, 1])[up > 0.1].all()
+    assert not g.free(1, [0, 1, 2]).any()  # locked
+    cap_free = g.free(2, [0, 1, 2])
+    assert cap_free[np.argmax(up)] and not cap_free[up < 0.1].any()
+
+
+def test_free_cones_of_the_blocks_task_and_the_filter_they_make(nextage):
+    """`blocks` with cones: each block on the tray is free in the upper half-space (less what the
+    next block takes away), so at 70 deg only orientations within 20 deg of level keep them,
+    where the one removal direction (+z) keeps orientations within 110 deg."""
+    import dataclasses
+
+    from dualasm.precedence import with_free_cones
+    from dualasm.space import AssemblySpace
+    from dualasm.task import load_task
+
+    task = load_task("blocks")
+    task = dataclasses.replace(
+        task, steps=tuple(dataclasses.replace(s, threshold_deg=70.0) for s in task.steps)
+    )
+    cones = with_free_cones(task)
+    for k in range(1, len(task.steps) + 1):
+        seated = cones.seated(k)
+        assert [s.part for s in seated] == [s.part for s in task.steps[:k]]  # nothing locks a block
+        for s in seated:
+            assert np.all(s.directions[:, 2] > -1e-6) and len(s.directions) > 20  # a cone above the tray
+    space = AssemblySpace.for_task(task)
+    single, coned = space.for_step(task, 4), space.for_step(cones, 4)
+    assert 0 < len(coned) < len(single) and np.all(np.isin(coned, single))
+    tilt = lambda poses: np.degrees(np.arccos(space.T_world_asm[poses][:, 2, 2]))  # noqa: E731
+    assert tilt(coned).max() < 20.0 and tilt(single).max() > 90.0

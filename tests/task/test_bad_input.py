@@ -8,6 +8,10 @@ from dualasm import DualasmError
 from dualasm.task import load_task
 
 BAD = {
+    "cones not a boolean": (
+        ('robot = "nextage"\n', 'robot = "nextage"\n[gravity]\ncones = "yes"\n'),
+        r"gravity\.cones.*true/false",
+    ),
     "missing mesh": (('builder = "block"', 'mesh = "nope.stl"'), r"parts\[1\]\.mesh.*not found"),
     "unknown step part": (('part = "block"', 'part = "blok"'), r"steps\[0\]\.part.*did you mean 'block'"),
     "duplicate name": (('name = "block"', 'name = "plate"'), r"parts\[1\]\.name.*unique"),

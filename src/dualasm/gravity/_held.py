@@ -4,6 +4,8 @@ joints: its margins, their Jacobian, and a projection of joint samples onto the 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -24,8 +26,12 @@ class HeldGravity:
         removals: ArrayLike,
         thresholds_deg: ArrayLike,
         q_base: Array | None = None,
+        parts: Sequence[str] = (),
     ):
+        """``removals (m, 3)`` (assembly frame) and ``thresholds_deg (m,)``: one row per free
+        direction; ``parts``: the part each row keeps seated (for what the bundle records)."""
         self.robot, self.side = robot, side
+        self.parts = tuple(parts)
         self.chain = ArmChain.from_robot(robot, side)
         self.R_tcp_asm = np.asarray(T_tcp_asm, dtype=float)[:3, :3]
         self.removals = np.asarray(removals, dtype=float).reshape(-1, 3)

@@ -70,19 +70,23 @@ class Bundle:
 
     def loose(self, carried: dict[str, tuple[str, Array]]) -> list[LooseParts]:
         """Where gravity matters in a segment whose carried parts are ``carried`` (see
-        :meth:`carried`): while a hand carries the base, the parts seated on it in that hand,
-        each with the angles [deg] ``(m,)`` of its removal direction to gravity at the segment's
-        waypoints, its threshold and its removal direction in the world ``(m, 3)``."""
+        :meth:`carried`): while a hand carries the base, the loose parts seated on it in that
+        hand (``Task.seated``: every placed part, or with cones those with a free direction),
+        each with the angles [deg] ``(m,)`` to gravity of its free direction nearest gravity at
+        the segment's waypoints, its threshold, and that direction in the world ``(m, 3)``."""
         base = self.task.base.name
         holder = carried.get(base, (None,))[0]
         if holder is None:
             return []
         R = carried[base][1][:, :3, :3]
+        placed = sum(carried.get(s.part, (None,))[0] == holder for s in self.task.steps)
         out = []
-        for s in self.task.steps:
-            if s.part != base and carried.get(s.part, (None,))[0] == holder:
-                angles = removal_angles(R, s.removal[None])[:, 0]
-                out.append(LooseParts(s.part, angles, s.threshold_deg, R @ s.removal))
+        for s in self.task.seated(placed):
+            angles = removal_angles(R, s.directions)  # (m, k)
+            worst = np.argmin(angles, axis=1)
+            rows = np.arange(len(R))
+            world = np.einsum("mij,mj->mi", R, s.directions[worst])
+            out.append(LooseParts(s.part, angles[rows, worst], s.threshold_deg, world))
         return out
 
 
@@ -237,6 +241,10 @@ def read_bundle(folder: str | Path) -> Bundle:
         if not (folder / data["robot"][key]).is_file():
             raise DualasmError(f"{path}: robot.{key}: {data['robot'][key]} is not in the bundle")
     task = load_task(folder / "task.toml")
+    if task.cones:  # the free cones from the bundle's own meshes, as the planner worked them out
+        from ..precedence import with_free_cones
+
+        task = with_free_cones(task)
     robot = Robot.load(folder / data["robot"]["config"])
     if list(robot.joint_names) != data["robot"]["joints"]:
         raise DualasmError(
@@ -297,7 +305,7 @@ def _task_toml(task: Task, config: str) -> str:
     data: dict = {"name": task.name, "description": task.description, "robot": config}
     if task.holding_arm is not None:
         data["holding_arm"] = task.holding_arm
-    data["gravity"] = {"threshold_deg": task.threshold_deg}
+    data["gravity"] = {"threshold_deg": task.threshold_deg, **({"cones": True} if task.cones else {})}
     if task.space:
         data["space"] = dict(task.space)
     data["parts"] = [

@@ -236,7 +236,13 @@ def _disagreements(bundle: Bundle) -> list[tuple[str, str]]:
             )
     ordered = [s.threshold_deg for s in task.steps]
     for seg in bundle.segments:
-        stated = (seg.gravity or {}).get("threshold_deg", [])
+        info = seg.gravity or {}
+        stated = info.get("threshold_deg", [])
+        if "parts" in info:  # a row per free direction, each naming its part
+            expected = [thresholds.get(p, np.nan) for p in info["parts"]]
+            if not np.allclose(stated, expected):
+                out.append((f"{seg.name}.gravity", f"thresholds {stated} deg, task.toml says {expected}"))
+            continue
         if stated and not np.allclose(stated, ordered[: len(stated)]):
             out.append(
                 (f"{seg.name}.gravity", f"thresholds {stated} deg, task.toml says {ordered[: len(stated)]}")

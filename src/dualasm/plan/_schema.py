@@ -147,6 +147,7 @@ SCHEMA = {
                                 "properties": {
                                     "frame_part": {"type": "string"},
                                     "removal": {"type": "array", "items": _vec3},
+                                    "parts": {"type": "array", "items": {"type": "string"}},
                                     "threshold_deg": {
                                         "oneOf": [_num, {"type": "array", "items": _num}],
                                     },

@@ -185,11 +185,14 @@ class Mover:
     def _gravity_info(self, gravity: HeldGravity | None) -> dict | None:
         if gravity is None:
             return None
-        return {
+        info = {
             "frame_part": self.task.base.name,
             "removal": gravity.removals.tolist(),
             "threshold_deg": np.degrees(np.arccos(gravity.cos)).tolist(),
         }
+        if gravity.parts:
+            info["parts"] = list(gravity.parts)
+        return info
 
     def line(
         self,

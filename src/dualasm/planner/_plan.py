@@ -13,6 +13,7 @@ import numpy as np
 
 from ..collision import SphereModel
 from ..motion import time_path
+from ..precedence import with_free_cones
 from ..robot import Robot
 from ..space import GASpace
 from ..task import Task, check_on_table
@@ -122,6 +123,9 @@ def plan_task(
     check_on_table(task, table.center, table.size, robot.config.name)  # bad input: an error, not a plan
     check_clear_of_robot(task, robot)
     say = progress or (lambda _text: None)
+    if task.cones and task.free is None:
+        say("free cones of the placed parts (blocking graph)")
+        task = with_free_cones(task)
     # independent streams: the choices, the regrasps and the motions
     select_rng, regrasp_rng, motion_rng = np.random.default_rng(seed).spawn(3)
     tally = _Tally()

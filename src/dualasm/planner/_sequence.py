@@ -6,12 +6,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-
 from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
 from ..grasps import GraspSet
 from ..gravity import HeldGravity
+from ..task import gravity_rows
 from ._config import SelectConfig
 from ._context import other_arm
 from ._motions import Move, Mover, chain
@@ -83,16 +82,18 @@ def step_moves(
         )
         moves.append(lambda s: m.transit(s, holder, ch.q_assembly, 1, "transfer"))
     else:
-        placed = task.steps[: c.step - 1]
+        loose = task.seated(c.step - 1)
 
         def transfer(s: WorldState) -> Motion:
+            removals, thresholds = gravity_rows(loose)
             held = HeldGravity(
                 robot,
                 holder,
                 s.attached[holder][base],
-                np.array([p.removal for p in placed]),
-                np.array([p.threshold_deg for p in placed]),
+                removals,
+                thresholds,
                 q_base=s.q,
+                parts=[p.part for p in loose for _ in p.directions],
             )
             return m.transit(s, holder, ch.q_assembly, c.step, "transfer", gravity=held if gravity else None)
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from ..task import Step, Task
+from ..task import Seated, Step, Task
 from ._blocking import BlockingGraph, blocking_graph
 from ._order import AssemblyOrder, assembly_orders
 from ._product import Product
@@ -32,6 +32,26 @@ def task_product(task: Task) -> Product:
         meshes.append(mesh)
     files = tuple(p.mesh_file or Path(f"{p.name}.builder") for p in task.parts)
     return Product(tuple(p.name for p in task.parts), tuple(meshes), files, "m")
+
+
+def with_free_cones(task: Task, *, graph: BlockingGraph | None = None) -> Task:
+    """``task`` with the free cones of its placed parts worked out (``Task.free``): after each
+    step, every placed part's directions free of the rest of the sub-assembly, from the blocking
+    graph of its meshes at their assembled poses (cached); a part with none is locked in and
+    drops out. The task's own removal directions still set the insertions."""
+    product = task_product(task)
+    graph = graph or blocking_graph(product)
+    order = [0, *(product.index(s.part) for s in task.steps)]
+    free = []
+    for k in range(1, len(task.steps) + 1):
+        present = order[: k + 1]
+        seated = []
+        for s in task.steps[:k]:
+            mask = graph.free(product.index(s.part), present)
+            if mask.any():
+                seated.append(Seated(s.part, graph.directions[mask], s.threshold_deg))
+        free.append(tuple(seated))
+    return dataclasses.replace(task, free=tuple(free))
 
 
 def other_orders(task: Task, count: int, *, graph: BlockingGraph | None = None) -> list[Task]:

@@ -11,7 +11,7 @@ from ..config import check_fields, config_error
 from ..errors import DualasmError
 from ..geometry import DIRECTION_SETS, Array, directions, make_pose, orientation_set
 from ..gravity import gravity_ok, removal_angles
-from ..task import Task
+from ..task import Task, gravity_rows
 
 #: The most assembly poses a space may hold, and what each costs in memory as the planner uses it
 #: (the pose, and the IK of two arms for a few hundred grasps) [bytes].
@@ -97,29 +97,30 @@ class AssemblySpace:
     def for_step(self, task: Task, k: int, include_added: bool = True) -> np.ndarray:
         """Indices of the poses allowed for step ``k`` (1-based): the parts placed before it, and
         the part it adds (it must stay once released) unless ``include_added`` is False."""
-        placed = [s for s in task.steps if s.index < k or (include_added and s.index == k)]
-        removals = np.array([s.removal for s in placed]).reshape(-1, 3)
-        thresholds = np.array([s.threshold_deg for s in placed])
+        removals, thresholds = gravity_rows(task.seated(k if include_added else k - 1))
         return np.flatnonzero(self.feasible(removals, thresholds))
 
     def why_none_seated(self, task: Task, k: int) -> str:
-        """Why no pose passes the gravity filter at step ``k``: the two placed parts whose removal
-        directions are the most opposed, and the largest threshold that would leave poses."""
-        placed = [s for s in task.steps if s.index <= k]
-        d = np.array([s.removal / np.linalg.norm(s.removal) for s in placed])
+        """Why no pose passes the gravity filter at step ``k``: the two free directions of placed
+        parts that are the most opposed, and the largest threshold that would leave poses."""
+        seated = task.seated(k)
+        d, _ = gravity_rows(seated)
+        d = d / np.linalg.norm(d, axis=1, keepdims=True)
+        owner = [s for s in seated for _ in s.directions]
         R = self.T_world_asm[: self.n_orientations, :3, :3]  # position-major: each orientation once
         best = float(removal_angles(R, d).min(axis=1).max())
         lines = []
-        if len(placed) > 1:
+        if len(d) > 1:
             cos = d @ d.T
             i, j = np.unravel_index(np.argmin(cos), cos.shape)
             apart = float(np.degrees(np.arccos(np.clip(cos[i, j], -1.0, 1.0))))
-            a, b = placed[int(i)], placed[int(j)]
+            a, b = owner[int(i)], owner[int(j)]
+            who = f"{a.part} slides off along directions" if a is b else f"{a.part} and {b.part} slide off"
             lines.append(
-                f"{a.part} and {b.part} slide off {apart:.0f} deg apart, so no orientation keeps both "
-                f"more than {a.threshold_deg:g} and {b.threshold_deg:g} deg from gravity"
+                f"{who} {apart:.0f} deg apart, so no orientation keeps both more than "
+                f"{a.threshold_deg:g} and {b.threshold_deg:g} deg from gravity"
                 if apart > 90.0
-                else f"{a.part} and {b.part} slide off {apart:.0f} deg apart"
+                else f"{who} {apart:.0f} deg apart"
             )
         lines.append(
             f"the best pose keeps every placed part {best:.1f} deg from gravity: thresholds below that "

@@ -7,7 +7,9 @@ from ._load import builtin_tasks as builtin_tasks
 from ._load import load_task as load_task
 from ._load import parse_task as parse_task
 from ._load import resolve_task as resolve_task
+from ._model import Seated as Seated
 from ._model import Step as Step
 from ._model import Task as Task
 from ._model import TaskPart as TaskPart
+from ._model import gravity_rows as gravity_rows
 from ._schema import Reader as Reader

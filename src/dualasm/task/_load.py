@@ -75,8 +75,9 @@ def parse_task(data: dict, path: Path) -> Task:
     top = Reader(path, "", data)
     top.check_keys(TOP_KEYS)
     gravity = top.sub("gravity", {})
-    gravity.check_keys({"threshold_deg"})
+    gravity.check_keys({"threshold_deg", "cones"})
     threshold = gravity.number("threshold_deg", 90.0, lo=0.0, hi=180.0)
+    cones = gravity.get("cones", bool, False)
     holding = top.get("holding_arm", str, None)
     if holding is not None and holding not in ARMS:
         raise top.error("holding_arm", holding, "'left' or 'right'")
@@ -107,6 +108,7 @@ def parse_task(data: dict, path: Path) -> Task:
         holding_arm=holding,
         source=path,
         space=space,
+        cones=cones,
     )
 
 

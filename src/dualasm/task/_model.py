@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -61,6 +61,25 @@ class Step:
         return T
 
 
+class Seated(NamedTuple):
+    """A placed part gravity must keep seated, and the directions along which it would leave."""
+
+    part: str
+    directions: Array
+    """``(m, 3)`` unit directions, assembly frame."""
+    threshold_deg: float
+
+
+def gravity_rows(seated: Sequence[Seated]) -> tuple[Array, Array]:
+    """The directions ``(m, 3)`` and thresholds ``(m,)`` [deg] of ``seated``, one row per direction."""
+    if not seated:
+        return np.zeros((0, 3)), np.zeros(0)
+    return (
+        np.vstack([s.directions for s in seated]),
+        np.concatenate([np.full(len(s.directions), s.threshold_deg) for s in seated]),
+    )
+
+
 @dataclass(frozen=True, eq=False)
 class Task:
     """A validated assembly task (see DESIGN §5)."""
@@ -79,6 +98,23 @@ class Task:
     space: Mapping[str, Any] = field(default_factory=dict)
     """Assembly-space settings its plans need (``orientations``, ``spins``: the planner's
     ``SpaceConfig`` fields), replacing the planner's defaults (a setting the user gives wins)."""
+    cones: bool = False
+    """``[gravity] cones``: the gravity constraint keeps every free direction of every loose
+    placed part from gravity (cones from the meshes, see ``precedence.with_free_cones``), not
+    each placed part's one removal direction."""
+    free: tuple[tuple[Seated, ...], ...] | None = field(default=None, repr=False)
+    """Per step (0-based), the loose parts of the sub-assembly it leaves and their free
+    directions, once worked out (``None``: each placed part's removal direction)."""
+
+    def seated(self, k: int) -> tuple[Seated, ...]:
+        """What gravity must keep seated on the sub-assembly of the first ``k`` steps: each loose
+        part with its free directions (assembly frame) and its threshold; with no cones worked
+        out, every placed part with its removal direction."""
+        if k <= 0:
+            return ()
+        if self.free is not None:
+            return self.free[k - 1]
+        return tuple(Seated(s.part, s.removal[None], s.threshold_deg) for s in self.steps[:k])
 
     def part(self, name: str) -> TaskPart:
         for p in self.parts:
