@@ -137,9 +137,8 @@ def test_same_seed_same_path(rings):
     assert np.array_equal(a.path, b.path)
 
 
-def test_gravity_jacobian_matches_finite_differences(blocks, rng):
-    g = blocks.gravity
-    for q in blocks.starts[:3]:
+def _jacobian_matches_finite_differences(g, qs) -> None:
+    for q in qs:
         h, J = g.jacobian(q)
         eps = 1e-6
         fd = np.array(
@@ -147,6 +146,10 @@ def test_gravity_jacobian_matches_finite_differences(blocks, rng):
         ).T
         assert np.allclose(h, g.margins(q)[0])
         assert np.allclose(J, fd, atol=1e-6)
+
+
+def test_gravity_jacobian_matches_finite_differences(blocks):
+    _jacobian_matches_finite_differences(blocks.gravity, blocks.starts[:3])
 
 
 def test_projection_lands_on_the_constraint(blocks, rng):
@@ -225,13 +228,7 @@ def _cone_gravity(blocks, threshold_deg: float):
 def test_a_cones_jacobian_matches_finite_differences(blocks):
     g = _cone_gravity(blocks, 70.0)
     assert len(g.removals) > 50
-    for q in blocks.starts[:3]:
-        h, J = g.jacobian(q)
-        eps = 1e-6
-        fd = np.array(
-            [(g.margins(q + eps * e)[0] - g.margins(q - eps * e)[0]) / (2 * eps) for e in np.eye(len(q))]
-        ).T
-        assert np.allclose(h, g.margins(q)[0]) and np.allclose(J, fd, atol=1e-6)
+    _jacobian_matches_finite_differences(g, blocks.starts[:3])
 
 
 def test_projection_lands_inside_a_cone_constraint(blocks, rng):
