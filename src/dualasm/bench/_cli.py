@@ -121,6 +121,28 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
 
         add_plan_flags(pl)
     pl.set_defaults(func=handler)
+    sc = which.add_parser(
+        "scale",
+        help="plan time, poses and pairs tried and peak memory against the number of parts",
+        description="Plan synthetic tasks of growing size (hub-K: K rings on the branches of a hub, "
+        "K = 2..5; plate-N: N blocks on a tray) and the Fabrica built-ins, once per seed, each in a "
+        "process of its own: solved plans, median and 90th-percentile plan time [s] (the planner's, "
+        "without imports), poses and grasp pairs tried, and peak resident memory [MiB], to the "
+        "terminal and to DIR/scale.md, DIR/scale.csv and (with matplotlib) DIR/scale.png.",
+    )
+    sc.add_argument(
+        "--tasks",
+        default=None,
+        metavar="NAMES",
+        help="comma-separated: hub-K, plate-N, built-in tasks or task files (default: hub-2..hub-5, "
+        "plate-2..plate-10 in steps of 2, the four Fabrica tasks)",
+    )
+    sc.add_argument("--seeds", default="0-2", help="seeds, as 0-2 or 0,3,5 (default: 0-2)")
+    sc.add_argument(
+        "--out", default="bench-results", metavar="DIR", help="folder for the tables (default: bench-results)"
+    )
+    sc.add_argument("--quick", action="store_true", help="hub-2 and plate-2 at seed 0: to check the outputs")
+    sc.set_defaults(func=handler)
     pe = which.add_parser(
         "peers",
         help="dualasm against the libraries a user would pick: FK and IK (pinocchio), collision (coal), "
@@ -290,6 +312,47 @@ def run_bench(args: argparse.Namespace) -> int:
             )
             for label, per in (("step 1", r["first_median"]), ("later steps", r["later_median"])):
                 console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))
+    elif args.bench == "scale":
+        from ._scale import DEFAULT_TASKS, QUICK_TASKS, bench_scale, summarise, write_scale
+
+        names = list(QUICK_TASKS if args.quick else (args.tasks.split(",") if args.tasks else DEFAULT_TASKS))
+        seeds = [0] if args.quick else _seeds(args.seeds)
+
+        def said(row) -> None:
+            console.print(
+                f"  {row.task} seed {row.seed}: {row.status} in {row.plan_s:.2f} s, {row.poses_tried} poses, "
+                f"{row.pairs_tried} pairs, {row.peak_mib:.0f} MiB"
+                + (f" ({row.reason})" if row.reason else "")
+            )
+
+        rows = bench_scale(names, seeds, progress=said)
+        from rich.table import Table
+
+        table = Table(
+            "task",
+            "steps",
+            "solved",
+            "median [s]",
+            "p90 [s]",
+            "poses",
+            "pairs",
+            "peak [MiB]",
+            title=f"seeds {seeds[0]}..{seeds[-1]}, medians",
+        )
+        for s in summarise(rows):
+            table.add_row(
+                s["task"],
+                str(s["steps"]),
+                s["solved"],
+                f"{s['median_s']:.2f}",
+                f"{s['p90_s']:.2f}",
+                f"{s['poses_tried']:.0f}",
+                f"{s['pairs_tried']:.0f}",
+                f"{s['peak_mib']:.0f}",
+            )
+        console.print(table)
+        written = write_scale(rows, Path(args.out), machine_report())
+        console.print("wrote " + ", ".join(str(p) for p in written))
     elif args.bench == "peers":
         from ..robot import Robot
         from ._peers import bench_peers, number, write_peers
