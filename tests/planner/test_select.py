@@ -134,3 +134,36 @@ def test_a_step_without_a_holding_grasp_names_the_part_in_the_way():
     text = split.in_the_way("base", 12)
     assert "no holding grasp of base leaves the other hand a way to every later part" in text
     assert "of 12 holding grasps, those that leave a way: post1 3, beam0 2" in text
+
+
+def test_screening_many_poses_at_once_keeps_what_each_pose_reaches(nextage, model, monkeypatch):
+    """`screen_poses` solves every stage batched over the poses and keeps it: each pose it
+    returns has a holding configuration that reaches its target and is clear, each assembling
+    configuration it kept reaches the seated part's grasp, the poses it drops have none, and
+    asking again solves nothing."""
+    from dualasm.planner import StepContext
+    from dualasm.planner._ikcache import IkCache
+    from dualasm.planner._stages import pose_ik, screen_poses
+
+    task = load_task("rings")
+    setting = _setting(task, nextage, model)
+    ctx = StepContext(setting, 1, "left")
+    poses = setting.allowed_poses(1)[:24]
+    hold_idx, add_idx = np.arange(0, 60, 3), np.arange(0, 80, 2)
+    ik = IkCache()
+    live = screen_poses(ctx, poses, hold_idx, add_idx, ik, np.random.default_rng(0))
+    assert 0 < len(live) < len(poses) and np.all(np.isin(live, poses))
+    T_asm = setting.ga.assembly.T_world_asm
+    for p in poses:
+        pik = pose_ik(ctx, int(p), hold_idx, add_idx, ik)
+        assert (len(pik.hold_rows) > 0) == (p in live)
+        for r in pik.hold_rows:
+            T = T_asm[p] @ ctx.hold_grasps.T_part_tcp[hold_idx[r]]
+            assert _tcp_error(nextage, pik.q_hold[r][None], "left", T) < 2e-3
+        for r in pik.add_rows:
+            T = T_asm[p] @ ctx.T_asm_add @ ctx.add_grasps.T_part_tcp[add_idx[r]]
+            assert _tcp_error(nextage, pik.q_ins[r][None], "right", T) < 1e-3
+    import dualasm.planner._ikcache as cache
+
+    monkeypatch.setattr(cache, "solve_ik", lambda *a, **k: pytest.fail("solved again"))
+    assert np.array_equal(screen_poses(ctx, poses, hold_idx, add_idx, ik, np.random.default_rng(1)), live)

@@ -54,5 +54,53 @@ class IkCache:
             ok[todo], q[todo], done[todo] = res.success, res.q, True
         return Solved(ok[idx], q[idx])
 
+    def solve_many(
+        self,
+        robot: Robot,
+        arm: str,
+        keys: list[tuple],
+        grasps: GraspSet,
+        idx: np.ndarray | list[np.ndarray],
+        targets: Callable[[int, np.ndarray], Array],
+        rng: np.random.Generator,
+        *,
+        config: IkConfig,
+        seed: Callable[[int, np.ndarray], Array] | None = None,
+    ) -> None:
+        """What :meth:`solve` would do for each key of ``keys`` (grasps ``idx``, or ``idx[k]``
+        under ``keys[k]``), in one batched call: ``targets(k, g)`` and ``seed(k, g)`` give the
+        poses and seeds of grasps ``g`` under ``keys[k]``."""
+        n = len(grasps)
+        todo = []
+        for k, key in enumerate(keys):
+            done, _, _ = self._entries.setdefault(
+                (arm, *key), (np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), np.zeros((n, robot.dof)))
+            )
+            mine = idx[k] if isinstance(idx, list) else idx
+            g = np.unique(mine[~done[mine]])
+            if len(g):
+                todo.append((k, g))
+        if not todo:
+            return
+        T = np.concatenate([targets(k, g) for k, g in todo])
+        seeds = None if seed is None else np.concatenate([seed(k, g) for k, g in todo])
+        res = solve_ik(robot, arm, T, rng=rng, seed=seeds, config=config)
+        start = 0
+        for k, g in todo:
+            done, ok, q = self._entries[(arm, *keys[k])]
+            rows = slice(start, start + len(g))
+            ok[g], q[g], done[g] = res.success[rows], res.q[rows], True
+            start += len(g)
+
+    def result(self, arm: str, key: tuple, idx: np.ndarray) -> Solved:
+        """What is known of grasps ``idx`` under ``key``: a grasp not solved (or a key never
+        asked for) counts as failed."""
+        entry = self._entries.get((arm, *key))
+        if entry is None:
+            dof = next(iter(self._entries.values()))[2].shape[1] if self._entries else 0
+            return Solved(np.zeros(len(idx), dtype=bool), np.zeros((len(idx), dof)))
+        done, ok, q = entry
+        return Solved(ok[idx] & done[idx], q[idx])
+
     def q(self, arm: str, key: tuple, idx: np.ndarray) -> Array:
         return self._entries[(arm, *key)][2][idx]

@@ -79,12 +79,19 @@ class _Tally:
         self.t0 = time.perf_counter()
         self.first: dict[str, float] = dict.fromkeys(PROCESSES, 0.0)
         self.rest: dict[str, float] = dict.fromkeys(PROCESSES, 0.0)
-        self.counts: dict = {"poses_tried": 0, "pairs_tried": 0, "attempts": 0, "regrasps": []}
+        self.counts: dict = {
+            "poses_screened": 0,
+            "poses_tried": 0,
+            "pairs_tried": 0,
+            "attempts": 0,
+            "regrasps": [],
+        }
 
     def choice(self, c: StepChoice) -> None:  # every step choice made, kept or not
         per = self.first if c.step == 1 else self.rest
         per["cd"] += c.seconds.get("cd", 0.0)
         per["ik"] += c.seconds.get("ik", 0.0)
+        self.counts["poses_screened"] += c.counts.poses_screened
         self.counts["poses_tried"] += c.counts.poses_tried
         self.counts["pairs_tried"] += c.counts.pairs_tried
 

@@ -26,6 +26,7 @@ from ._stages import (
     pair_set,
     pick_ups_for_step,
     pose_ik,
+    screen_poses,
     valid_pairs,
 )
 
@@ -61,7 +62,10 @@ class StepCounts:
     add_grasps: int = 0
     """Assembling grasps clear of the table and the parts."""
     poses_tried: int = 0
+    """Poses some holding grasp reaches, where the assembling grasps and the pairs were tried."""
     pairs_tried: int = 0
+    poses_screened: int = 0
+    """Poses whose holding IK was solved (batched) to find those worth trying."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,21 +208,32 @@ class _PoseSearch:
 
     def run(self, poses: np.ndarray, deadline: float, counts: StepCounts) -> StepChoice:
         for tier in self.tiers:
-            for p in poses:
-                if time.perf_counter() > deadline:
-                    return self.clock.failed("out of time choosing the assembly pose", counts)
-                counts = replace(counts, poses_tried=counts.poses_tried + 1)
-                with self.clock.timing("ik"):
-                    pik = pose_ik(self.ctx, int(p), self.hold.idx[tier], self.add.idx, self.ik, self.rng)
-                if not len(pik.hold_rows) or not len(pik.add_rows):
-                    continue
-                with self.clock.timing("cd"):
-                    pairs = pair_set(self.ctx, int(p), pik, self.hold.idx[tier], self.add, self.bad_pairs)
-                    ok, tried = valid_pairs(self.ctx, pairs)
-                counts = replace(counts, pairs_tried=counts.pairs_tried + tried)
-                if len(ok):
-                    return self.clock.solved(self._chosen(int(p), pairs, int(ok[0]), tier), counts)
+            for chunk in _chunks(poses):
+                with self.clock.timing("ik"):  # batched: the poses no holding grasp reaches drop out
+                    live = screen_poses(self.ctx, chunk, self.hold.idx[tier], self.add.idx, self.ik, self.rng)
+                counts = replace(counts, poses_screened=counts.poses_screened + len(chunk))
+                for p in live:
+                    if time.perf_counter() > deadline:
+                        return self.clock.failed("out of time choosing the assembly pose", counts)
+                    found, counts = self._at_pose(int(p), tier, counts)
+                    if found is not None:
+                        return found
         return self.clock.failed(f"no assembly pose of {len(poses)} works for both hands", counts, retry=True)
+
+    def _at_pose(self, p: int, tier: np.ndarray, counts: StepCounts) -> tuple[StepChoice | None, StepCounts]:
+        """Pose ``p`` with the holding grasps of ``tier``: the step's choice, if a pair is valid."""
+        counts = replace(counts, poses_tried=counts.poses_tried + 1)
+        with self.clock.timing("ik"):
+            pik = pose_ik(self.ctx, p, self.hold.idx[tier], self.add.idx, self.ik)
+        if not len(pik.hold_rows) or not len(pik.add_rows):
+            return None, counts
+        with self.clock.timing("cd"):
+            pairs = pair_set(self.ctx, p, pik, self.hold.idx[tier], self.add, self.bad_pairs)
+            ok, tried = valid_pairs(self.ctx, pairs)
+        counts = replace(counts, pairs_tried=counts.pairs_tried + tried)
+        if len(ok):
+            return self.clock.solved(self._chosen(p, pairs, int(ok[0]), tier), counts), counts
+        return None, counts
 
     def _chosen(self, p: int, pairs: PairSet, f: int, tier: np.ndarray) -> Chosen:
         first, row = self.ctx.k == 1, pairs.i[f]
@@ -234,6 +249,18 @@ class _PoseSearch:
             q_pick_hold=self.hold.q_pick[tier][row] if first else None,
             q_pre_hold=self.hold.q_pre[tier][row] if first else None,
         )
+
+
+#: Poses are screened (IK batched over them) this many at a time, then doubling up to
+#: :data:`MAX_CHUNK`: an easy step pays for a few, a hard one for few calls.
+FIRST_CHUNK, MAX_CHUNK = 4, 256
+
+
+def _chunks(poses: np.ndarray) -> Iterator[np.ndarray]:
+    start, size = 0, FIRST_CHUNK
+    while start < len(poses):
+        yield poses[start : start + size]
+        start, size = start + size, min(2 * size, MAX_CHUNK)
 
 
 def select_all(

@@ -1,6 +1,7 @@
 """The stages of a step's choice, each a small function over the :class:`StepContext`:
 :func:`grasp_candidates` (grasps clear of the table and the parts) → :func:`pick_ups_for_step`
-(IK where the parts rest, the holding grasps ranked) → :func:`pose_ik` (IK at an assembly pose)
+(IK where the parts rest, the holding grasps ranked) → :func:`screen_poses` and :func:`pose_ik`
+(IK at the assembly poses)
 → :func:`valid_pairs` (grasp pairs whose arms clear each other, by the selection order)."""
 
 from __future__ import annotations
@@ -137,59 +138,92 @@ class PoseIk(NamedTuple):
     """``(add, dof)`` the assembling arm at the insertion."""
 
 
-def pose_ik(
-    ctx: StepContext, p: int, hold_idx: np.ndarray, add_idx: np.ndarray, ik: IkCache, rng: np.random.Generator
-) -> PoseIk:
-    """IK of the holding grasps ``hold_idx`` and the assembling grasps ``add_idx`` at assembly
-    pose ``p``: the holding arm there with the sub-assembly (clear of the table, the other arm at
-    home), the other arm at the insertion (to the insertion's precision) and at the
-    pre-insertion (seeded from the insertion, no flip between them)."""
-    s = ctx.setting
-    G1, G2 = ctx.hold_grasps, ctx.add_grasps
-    T_asm = s.ga.assembly.T_world_asm[p]
-    T_asm_add, T_pre = ctx.T_asm_add, ctx.T_asm_pre
-    hold = ik.solve(
-        s.robot,
-        ctx.holding_arm,
-        ("hold", ctx.base, p),
-        G1,
-        hold_idx,
-        lambda g: T_asm @ G1.T_part_tcp[g],
-        rng,
-        config=s.config.screen_ik,
-    )
+def pose_ik(ctx: StepContext, p: int, hold_idx: np.ndarray, add_idx: np.ndarray, ik: IkCache) -> PoseIk:
+    """What :func:`screen_poses` solved at assembly pose ``p`` for the holding grasps
+    ``hold_idx`` and the assembling grasps ``add_idx``: the holding arm there with the
+    sub-assembly (clear of the table, the other arm at home), the other arm at the insertion (to
+    the insertion's precision) and at the pre-insertion (no flip between them). A grasp the
+    screen did not get to counts as not reached."""
     key = (ctx.step.part, p)
-    ins = ik.solve(
-        s.robot,
-        ctx.adder,
-        ("insert", *key),
-        G2,
-        add_idx,
-        lambda g: T_asm @ T_asm_add @ G2.T_part_tcp[g],
-        rng,
-        config=s.config.seat_ik,
-    )
-    pre = ik.solve(
-        s.robot,
-        ctx.adder,
-        ("pre", *key),
-        G2,
-        add_idx,
-        lambda g: T_asm @ T_pre @ T_asm_add @ G2.T_part_tcp[g],
-        rng,
-        seed=lambda g: ik.q(ctx.adder, ("insert", *key), g),
-        config=s.config.screen_ik,
-    )
+    hold = ik.result(ctx.holding_arm, ("hold", ctx.base, p), hold_idx)
+    ins = ik.result(ctx.adder, ("insert", *key), add_idx)
+    pre = ik.result(ctx.adder, ("pre", *key), add_idx)
     h_ok = np.flatnonzero(hold.success)
-    if len(h_ok):  # the holding arm gets there first, the other arm still at home
-        h_ok = h_ok[
-            ctx.scenes.alone.valid(
-                hold.q[h_ok], ctx.T_tcp_held(hold_idx[h_ok]), {ctx.holding_arm: G1.width[hold_idx[h_ok]]}
-            )
-        ]
-    no_flip = np.abs(pre.q - ins.q).max(axis=1) < s.config.max_insert_flip
+    h_ok = h_ok[_holding_clear(ctx, hold_idx[h_ok], hold.q[h_ok])]  # the other arm still at home
+    no_flip = np.abs(pre.q - ins.q).max(axis=1) < ctx.setting.config.max_insert_flip
     a_ok = np.flatnonzero(ins.success & pre.success & no_flip)
     return PoseIk(h_ok, a_ok, hold.q, pre.q, ins.q)
+
+
+def screen_poses(
+    ctx: StepContext,
+    poses: np.ndarray,
+    hold_idx: np.ndarray,
+    add_idx: np.ndarray,
+    ik: IkCache,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """The IK of assembly ``poses``, batched over all of them, each stage only where the one
+    before it succeeded: the holding grasps ``hold_idx`` (screening precision); where one
+    reaches with its arm clear, the assembling grasps ``add_idx`` near the insertion's end
+    (screening precision), then exactly there (the insertion's precision, seeded from it), then
+    at the pre-insertion (seeded from the insertion). Returns the poses where a holding grasp
+    reaches clear, in order: at the others no pair can work. Kept in ``ik`` for
+    :func:`pose_ik`."""
+    s, arm, adder = ctx.setting, ctx.holding_arm, ctx.adder
+    G1, G2 = ctx.hold_grasps, ctx.add_grasps
+    T_asm = s.ga.assembly.T_world_asm
+    hold_keys = [("hold", ctx.base, int(p)) for p in poses]
+    ik.solve_many(
+        s.robot,
+        arm,
+        hold_keys,
+        G1,
+        hold_idx,
+        lambda k, g: T_asm[poses[k]] @ G1.T_part_tcp[g],
+        rng,
+        config=s.config.screen_ik,
+    )
+    held = [ik.result(arm, key, hold_idx) for key in hold_keys]
+    ok, q = np.array([h.success for h in held]), np.array([h.q for h in held])  # (poses, grasps)
+    at, row = np.nonzero(ok)  # the holding arm there and clear: every pose in one check
+    reached = np.zeros(len(poses), dtype=bool)
+    reached[at[_holding_clear(ctx, hold_idx[row], q[at, row])]] = True
+    live = poses[reached]
+    if not len(live):
+        return live
+    T_seat = T_asm[live] @ ctx.T_asm_add  # the added part seated, at each live pose
+    T_pre = T_asm[live] @ ctx.T_asm_pre @ ctx.T_asm_add
+    stages = (  # the key, the part's poses, the IK settings, the stage it is seeded from
+        ("near", T_seat, s.config.screen_ik, None),
+        ("insert", T_seat, s.config.seat_ik, "near"),
+        ("pre", T_pre, s.config.screen_ik, "insert"),
+    )
+    for name, T_part, config, after in stages:
+        keys = [(name, ctx.step.part, int(p)) for p in live]
+        before = [(after, ctx.step.part, int(p)) for p in live] if after else []
+        idx = [add_idx[ik.result(adder, b, add_idx).success] for b in before] if after else add_idx
+        ik.solve_many(
+            s.robot,
+            adder,
+            keys,
+            G2,
+            idx,
+            lambda k, g, T_part=T_part: T_part[k] @ G2.T_part_tcp[g],
+            rng,
+            config=config,
+            seed=(lambda k, g, before=before: ik.q(adder, before[k], g)) if after else None,
+        )
+    return live
+
+
+def _holding_clear(ctx: StepContext, grasps: np.ndarray, q: Array) -> np.ndarray:
+    """``(m,) bool``: the holding arm at ``q (m, dof)`` by ``grasps (m,)``, carrying the
+    sub-assembly, clear of the table and of itself (the other arm at home)."""
+    if not len(grasps):
+        return np.zeros(0, dtype=bool)
+    width = ctx.hold_grasps.width[grasps]
+    return ctx.scenes.alone.valid(q, ctx.T_tcp_held(grasps), {ctx.holding_arm: width})
 
 
 class PairSet(NamedTuple):
