@@ -312,6 +312,13 @@ def write_scale(rows: list[ScaleRow], folder: Path, machine: str) -> list[Path]:
         ),
         "",
     ]
+    failed: dict[str, str] = {}
+    for r in rows:
+        if r.status != "solved":
+            failed.setdefault(r.task, r.reason)
+    if failed:
+        lines += ["Why the plans that failed did (the first seed's reason):", ""]
+        lines += [f"- {task}: {reason}" for task, reason in failed.items()] + [""]
     written = [folder / "scale.csv", folder / "scale.md"]
     plot = _plot(summary, folder / "scale.png")
     if plot is not None:
@@ -332,7 +339,12 @@ def _plot(summary: list[dict], path: Path) -> Path | None:
     fig, ax = plt.subplots(figsize=(5, 3.5), dpi=120)
     for family in dict.fromkeys(s["family"] for s in summary):
         mine = sorted((s for s in summary if s["family"] == family), key=lambda s: s["steps"])
-        ax.plot([s["steps"] for s in mine], [s["median_s"] for s in mine], "o-", label=family)
+        x, y = np.array([s["steps"] for s in mine]), np.array([s["median_s"] for s in mine])
+        solved = np.array([not s["solved"].startswith("0/") for s in mine])
+        line = ax.plot(x, y, linestyle="-" if family in ("hub", "plate") else "none", alpha=0.5)[0]
+        ax.plot(x[solved], y[solved], "o", color=line.get_color(), label=family)
+        ax.plot(x[~solved], y[~solved], "x", color=line.get_color(), markersize=8)
+    ax.plot([], [], "x", color="grey", label="none solved")
     ax.set_xlabel("steps (parts added)")
     ax.set_ylabel("median plan time [s]")
     ax.grid(alpha=0.3)
