@@ -130,3 +130,21 @@ def test_a_checker_given_a_new_scene_checks_as_one_built_for_it(
     # and back to the empty scene: the carried parts and the table are gone again
     bare = reused.with_scene([], [])
     assert bare.collision_free(q).sum() > free.sum()
+
+
+def test_a_box_piece_is_the_box_trimesh_makes_with_the_same_planes():
+    import trimesh
+
+    from dualasm.collision import box_piece
+    from dualasm.collision._world import halfspaces
+    from dualasm.geometry import make_pose, rpy_to_matrix
+
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        half = rng.uniform(0.005, 0.05, 3)
+        T = make_pose(rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3)), rng.uniform(-0.3, 0.3, 3))
+        ours, theirs = box_piece(half, T), trimesh.creation.box(2 * half, T)
+        assert np.allclose(np.sort(ours.vertices, axis=0), np.sort(theirs.vertices, axis=0))
+        assert np.isclose(ours.volume, theirs.volume) and ours.is_watertight
+        fresh = trimesh.Trimesh(ours.vertices, ours.faces)  # planes found from the faces again
+        assert np.allclose(np.sort(halfspaces(ours), axis=0), np.sort(halfspaces(fresh), axis=0), atol=1e-9)

@@ -13,4 +13,5 @@ from ._hand import hands_free as hands_free
 from ._model import SphereModel as SphereModel
 from ._world import Attachment as Attachment
 from ._world import Obstacle as Obstacle
+from ._world import box_piece as box_piece
 from ._world import moved as moved

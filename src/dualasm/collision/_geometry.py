@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,10 +26,23 @@ class LinkShape:
 
 
 def link_shapes(urdf_path: str | Path) -> list[LinkShape]:
-    """Every ``<collision>`` element of a URDF."""
+    """Every ``<collision>`` element of a URDF (read once per file and version of it: the
+    planner asks for them on every plan)."""
+    path = Path(urdf_path)
+    if not path.is_file():
+        return _read_link_shapes(path)  # its own error
+    stat = path.stat()
+    return list(_cached_link_shapes(str(path.resolve()), stat.st_mtime_ns, stat.st_size))
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_link_shapes(path: str, _mtime_ns: int, _size: int) -> tuple[LinkShape, ...]:
+    return tuple(_read_link_shapes(Path(path)))
+
+
+def _read_link_shapes(urdf_path: Path) -> list[LinkShape]:
     import yourdfpy
 
-    urdf_path = Path(urdf_path)
     urdf = yourdfpy.URDF.load(str(urdf_path), build_scene_graph=False, load_meshes=False)
     shapes = []
     for link in urdf.robot.links:

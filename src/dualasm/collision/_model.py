@@ -46,10 +46,12 @@ class SphereModel:
             + json.dumps([MODEL_VERSION, robot.home.tolist(), sorted(robot.config.fixed.items())]).encode()
         ).hexdigest()[:16]
         path = cache_dir() / f"spheres-{robot.config.name}-{key}.npz"
+        if use_cache and str(path) in _LOADED and path.is_file():
+            return _LOADED[str(path)]  # read once per process: every plan asks for it
         if use_cache and path.is_file():
             data = np.load(path, allow_pickle=False)
             disabled = tuple(tuple(row) for row in data["disabled"].tolist())
-            return cls(
+            loaded = cls(
                 data["link"],
                 data["centre"],
                 data["radius"],
@@ -57,6 +59,8 @@ class SphereModel:
                 robot.links,
                 LinkPieces.from_shapes(robot),
             )
+            _LOADED[str(path)] = loaded
+            return loaded
         model = cls.build(robot)
         if use_cache:
             save_arrays(
@@ -102,6 +106,10 @@ class SphereModel:
         """Sphere centres ``(n, S, 3)`` for link poses ``(n, n_links, 4, 4)``."""
         T = Ts_world_link[:, self.link]
         return np.einsum("nsij,sj->nsi", T[..., :3, :3], self.centre) + T[..., :3, 3]
+
+
+#: Sphere models read from the cache folder in this process, by file.
+_LOADED: dict[str, SphereModel] = {}
 
 
 @dataclass(frozen=True, eq=False)

@@ -84,6 +84,22 @@ def halfspaces(piece: trimesh.Trimesh) -> Array:
     return planes
 
 
+_UNIT_BOX = trimesh.creation.box((2.0, 2.0, 2.0))  # corners at ±1
+
+
+def box_piece(half: Array, T: Array) -> trimesh.Trimesh:
+    """A box of half-extents ``half (3,)`` [m] posed by the rigid transform ``T``, as a convex
+    piece (the same mesh as ``trimesh.creation.box``, without its processing: many are made)."""
+    T, half = np.asarray(T, dtype=float), np.asarray(half, dtype=float)
+    out = trimesh.Trimesh(
+        (_UNIT_BOX.vertices * half) @ T[:3, :3].T + T[:3, 3], _UNIT_BOX.faces, process=False
+    )
+    normals = np.vstack([np.eye(3), -np.eye(3)]) @ T[:3, :3].T
+    offsets = np.concatenate([half, half]) + normals @ T[:3, 3]
+    setattr(out, _PLANES, np.column_stack([normals, offsets]))
+    return out
+
+
 def moved(piece: trimesh.Trimesh, T: Array) -> trimesh.Trimesh:
     """``piece`` moved by the rigid transform ``T``: a new mesh (the original is untouched) whose
     planes come from the original's, not from its faces again."""

@@ -7,9 +7,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import trimesh
 
-from ..collision import ConvexSet, gripper_boxes, hands_free, moved
+from ..collision import ConvexSet, box_piece, gripper_boxes, hands_free, moved
 from ..geometry import Array, make_pose
 from ..grasps import GraspSet
 from ..robot import GripperConfig
@@ -53,9 +52,7 @@ def clear_of_hold(
     if not candidates.any():
         return out
     boxes = gripper_boxes(gripper, np.array([width]), 0.0)[0]
-    hold = ConvexSet(
-        [trimesh.creation.box(2 * half, T_asm_hold @ make_pose(np.eye(3), centre)) for centre, half in boxes]
-    )
+    hold = ConvexSet([box_piece(half, T_asm_hold @ make_pose(np.eye(3), centre)) for centre, half in boxes])
     rows = np.flatnonzero(candidates)
     out[rows] = hands_free(
         gripper,

@@ -60,8 +60,10 @@ def check_clear_of_robot(task: Task, robot: Robot, model: SphereModel | None = N
     model = model or SphereModel.for_robot(robot)
     T_links = robot.fk(robot.home[None])[0]
     h = robot.config.table.height
-    for i, p in enumerate(task.parts):
-        part = Obstacle.part(p.part, task.T_world_start(p.name, h), name=p.name)
+    parts = [Obstacle.part(p.part, task.T_world_start(p.name, h), name=p.name) for p in task.parts]
+    if ExactChecker(robot, model, parts).first_contact(T_links) is None:
+        return
+    for i, (p, part) in enumerate(zip(task.parts, parts, strict=True)):  # which part, and what it meets
         hit = ExactChecker(robot, model, [part]).first_contact(T_links)
         if hit is None:
             continue
