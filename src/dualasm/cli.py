@@ -81,6 +81,8 @@ def _cmd_show(args: argparse.Namespace) -> int:
     for s in task.steps:
         before = [p.name for p in task.parts[: [q.name for q in task.parts].index(s.part)]]
         removal = np.array2string(s.removal, precision=3, suppress_small=True)
+        if s.inferred:
+            removal += " (from the meshes)"
         steps.add_row(
             str(s.index),
             s.part,

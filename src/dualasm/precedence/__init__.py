@@ -23,6 +23,7 @@ from ._reorder import in_order as in_order
 from ._reorder import other_orders as other_orders
 from ._reorder import task_product as task_product
 from ._reorder import with_free_cones as with_free_cones
+from ._reorder import with_inferred_removals as with_inferred_removals
 from ._task import InitTask as InitTask
 from ._task import part_names as part_names
 from ._task import reach_layout as reach_layout

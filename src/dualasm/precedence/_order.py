@@ -67,7 +67,7 @@ def removal_direction(dirs: Array, free: np.ndarray) -> Array:
     return candidates[int(np.argmax(pick))]
 
 
-def _depth(product: Product, part: int, before: list[int], d: Array) -> float:
+def depth_into(product: Product, part: int, before: list[int], d: Array) -> float:
     """How far ``part`` reaches into the parts ``before`` along ``d``: the overlap of their
     extents projected on ``d`` [m]."""
     own = product.meshes[part].vertices @ d
@@ -155,5 +155,5 @@ def _with_removals(product: Product, graph: BlockingGraph, order: list[int]) -> 
         free = graph.free(part, before)
         d = removal_direction(graph.directions, free)
         mates = [j for j in before if graph.contacts[part, j]]
-        steps.append(OrderStep(part, d, graph.directions[free], _depth(product, part, mates, d)))
+        steps.append(OrderStep(part, d, graph.directions[free], depth_into(product, part, mates, d)))
     return AssemblyOrder(order[0], tuple(steps))

@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+from ..errors import DualasmError
 from ..task import Seated, Step, Task
 from ._blocking import BlockingGraph, blocking_graph
 from ._order import AssemblyOrder, assembly_orders
@@ -32,6 +33,39 @@ def task_product(task: Task) -> Product:
         meshes.append(mesh)
     files = tuple(p.mesh_file or Path(f"{p.name}.builder") for p in task.parts)
     return Product(tuple(p.name for p in task.parts), tuple(meshes), files, "m")
+
+
+def with_inferred_removals(task: Task, *, graph: BlockingGraph | None = None) -> Task:
+    """``task`` with the removal directions its file left out worked out from its meshes at
+    their assembled poses (as ``dualasm init`` does): the free axis farthest from every blocked
+    direction past the parts before it, and, when its insertion length is left out too, as long
+    as the part reaches into its mates plus a margin. Given values are kept."""
+    from ._order import depth_into, removal_direction
+
+    product = task_product(task)
+    graph = graph or blocking_graph(product)
+    order = [0, *(product.index(s.part) for s in task.steps)]
+    steps = []
+    for k, s in enumerate(task.steps, start=1):
+        if "removal" not in s.inferred:
+            steps.append(s)
+            continue
+        part, before = order[k], order[:k]
+        free = graph.free(part, before)
+        if not free.any():
+            raise DualasmError(
+                f"{task.source}: steps[{k - 1}].removal: not given, and {s.part} is not free of the parts "
+                f"before it along any of {len(free)} directions; expected a removal direction, or an order "
+                "in which it can go on by a straight move"
+            )
+        d = removal_direction(graph.directions, free)
+        mates = [j for j in before if graph.contacts[part, j]] or before
+        insert = (
+            insert_distance(depth_into(product, part, mates, d)) if "insert_distance" in s.inferred else None
+        )
+        length = s.insert_distance if insert is None else insert
+        steps.append(dataclasses.replace(s, removal=d, insert_distance=length))
+    return dataclasses.replace(task, steps=tuple(steps))
 
 
 def with_free_cones(task: Task, *, graph: BlockingGraph | None = None) -> Task:

@@ -98,7 +98,7 @@ def parse_task(data: dict, path: Path) -> Task:
         f"{path}: parts[].start",
         "at their start poses",
     )
-    return Task(
+    task = Task(
         name=top.get("name", str, path.stem),
         description=top.get("description", str, ""),
         robot=_robot_path(top.get("robot", str, "nextage"), path.parent),
@@ -110,6 +110,11 @@ def parse_task(data: dict, path: Path) -> Task:
         space=space,
         cones=cones,
     )
+    if any(s.inferred for s in task.steps):
+        from ..precedence import with_inferred_removals  # the meshes' blocking graph (cached)
+
+        task = with_inferred_removals(task)
+    return task
 
 
 def _parse_space(r: Reader) -> dict:
@@ -248,22 +253,28 @@ def _parse_steps(top: Reader, names: list[str], threshold: float) -> list[Step]:
             raise r.error("part", part, f"a part other than the base {names[0]!r} (the first listed part)")
         if any(s.part == part for s in steps):
             raise r.error("part", part, "each part added by one step only")
-        removal = r.vector("removal")
-        largest = float(np.abs(removal).max())
-        if largest < tolerances.MIN_VECTOR_NORM:
-            raise r.error("removal", removal.tolist(), "a non-zero direction (it is normalised)")
-        removal = removal / largest  # then normalised without overflow, however large the entries
-        norm = float(np.linalg.norm(removal))
+        # a step without its removal has it (and its insertion length, unless given) from the meshes
+        given = "removal" in r.table
+        inferred = () if given else tuple(k for k in ("removal", "insert_distance") if k not in r.table)
+        removal = np.array([0.0, 0.0, 1.0])  # worked out from the meshes below when not given
+        if given:
+            removal = r.vector("removal")
+            largest = float(np.abs(removal).max())
+            if largest < tolerances.MIN_VECTOR_NORM:
+                raise r.error("removal", removal.tolist(), "a non-zero direction (it is normalised)")
+            removal = removal / largest  # then normalised without overflow, however large the entries
+            removal = removal / float(np.linalg.norm(removal))
         steps.append(
             Step(
                 index=i,
                 part=part,
                 T_asm_part=r.pose("pose"),
-                removal=removal / norm,
+                removal=removal,
                 insert_distance=r.number(
                     "insert_distance", DEFAULT_INSERT_DISTANCE, positive=True, hi=MAX_INSERT_DISTANCE
                 ),
                 threshold_deg=r.number("threshold_deg", threshold, lo=0.0, hi=180.0),
+                inferred=inferred,
             )
         )
     missing = [n for n in names[1:] if not any(s.part == n for s in steps)]

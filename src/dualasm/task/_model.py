@@ -52,6 +52,8 @@ class Step:
     """Length of the straight insertion along ``-removal`` [m]."""
     threshold_deg: float
     """Gravity keeps the part seated while angle(R_world_asm · removal, g) exceeds this [deg]."""
+    inferred: tuple[str, ...] = ()
+    """What the task file left out and the meshes gave (``removal``, ``insert_distance``)."""
 
     def inserting(self, along: Sequence[float]) -> Array:
         """``(len(along), 4, 4)``: the part's poses along its insertion, assembly frame, at the
