@@ -6,10 +6,12 @@ synthetic tasks and on the Fabrica built-ins.
   ring on a level branch stays by friction; at exactly 90 deg no orientation keeps opposed
   branches both above the horizontal). Six branches would put one under the block, which then
   could not rest on the table.
-- ``plate-N``: N blocks in a row on a tray with a handle (as ``blocks``), 175 deg.
+- ``plate-N``: N blocks on a tray with a handle (as ``blocks``: one row up to four blocks, two
+  rows beyond), 175 deg.
 
-Start poses come from the robot: the base where the holding arm reaches it from above and
-clear of the arms at home, the others on a grid of the other arm's reach. Each plan runs in a
+Start poses come from the robot: the hub where the holding arm reaches it from above and clear
+of the arms at home (the tray where ``blocks`` has its tray, growing away from its handle), the
+parts the other arm fetches on a grid of its reach, below the arms at home. Each plan runs in a
 process of its own, so its peak memory is its own (``ru_maxrss``)."""
 
 from __future__ import annotations
