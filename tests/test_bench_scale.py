@@ -52,3 +52,12 @@ def test_bench_scale_quick_writes_its_tables(tmp_path, capsys):
     md = (tmp_path / "scale.md").read_text()
     assert "| hub-2 | 2 | 1/1 |" in md and "scale.png" in md
     assert (tmp_path / "scale.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("name", "said"), [("nope", "neither a task file"), ("hub-9", "hub-9"), ("plate-0", "plate-0")]
+)
+def test_bench_scale_refuses_a_bad_name_before_planning(name, said, tmp_path, capsys):
+    assert main(["bench", "scale", "--tasks", f"hub-2,{name}", "--out", str(tmp_path)]) == 2
+    assert said in capsys.readouterr().err
+    assert not (tmp_path / "scale.csv").exists()

@@ -313,10 +313,11 @@ def run_bench(args: argparse.Namespace) -> int:
             for label, per in (("step 1", r["first_median"]), ("later steps", r["later_median"])):
                 console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))
     elif args.bench == "scale":
-        from ._scale import DEFAULT_TASKS, QUICK_TASKS, bench_scale, summarise, write_scale
+        from ._scale import DEFAULT_TASKS, QUICK_TASKS, bench_scale, check_names, summarise, write_scale
 
         names = list(QUICK_TASKS if args.quick else (args.tasks.split(",") if args.tasks else DEFAULT_TASKS))
         seeds = [0] if args.quick else _seeds(args.seeds)
+        check_names(names)  # a bad name is an error now, not a row after minutes of planning
 
         def said(row) -> None:
             console.print(

@@ -195,6 +195,21 @@ def scale_task(name: str) -> Task:
     return load_task(name)
 
 
+def check_names(names: list[str]) -> None:
+    """Every name a task ``bench scale`` can plan (before any is planned): ``hub-K`` with K from 1
+    to the branches there are, ``plate-N`` with N at least 1, else a built-in task or task file."""
+    from ..task import resolve_task
+
+    for name in names:
+        family, _, size = name.partition("-")
+        if family == "hub" and size.isdigit():
+            hub_parts(int(size))
+        elif family == "plate" and size.isdigit():
+            plate_parts(int(size))
+        else:
+            resolve_task(name)
+
+
 def family_of(name: str) -> str:
     family, _, size = name.partition("-")
     return family if family in ("hub", "plate") and size.isdigit() else name.split("-", maxsplit=1)[0]
