@@ -13,6 +13,12 @@ from ._machine import machine_report
 _count, _seed, _seconds = whole(1), whole(0), positive
 
 
+def _robot_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
+    )
+
+
 def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
     bench = sub.add_parser("bench", help="benchmarks (speed against reference libraries)")
     which = bench.add_subparsers(dest="bench", required=True, metavar="BENCH")
@@ -22,9 +28,7 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
         description="Configurations/s of dualasm's batched FK (every link's world pose) "
         "against a pinocchio loop producing the same output, on the same URDF.",
     )
-    fk.add_argument(
-        "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
-    )
+    _robot_flag(fk)
     fk.add_argument(
         "--configs", type=_count, default=10_000, help="configurations per batch (default: 10000)"
     )
@@ -37,9 +41,7 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
         description="IK solves/s and success rate on reachable targets (forward kinematics "
         "of random in-limit configurations) of both arms; tolerances 1 mm, 0.01 rad.",
     )
-    ik.add_argument(
-        "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
-    )
+    _robot_flag(ik)
     ik.add_argument("--targets", type=_count, default=1000, help="targets per arm (default: 1000)")
     ik.add_argument(
         "--reference-targets",
@@ -57,9 +59,7 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
         "against coal on the URDF geometry and part meshes, on a built-in task scene "
         "(table, parts at their start poses, a part in each hand); false negatives must be 0.",
     )
-    cd.add_argument(
-        "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
-    )
+    _robot_flag(cd)
     cd.add_argument(
         "--task", default="rings", help="built-in task or task file for the scene (default: rings)"
     )
@@ -160,9 +160,7 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
     )
     pe.add_argument("--repeats", type=_count, default=3, help="repeats of every measurement (default: 3)")
     pe.add_argument("--quick", action="store_true", help="small sizes: a minute, to check the outputs")
-    pe.add_argument(
-        "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
-    )
+    _robot_flag(pe)
     pe.add_argument("--seed", type=_seed, default=0, help="seed of the first repeat (default: 0)")
     pe.set_defaults(func=handler)
     vf = which.add_parser(

@@ -148,12 +148,16 @@ def gravity_margin(order: AssemblyOrder, gravity: Array, threshold_deg: float) -
     return float((worst_so_far.max(axis=0) - threshold_deg).min())
 
 
+def order_step(product: Product, graph: BlockingGraph, part: int, before: list[int]) -> OrderStep:
+    """``part`` going on after the parts ``before``: its free directions, its removal
+    (:func:`removal_direction`) and how deep it reaches into its mates along it (into all of
+    ``before`` when it touches none); ``ValueError`` when it has no free direction."""
+    free = graph.free(part, before)
+    d = removal_direction(graph.directions, free)
+    mates = [j for j in before if graph.contacts[part, j]] or before
+    return OrderStep(part, d, graph.directions[free], depth_into(product, part, mates, d))
+
+
 def _with_removals(product: Product, graph: BlockingGraph, order: list[int]) -> AssemblyOrder:
-    steps = []
-    for k in range(1, len(order)):
-        part, before = order[k], order[:k]
-        free = graph.free(part, before)
-        d = removal_direction(graph.directions, free)
-        mates = [j for j in before if graph.contacts[part, j]]
-        steps.append(OrderStep(part, d, graph.directions[free], depth_into(product, part, mates, d)))
-    return AssemblyOrder(order[0], tuple(steps))
+    steps = tuple(order_step(product, graph, order[k], order[:k]) for k in range(1, len(order)))
+    return AssemblyOrder(order[0], steps)

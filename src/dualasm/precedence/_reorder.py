@@ -40,7 +40,7 @@ def with_inferred_removals(task: Task, *, graph: BlockingGraph | None = None) ->
     their assembled poses (as ``dualasm init`` does): the free axis farthest from every blocked
     direction past the parts before it, and, when its insertion length is left out too, as long
     as the part reaches into its mates plus a margin. Given values are kept."""
-    from ._order import depth_into, removal_direction
+    from ._order import order_step
 
     product = task_product(task)
     graph = graph or blocking_graph(product)
@@ -50,21 +50,16 @@ def with_inferred_removals(task: Task, *, graph: BlockingGraph | None = None) ->
         if "removal" not in s.inferred:
             steps.append(s)
             continue
-        part, before = order[k], order[:k]
-        free = graph.free(part, before)
-        if not free.any():
+        try:
+            inferred = order_step(product, graph, order[k], order[:k])
+        except ValueError:
             raise DualasmError(
                 f"{task.source}: steps[{k - 1}].removal: not given, and {s.part} is not free of the parts "
-                f"before it along any of {len(free)} directions; expected a removal direction, or an order "
-                "in which it can go on by a straight move"
-            )
-        d = removal_direction(graph.directions, free)
-        mates = [j for j in before if graph.contacts[part, j]] or before
-        insert = (
-            insert_distance(depth_into(product, part, mates, d)) if "insert_distance" in s.inferred else None
-        )
-        length = s.insert_distance if insert is None else insert
-        steps.append(dataclasses.replace(s, removal=d, insert_distance=length))
+                f"before it along any of {len(graph.directions)} directions; expected a removal direction, "
+                "or an order in which it can go on by a straight move"
+            ) from None
+        length = insert_distance(inferred.depth) if "insert_distance" in s.inferred else s.insert_distance
+        steps.append(dataclasses.replace(s, removal=inferred.removal, insert_distance=length))
     return dataclasses.replace(task, steps=tuple(steps))
 
 
