@@ -1,7 +1,10 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from dualasm.planner import PlanConfig, plan_task
+from dualasm.errors import DualasmError
+from dualasm.planner import Exclusions, PlanConfig, plan_task
 from dualasm.task import load_task
 
 
@@ -80,3 +83,49 @@ def test_a_part_under_the_arm_at_home_is_refused_naming_it_and_the_link(nextage,
     )
     with pytest.raises(DualasmError, match=r"parts\[1\]\.start: block .* runs into the robot's RARM"):
         plan_task(load_task(path), nextage, seed=0)
+
+
+def test_step_one_keeps_to_the_poses_it_is_given(nextage):
+    task = load_task("rings")
+    free = plan_task(task, nextage, seed=0)
+    assert free.status == "solved", free.reason
+    chosen = free.choices[0].chosen
+    assert chosen is not None
+    setting_poses = free.stats["counts"]["assembly_poses"]
+    # another pose the gravity filter keeps for step 1: the plan must use it, or fail
+    from dualasm.space import AssemblySpace
+
+    allowed = AssemblySpace.for_task(task, PlanConfig().for_task(task).space).for_step(task, 1)
+    other = int(next(p for p in allowed if p != chosen.pose))
+    config = PlanConfig().for_task(task)
+    forced = replace(config, select=replace(config.select, first_poses=(other,)))
+    plan = plan_task(task, nextage, seed=0, config=forced)
+    if plan.status == "solved":
+        assert plan.choices[0].chosen is not None and plan.choices[0].chosen.pose == other
+    else:
+        assert "step 1" in plan.reason
+    # a pose the filter rejects leaves step 1 nothing, and the reason says so
+    rejected = int(np.setdiff1d(np.arange(setting_poses), allowed)[0])
+    none = replace(config, select=replace(config.select, first_poses=(rejected,)))
+    plan = plan_task(task, nextage, seed=0, config=none)
+    assert plan.status == "failed" and "step 1 may use" in plan.reason and str(rejected) in plan.reason
+    with pytest.raises(DualasmError, match="indices 0 to"):
+        plan_task(
+            task,
+            nextage,
+            seed=0,
+            config=replace(config, select=replace(config.select, first_poses=(setting_poses,))),
+        )
+
+
+def test_an_excluded_holding_grasp_is_never_chosen(nextage):
+    task = load_task("rings")
+    free = plan_task(task, nextage, seed=0)
+    first = free.choices[0]
+    assert first.chosen is not None
+    ex = Exclusions().adding(hold=[(first.holding_arm, first.chosen.hold_grasp)])
+    plan = plan_task(task, nextage, seed=0, exclude=ex)
+    assert plan.status == "solved", plan.reason
+    again = plan.choices[0]
+    assert again.chosen is not None
+    assert (again.holding_arm, again.chosen.hold_grasp) != (first.holding_arm, first.chosen.hold_grasp)

@@ -54,6 +54,9 @@ class SelectConfig:
     search back to step 1 with another one)."""
     max_poses: int = 0
     """Assembly poses tried per step (0: all that pass the gravity filter)."""
+    first_poses: tuple[int, ...] = ()
+    """The assembly poses step 1 may use, indices into the assembly space (empty: every pose the
+    gravity filter keeps); later steps choose freely."""
 
     def __post_init__(self) -> None:
         check_fields(
@@ -62,6 +65,8 @@ class SelectConfig:
             positive=("standoff", "rank_poses", "max_backtracks", "max_insert_flip"),
             non_negative=("insert_margin", "standoff_rise", "max_poses"),
         )
+        if any(p < 0 for p in self.first_poses):
+            raise config_error("first_poses", self.first_poses, "indices >= 0")
         if not self.along or any(not 0.0 <= a <= 1.0 for a in self.along):
             raise config_error("along", self.along, "fractions in [0, 1], at least one")
 

@@ -113,12 +113,14 @@ class Setting:
         )
 
     def allowed_poses(self, k: int, limit: bool = True) -> np.ndarray:
-        """Indices of the assembly poses step ``k`` may use (the gravity filter, when on), at most
-        ``config.max_poses`` of them when ``limit``."""
+        """Indices of the assembly poses step ``k`` may use (the gravity filter, when on, and
+        ``config.first_poses`` at step 1), at most ``config.max_poses`` of them when ``limit``."""
         if self.gravity:
             poses = self.ga.assembly.for_step(self.task, k)
         else:
             poses = np.arange(len(self.ga.assembly))
+        if k == 1 and self.config.first_poses:
+            poses = poses[np.isin(poses, self.config.first_poses)]
         return poses[: self.config.max_poses] if limit and self.config.max_poses else poses
 
     @cached_property

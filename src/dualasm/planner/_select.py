@@ -178,6 +178,11 @@ def select_step(
     poses = setting.allowed_poses(k)
     if not len(poses):
         n = len(setting.ga.assembly)
+        if k == 1 and setting.config.first_poses:
+            return clock.failed(
+                f"none of the assembly poses step 1 may use ({_listed(setting.config.first_poses)} of "
+                f"the {n}) keeps the placed parts seated"
+            )
         why = setting.ga.assembly.why_none_seated(setting.task, k)
         return clock.failed(
             f"no assembly pose keeps the placed parts seated (their gravity thresholds exclude every "
@@ -195,6 +200,11 @@ def select_step(
         return clock.failed(picks.reason, counts, picks.blocked)
     search = _PoseSearch(ctx, picks, bad_pairs, ik or IkCache(), pose_rng, clock)
     return search.run(poses, deadline, counts)
+
+
+def _listed(values: tuple[int, ...], most: int = 8) -> str:
+    shown = ", ".join(str(v) for v in values[:most])
+    return shown + (f" and {len(values) - most} more" if len(values) > most else "")
 
 
 class _PoseSearch:
