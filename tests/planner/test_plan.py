@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dualasm.errors import DualasmError
-from dualasm.planner import Exclusions, PlanConfig, plan_task
+from dualasm.planner import PlanConfig, plan_task
 from dualasm.task import load_task
 
 
@@ -118,14 +118,15 @@ def test_step_one_keeps_to_the_poses_it_is_given(nextage):
         )
 
 
-def test_an_excluded_holding_grasp_is_never_chosen(nextage):
+def test_order_one_pairs_one_holding_grasp_with_many_order_two_many_with_many(nextage):
     task = load_task("rings")
-    free = plan_task(task, nextage, seed=0)
-    first = free.choices[0]
-    assert first.chosen is not None
-    ex = Exclusions().adding(hold=[(first.holding_arm, first.chosen.hold_grasp)])
-    plan = plan_task(task, nextage, seed=0, exclude=ex)
-    assert plan.status == "solved", plan.reason
-    again = plan.choices[0]
-    assert again.chosen is not None
-    assert (again.holding_arm, again.chosen.hold_grasp) != (first.holding_arm, first.chosen.hold_grasp)
+    config = PlanConfig().for_task(task)
+    used = {}
+    for order in (1, 2):
+        plan = plan_task(
+            task, nextage, seed=0, config=replace(config, select=replace(config.select, order=order))
+        )
+        assert plan.status == "solved", plan.reason
+        used[order] = plan.choices[0].counts.chosen_from
+    assert used[1][0] == 1 and used[1][1] >= 1
+    assert used[2][0] > 1 and used[2][1] >= 1

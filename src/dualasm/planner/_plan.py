@@ -119,15 +119,13 @@ def plan_task(
     config: PlanConfig | None = None,
     progress: Callable[[str], None] | None = None,
     judge: Judge | None = None,
-    exclude: Exclusions | None = None,
 ) -> Plan:
     """Plan ``task`` on ``robot``; a plan that fails still comes back, with ``status`` and
     ``reason``. ``config``: the settings (default: the defaults with the assembly-space settings
     the task needs, ``PlanConfig().for_task(task)``). ``progress(text)`` hears what the planner is
     doing. ``judge`` is asked about every plan whose motions succeed; a rejection excludes the
     rejected step's choice (its pose and grasp pair), like a failed motion, and the search goes
-    on. What ``exclude`` names is never tried (as if it had failed: the paper's experiments build
-    their unlucky searches so)."""
+    on."""
     config = config or PlanConfig().for_task(task)
     table = robot.config.table
     check_on_table(task, table.center, table.size, robot.config.name)  # bad input: an error, not a plan
@@ -174,9 +172,7 @@ def plan_task(
         say("judging the plan")
         return judge(solved(choices, motion))
 
-    choices, motion, reason = _search(
-        setting, mover, config, streams, deadline, tally, say, accept, exclude or Exclusions()
-    )
+    choices, motion, reason = _search(setting, mover, config, streams, deadline, tally, say, accept)
     if motion is None:
         return Plan(task, robot, seed, "failed", reason, choices, [], config, tally.stats())
     tally.motions(mover.seconds)
@@ -192,7 +188,6 @@ def _search(
     tally: _Tally,
     say,
     accept: Callable[[list[StepChoice], Motion], tuple[int, str] | None],
-    exclude: Exclusions,
 ) -> tuple[list[StepChoice], Motion | None, str]:
     """Rounds of choice and motion. Returns the last round's choices, the motion (``None`` when
     the plan failed) and the reason it failed. ``streams``: the random streams of the choices
@@ -203,7 +198,7 @@ def _search(
     hops: list[Hop] = []
     stuck: list[str] = []
     tried: set[str] = set()
-    ik = IkCache()  # the same targets come back in later rounds
+    exclude, ik = Exclusions(), IkCache()  # the same targets come back in later rounds
     choices: list[StepChoice] = []
     reason = "no attempt"
     for attempt in range(config.attempts):

@@ -66,6 +66,9 @@ class StepCounts:
     pairs_tried: int = 0
     poses_screened: int = 0
     """Poses whose holding IK was solved (batched) to find those worth trying."""
+    chosen_from: tuple[int, int] = (0, 0)
+    """The valid pairs the selection order produced at the chosen pose: how many holding grasps
+    and how many assembling grasps they use (order 1: one holding grasp; order 2: all)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -242,6 +245,8 @@ class _PoseSearch:
             ok, tried = valid_pairs(self.ctx, pairs)
         counts = replace(counts, pairs_tried=counts.pairs_tried + tried)
         if len(ok):
+            used = (len(np.unique(pairs.g1[ok])), len(np.unique(pairs.g2[ok])))
+            counts = replace(counts, chosen_from=used)
             return self.clock.solved(self._chosen(p, pairs, int(ok[0]), tier), counts), counts
         return None, counts
 
