@@ -143,6 +143,45 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
     )
     sc.add_argument("--quick", action="store_true", help="hub-2 and plate-2 at seed 0: to check the outputs")
     sc.set_defaults(func=handler)
+    pa = which.add_parser(
+        "paper",
+        help="the paper's experiments (its Tables 2 to 6) on rings and blocks, beside its figures",
+        description="The experiments of the paper's section VI on rings (Set 1) and blocks (Set 2): time "
+        "per stage (Table 2), the two selection orders (3), grasp counts x assembly positions (4), "
+        "orientation sets with an exhaustive discovery rate (5), time per process (6), each beside the "
+        "paper's figures, with the paper's inconsistencies named. Every plan is a cell of a sweep run in "
+        "local processes (--workers) or on a Ray cluster (--ray); finished cells are kept in "
+        "DIR/paper-cells.jsonl, so a sweep run again (after an interruption, say) does only the cells it "
+        "lacks. Writes DIR/paper.md, DIR/paper.csv and DIR/paper-*.png. The full run takes about half an "
+        "hour on 2 cores; --quick a few minutes.",
+    )
+    pa.add_argument("--runs", type=_count, default=10, help="seeds per setting (default: 10, as the paper)")
+    pa.add_argument(
+        "--quick",
+        action="store_true",
+        help="one seed, two grasp densities, two position counts, trial 3, two orientation sets at one "
+        "position: to check the outputs",
+    )
+    pa.add_argument(
+        "--out", default="bench-results", metavar="DIR", help="folder for the tables (default: bench-results)"
+    )
+    pa.add_argument(
+        "--workers",
+        type=_count,
+        default=1,
+        help="local processes planning at once (default: 1: each plan has the machine to itself)",
+    )
+    pa.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        default=None,
+        help="run the cells on the Ray cluster at ADDRESS (host:port, or auto) instead of locally; "
+        "needs pip install 'dualasm[ray]'",
+    )
+    pa.add_argument(
+        "--restart", action="store_true", help="forget the finished cells in DIR and run every one again"
+    )
+    pa.set_defaults(func=handler)
     pe = which.add_parser(
         "peers",
         help="dualasm against the libraries a user would pick: FK and IK (pinocchio), collision (coal), "
@@ -383,6 +422,8 @@ def run_bench(args: argparse.Namespace) -> int:
         console.print(table)
         md, csv_file = write_peers(rows, Path(args.out), machine_report())
         console.print(f"wrote {md} and {csv_file}")
+    elif args.bench == "paper":
+        _run_paper(args, console)
     elif args.bench == "verify":
         from ..task import load_task
         from ._verify import bench_verify
@@ -447,6 +488,40 @@ def _planned(task_name: str, seed: int, folder: Path) -> Path:
         raise DualasmError(f"{task_name} seed {seed} did not plan: {plan.reason}")
     write_bundle(plan, folder)
     return folder
+
+
+def _run_paper(args: argparse.Namespace, console: Console) -> None:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from ._paper import PaperCells, PaperSizes
+    from ._paper_tables import write_paper
+    from ._sweep import Results, run_sweep
+
+    out = Path(args.out)
+    store = out / "paper-cells.jsonl"
+    if args.restart and store.exists():
+        store.unlink()
+    sizes = PaperSizes.of(args.runs, args.quick)
+    cells = PaperCells.build(sizes)
+    results = Results(store)
+    every = cells.all()
+    todo = len({c.key for c in every} - set(results.done))
+    where = f"on the Ray cluster at {args.ray}" if args.ray else f"in {args.workers} local process(es)"
+    console.print(
+        f"paper: {len({c.key for c in every})} plans, {todo} to run {where} "
+        f"({len({c.key for c in every}) - todo} already in {store})"
+    )
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=console) as bar:
+        job = bar.add_task("plans", total=todo)
+
+        def done(cell, result) -> None:
+            p = cell.params
+            bar.update(job, advance=1, description=f"{p['task']} seed {p['seed']}: {result['status']}")
+
+        run_sweep(every, results, workers=args.workers, ray_address=args.ray, progress=done)
+    written = write_paper(cells, results, out, machine_report())
+    console.print("wrote " + ", ".join(str(p) for p in written))
 
 
 def _seeds(text: str) -> list[int]:
