@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 from rich.console import Console
@@ -520,7 +521,14 @@ def _run_paper(args: argparse.Namespace, console: Console) -> None:
             bar.update(job, advance=1, description=f"{p['task']} seed {p['seed']}: {result['status']}")
 
         run_sweep(every, results, workers=args.workers, ray_address=args.ray, progress=done)
-    written = write_paper(cells, results, out, machine_report())
+    if args.ray:
+        how = f"Plans ran as Ray tasks on the cluster at {args.ray}, one kernel thread each."
+    else:
+        threads = max(1, (os.cpu_count() or 1) // args.workers)
+        how = f"Plans ran {args.workers} at a time in local processes, {threads} kernel thread(s) each."
+    command = f"dualasm bench paper {'--quick' if args.quick else f'--runs {args.runs}'}"
+    how += f" Made by `{command}`; {sizes.runs} seed(s) per setting."
+    written = write_paper(cells, results, out, machine_report(), how)
     console.print("wrote " + ", ".join(str(p) for p in written))
 
 

@@ -332,8 +332,9 @@ def table6(cells: PaperCells, results: Results) -> list[str]:
     return [*out, "", "### The paper", "", *_table(head, rows)]
 
 
-def write_paper(cells: PaperCells, results: Results, folder: Path, machine: str) -> list[Path]:
-    """``paper.md``, ``paper.csv`` and (with matplotlib) the plots in ``folder``."""
+def write_paper(cells: PaperCells, results: Results, folder: Path, machine: str, how: str = "") -> list[Path]:
+    """``paper.md``, ``paper.csv`` and (with matplotlib) the plots in ``folder``; ``how``: how the
+    plans were run (workers, threads), said under the machine."""
     folder.mkdir(parents=True, exist_ok=True)
     md = folder / "paper.md"
     lines = [
@@ -341,6 +342,7 @@ def write_paper(cells: PaperCells, results: Results, folder: Path, machine: str)
         "",
         machine,
         "",
+        *([how, ""] if how else []),
         "`dualasm bench paper` on `rings` (the paper's Set 1, 90 deg) and `blocks` (Set 2, 175 deg). "
         "The paper's settings: 4 assembly positions, 252 orientations (42 directions × 6 spins), "
         "selection order 2; `blocks` at 12 spins (at 6 its third block has no pose that works for "
