@@ -167,3 +167,41 @@ def test_screening_many_poses_at_once_keeps_what_each_pose_reaches(nextage, mode
 
     monkeypatch.setattr(cache, "solve_ik", lambda *a, **k: pytest.fail("solved again"))
     assert np.array_equal(screen_poses(ctx, poses, hold_idx, add_idx, ik, np.random.default_rng(1)), live)
+
+
+def test_a_failed_holding_grasp_rules_out_the_grasps_like_it(nextage, model):
+    from scipy.spatial.transform import Rotation
+
+    from dualasm.planner._select import grasps_like
+
+    setting = _setting(load_task("rings"), nextage, model)
+    T = setting.grasps["base"].T_part_tcp
+    rng = np.random.default_rng(3)
+    for g in rng.choice(len(T), 8, replace=False):
+        like = grasps_like(setting, int(g))
+        assert int(g) in like
+        distance = np.linalg.norm(T[:, :3, 3] - T[g, :3, 3], axis=1)
+        turn = np.degrees(Rotation.from_matrix(np.swapaxes(T[:, :3, :3], 1, 2) @ T[g, :3, :3]).magnitude())
+        expected = np.flatnonzero((distance <= 0.02) & (turn < 30.0))
+        assert np.array_equal(like, np.union1d(expected, [g]))
+        assert len(like) < len(T)  # grasps elsewhere on the base stay
+    alone = _setting(load_task("rings"), nextage, model, backtrack_apart=0.0, backtrack_apart_deg=0.0)
+    assert list(grasps_like(alone, 5)) == [5]
+
+
+def test_blocks_plans_with_denser_grasps_that_hold_the_default_ones(nextage):
+    # 24 approach directions hold the default 8: a plan exists; without ruling out the holding
+    # grasps beside a failed one, ten near-copies of it used up every backtrack
+    from dataclasses import replace
+
+    from dualasm.planner import PlanConfig, plan_task
+
+    task = load_task("blocks")
+    config = PlanConfig().for_task(task)
+    config = replace(
+        config,
+        space=replace(config.space, positions=4),
+        grasps=replace(config.grasps, approaches=24),
+    )
+    plan = plan_task(task, nextage, seed=0, config=config)
+    assert plan.status == "solved", plan.reason

@@ -1,9 +1,11 @@
 """``dualasm bench paper``: the experiments of the paper's section VI on ``rings`` (Set 1) and
 ``blocks`` (Set 2), as a sweep of plans (:mod:`._sweep`), each a cell of its own:
 
-- Tables 2, 4 and 6: plans over seeds at every grasp density (the assembling grasps' approach
-  directions, which scale the grasp counts about as the paper's columns do) × number of
-  assembly positions;
+- Tables 2, 4 and 6: plans over seeds at every grasp density × number of assembly positions.
+  The density is the approach directions about each closing axis, in multiples of 8 (the
+  default), so each denser set holds the one before it: more grasps, not other grasps (13
+  directions, say, lack the 45 deg approach that ``blocks`` needs to be held by its handle);
+  1 to 5 times the default spans the paper's 1 to 3.3 times;
 - Table 3: both selection orders, as they come and when the first nine plans are rejected at
   step 1 (the tenth trial is the first that holds);
 - Table 5: every assembly pose of each orientation set given to step 1 alone (exhaustive: the
@@ -54,8 +56,9 @@ class PaperSizes:
     @classmethod
     def of(cls, runs: int, quick: bool) -> PaperSizes:
         if quick:
-            return cls(1, (APPROACHES, 13), (3, POSITIONS), 3, ("tetrahedron", "octahedron"), 1)
-        return cls(runs, (APPROACHES, 10, 13, 17, 24), (3, POSITIONS, 5), 10, ORIENTATION_SETS, POSITIONS)
+            return cls(1, (APPROACHES, 2 * APPROACHES), (3, POSITIONS), 3, ("tetrahedron", "octahedron"), 1)
+        densities = tuple(k * APPROACHES for k in range(1, 6))
+        return cls(runs, densities, (3, POSITIONS, 5), 10, ORIENTATION_SETS, POSITIONS)
 
 
 def plan_cell(

@@ -198,8 +198,8 @@ def table4(cells: PaperCells, results: Results) -> list[str]:
         "## Table 4: grasp counts × assembly positions",
         "",
         f"Mean plan time over {sizes.runs} seeds. Columns: the grasp density (approach directions "
-        "per closing axis) and the grasps it gives to the base · the first part. The paper's "
-        "columns are its right · left grasp counts.",
+        "per closing axis, each set holding the one before) and the grasps it gives to the base · "
+        "the first part. The paper's columns are its right · left grasp counts.",
     ]
     for t in TASKS:
         head = ["positions"] + [

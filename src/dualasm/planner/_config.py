@@ -52,6 +52,12 @@ class SelectConfig:
     max_backtracks: int = 10
     """Holding grasps tried per arm before giving up (a later step without a choice sends the
     search back to step 1 with another one)."""
+    backtrack_apart: float = 0.02
+    """A holding grasp that a later step failed with rules out, for the next tries, the grasps of
+    the base like it: the hand within this distance [m] ..."""
+    backtrack_apart_deg: float = 30.0
+    """... and turned by less than this [deg] (the same grasp a little aside fails the same
+    way; 0: only that grasp)."""
     max_poses: int = 0
     """Assembly poses tried per step (0: all that pass the gravity filter)."""
     first_poses: tuple[int, ...] = ()
@@ -63,7 +69,13 @@ class SelectConfig:
             self,
             choices={"order": (1, 2)},
             positive=("standoff", "rank_poses", "max_backtracks", "max_insert_flip"),
-            non_negative=("insert_margin", "standoff_rise", "max_poses"),
+            non_negative=(
+                "insert_margin",
+                "standoff_rise",
+                "max_poses",
+                "backtrack_apart",
+                "backtrack_apart_deg",
+            ),
         )
         if any(p < 0 for p in self.first_poses):
             raise config_error("first_poses", self.first_poses, "indices >= 0")

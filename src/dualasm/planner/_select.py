@@ -307,8 +307,21 @@ def select_all(
             first = chosen[0]
             if not first.solved or first.chosen is None:
                 break  # no holding grasp left for this arm
-            excluded = excluded.adding(hold=[(arm, first.chosen.hold_grasp)])
+            like = grasps_like(setting, first.chosen.hold_grasp)
+            excluded = excluded.adding(hold=[(arm, int(g)) for g in like])
     return last
+
+
+def grasps_like(setting: Setting, g: int) -> np.ndarray:
+    """The base's grasps like grasp ``g`` (itself included): the TCP within
+    ``config.backtrack_apart`` of its TCP and turned from it by less than
+    ``config.backtrack_apart_deg``."""
+    c = setting.config
+    T = setting.grasps[setting.task.base.name].T_part_tcp
+    near = np.linalg.norm(T[:, :3, 3] - T[g, :3, 3], axis=1) <= c.backtrack_apart
+    cos = (np.einsum("nij,ij->n", T[:, :3, :3], T[g, :3, :3]) - 1.0) / 2.0  # of the turn between
+    turned = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return np.union1d(np.flatnonzero(near & (turned < c.backtrack_apart_deg)), [g])
 
 
 def _one_attempt(setting, arm, exclude, rng, deadline, spent, ik) -> list[StepChoice]:
