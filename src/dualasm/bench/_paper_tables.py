@@ -438,9 +438,11 @@ def _plots(cells: PaperCells, results: Results, folder: Path) -> list[Path]:
             if len(got) == len(forced) and n:
                 x.append(n // max(sizes.set_positions, 1))
                 y.append(100 * sum(r["status"] == "solved" for r in got) / n)
-        ax.plot(x, y, marker="o", label=SET_NAMES[t])
+        ax.plot(*_by_x(x, y), marker="o", label=SET_NAMES[t])
     paper = [PAPER_T5[s] for s in ORIENTATION_SETS]
-    ax.plot([p[1] for p in paper], [p[3] for p in paper], marker="s", linestyle="--", label="the paper")
+    ax.plot(
+        *_by_x([p[1] for p in paper], [p[3] for p in paper]), marker="s", linestyle="--", label="the paper"
+    )
     ax.set(
         xlabel="orientations", ylabel="discovery rate [%]", title="Table 5: discovery against orientations"
     )
@@ -450,3 +452,9 @@ def _plots(cells: PaperCells, results: Results, folder: Path) -> list[Path]:
     fig.savefig(out[-1], dpi=110)
     plt.close(fig)
     return out
+
+
+def _by_x(x: list, y: list) -> tuple[list, list]:
+    """The points of a line in the order of their x (the sets are not in order of size)."""
+    order = sorted(range(len(x)), key=lambda i: x[i])
+    return [x[i] for i in order], [y[i] for i in order]
