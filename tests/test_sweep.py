@@ -56,22 +56,28 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_a_ray_cluster_runs_the_cells_as_the_local_pool_does(tmp_path, monkeypatch):
+#: The driver of the Ray test, in a process of its own: Ray reads its settings when imported.
+RAY_DRIVER = """
+import json, sys
+from pathlib import Path
+from dualasm.bench._paper import plan_of
+from dualasm.bench._sweep import Cell, Results, run_sweep
+address, store = sys.argv[1], Path(sys.argv[2])
+work = [Cell("builtins:dict", {"i": i, "square": i * i}) for i in range(4)]
+work.append(plan_of("rings", 0, first_pose=0))
+results = run_sweep(work, Results(store), ray_address=address)
+print(json.dumps(sorted(results.done)))
+"""
+
+
+def test_a_ray_cluster_runs_the_cells_as_the_local_pool_does(tmp_path):
     pytest.importorskip("ray")
     ray_cli = Path(sys.executable).parent / "ray"
     port = _free_port()
     env = {**os.environ, "RAY_AUTH_MODE": "disabled"}  # a local test cluster: no token to share
-    monkeypatch.setenv("RAY_AUTH_MODE", "disabled")
+    start = [ray_cli, "start", "--head", f"--port={port}", "--num-cpus=2", "--disable-usage-stats"]
     started = subprocess.run(
-        [
-            ray_cli,
-            "start",
-            "--head",
-            f"--port={port}",
-            "--num-cpus=2",
-            "--disable-usage-stats",
-            "--include-dashboard=false",
-        ],
+        [*start, "--include-dashboard=false"],
         env=env,
         check=False,
         capture_output=True,
@@ -79,12 +85,21 @@ def test_a_ray_cluster_runs_the_cells_as_the_local_pool_does(tmp_path, monkeypat
         timeout=120,
     )
     assert started.returncode == 0, started.stderr
-    try:
-        # a real plan (the worker imports dualasm and plans) and the cheap cells
-        work = [*cells(4), plan_of("rings", 0, first_pose=0)]
-        on_ray = run_sweep(work, Results(tmp_path / "ray.jsonl"), ray_address=f"127.0.0.1:{port}")
+    try:  # a real plan (a Ray worker imports dualasm and plans) and the cheap cells
+        driver = subprocess.run(
+            [sys.executable, "-c", RAY_DRIVER, f"127.0.0.1:{port}", str(tmp_path / "ray.jsonl")],
+            env=env,
+            check=False,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
     finally:
         subprocess.run([ray_cli, "stop", "--force"], check=False, env=env, capture_output=True, timeout=120)
+    assert driver.returncode == 0, driver.stderr[-2000:]
+    work = [*cells(4), plan_of("rings", 0, first_pose=0)]
+    assert json.loads(driver.stdout.strip().splitlines()[-1]) == sorted(c.key for c in work)
+    on_ray = Results(tmp_path / "ray.jsonl")
     local = run_sweep(work, Results(tmp_path / "local.jsonl"), workers=2)
     for c in work[:4]:
         assert on_ray[c] == local[c] == c.params

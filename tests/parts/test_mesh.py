@@ -134,3 +134,42 @@ def test_a_failing_decomposition_worker_is_a_clear_error(cache, monkeypatch):
     monkeypatch.setattr(_mesh.os, "cpu_count", lambda: 2)
     with pytest.raises(DualasmError, match=r"convex decomposition of mesh \d failed \(exit 1\)"):
         _mesh.decompose_all([a, b], 0.05, use_cache=False)
+
+
+def _shuffled(mesh: trimesh.Trimesh, rng: np.random.Generator) -> trimesh.Trimesh:
+    """The same solid with its vertices listed in another order."""
+    order = rng.permutation(len(mesh.vertices))
+    where = np.argsort(order)
+    return trimesh.Trimesh(mesh.vertices[order], where[mesh.faces], process=False)
+
+
+def test_turned_and_mirrored_copies_are_decomposed_once(cache, monkeypatch):
+    from scipy.spatial.transform import Rotation
+
+    from dualasm.parts._copies import same_shape
+
+    calls = []
+    real = _mesh._coacd
+    monkeypatch.setattr(_mesh, "_coacd", lambda m, t: calls.append(t) or real(m, t))
+    rng = np.random.default_rng(7)
+    mesh = l_shape()
+    turned = _shuffled(mesh, rng)
+    R = Rotation.from_euler("xyz", [0.3, -1.1, 2.0]).as_matrix()
+    turned.apply_transform(
+        np.block([[R, np.array([[0.2], [0.1], [-0.05]])], [np.zeros((1, 3)), np.ones((1, 1))]])
+    )
+    mirrored = mesh.copy()
+    mirrored.apply_transform(np.diag([-1.0, 1.0, 1.0, 1.0]))
+    mirrored.invert()  # outward faces again
+    first, second, third = _mesh.decompose_all([mesh, turned, mirrored], 0.05)
+    assert calls == [0.05]  # one decomposition for the three
+    for copy, pieces in ((turned, second), (mirrored, third)):
+        assert len(pieces) == len(first)
+        assert sum(p.volume for p in pieces) == pytest.approx(sum(p.volume for p in first), rel=1e-9)
+        inside = trimesh.Trimesh(np.vstack([p.vertices for p in pieces])).convex_hull
+        assert inside.contains(copy.vertices * 0.999 + copy.vertices.mean(axis=0) * 0.001).all()
+    # a copy with one vertex moved by 10 µm is another shape
+    v = np.asarray(mesh.vertices) - np.asarray(mesh.vertices).mean(axis=0)
+    moved = v.copy()
+    moved[0] += 1e-5
+    assert same_shape(v, v @ R.T) is not None and same_shape(v, moved) is None

@@ -86,7 +86,7 @@ def plan_cell(
         space=replace(config.space, positions=positions, orientations=orientations, spins=spins),
         grasps=replace(config.grasps, approaches=approaches),
         select=replace(config.select, order=order, first_poses=(first_pose,) if first_pose >= 0 else ()),
-        attempts=max(config.attempts, reject_first + config.attempts),
+        attempts=config.attempts + reject_first,  # a rejection spends a round
     )
     rejected: list[int] = []
 

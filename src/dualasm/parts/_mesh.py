@@ -19,6 +19,7 @@ import trimesh
 from ..cache import cache_dir, content_key, save_arrays
 from ..errors import DualasmError
 from ..geometry import Array
+from ._copies import same_shape
 
 log = logging.getLogger(__name__)
 
@@ -130,25 +131,50 @@ def decompose_all(
     per core."""
     centres = [np.asarray(m.vertices, dtype=np.float64).mean(axis=0) for m in meshes]
     keys = [_piece_key(m, c, threshold) for m, c in zip(meshes, centres, strict=True)]
-    todo = {}
+    todo: dict[str, tuple[trimesh.Trimesh, Array]] = {}
+    copies: dict[str, tuple[str, Array]] = {}  # key -> (the key of the shape it is a copy of, R)
     for mesh, centre, key in zip(meshes, centres, keys, strict=True):
         path = cache_dir() / f"pieces-{key}.npz"
-        if key in _pieces_memo or key in todo:
+        if key in _pieces_memo or key in todo or key in copies:
             continue
         if use_cache and path.is_file():
             _pieces_memo[key] = read_piece_arrays(path)
+            continue
+        original = _copy_of(mesh, centre, todo)
+        if original is not None:
+            copies[key] = original
         else:
             todo[key] = (mesh, centre)
     jobs = [(np.asarray(m.vertices) - c, np.asarray(m.faces)) for m, c in todo.values()]
     found = _decompose_jobs(jobs, threshold)
     for key, pieces in zip(todo, found, strict=True):
-        if use_cache:
-            save_pieces(cache_dir() / f"pieces-{key}.npz", pieces)
         _pieces_memo[key] = pieces
+    for key, (original, R) in copies.items():  # turned (or mirrored) copies: the pieces turned too
+        _pieces_memo[key] = [
+            trimesh.Trimesh(p.vertices @ R.T, p.faces).convex_hull for p in _pieces_memo[original]
+        ]
+    if copies:
+        log.info("%d meshes are turned copies of others: decomposed once", len(copies))
+    for key in [*todo, *copies]:
+        if use_cache:
+            save_pieces(cache_dir() / f"pieces-{key}.npz", _pieces_memo[key])
     return [
         [trimesh.Trimesh(p.vertices + c, p.faces, process=False) for p in _pieces_memo[key]]
         for key, c in zip(keys, centres, strict=True)
     ]
+
+
+def _copy_of(mesh: trimesh.Trimesh, centre: Array, todo: dict) -> tuple[str, Array] | None:
+    """The key of a mesh in ``todo`` that ``mesh`` is a turned or mirrored copy of, and the
+    rotation ``R`` taking that one's centred vertices onto this one's; ``None`` when none is."""
+    v = np.asarray(mesh.vertices, dtype=np.float64) - centre
+    for key, (other, c) in todo.items():
+        if len(other.vertices) != len(v) or len(other.faces) != len(mesh.faces):
+            continue
+        R = same_shape(np.asarray(other.vertices, dtype=np.float64) - c, v)
+        if R is not None:
+            return key, R
+    return None
 
 
 def _piece_key(mesh: trimesh.Trimesh, centre: Array, threshold: float) -> str:
