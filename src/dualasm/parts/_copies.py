@@ -7,7 +7,7 @@ from __future__ import annotations
 from itertools import product
 
 import numpy as np
-from scipy.spatial import cKDTree
+from scipy.spatial import KDTree
 
 from ..geometry import Array
 
@@ -32,7 +32,7 @@ def same_shape(a: Array, b: Array) -> Array | None:
     scale = max(float(wa.max()), 1e-300)
     if np.abs(wa - wb).max() > 1e-6 * scale + SAME_M**2:
         return None
-    tree_b = cKDTree(b)
+    tree_b = KDTree(b)
     rng = np.random.default_rng(0)
     probe = a[rng.choice(len(a), min(SAMPLE, len(a)), replace=False)]
     candidates = [vb @ np.diag(s) @ va.T for s in product((1.0, -1.0), repeat=3)]
@@ -51,14 +51,14 @@ def same_shape(a: Array, b: Array) -> Array | None:
     return None
 
 
-def _refine(a: Array, b: Array, tree_b: cKDTree, R: Array, rounds: int = 12) -> Array | None:
+def _refine(a: Array, b: Array, tree_b: KDTree, R: Array, rounds: int = 12) -> Array | None:
     """Closest points, then the best orthogonal map of ``a`` onto them (keeping ``R``'s
     handedness), until every vertex meets; ``None`` when they do not."""
     det = np.sign(np.linalg.det(R))
     for _ in range(rounds):
         d, j = tree_b.query(a @ R.T)
         if d.max() <= SAME_M:
-            back, _ = cKDTree(a @ R.T).query(b)
+            back, _ = KDTree(a @ R.T).query(b)
             return R if back.max() <= SAME_M else None
         u, _, vt = np.linalg.svd(b[j].T @ a)
         R = u @ np.diag([1.0, 1.0, det * np.sign(np.linalg.det(u @ vt))]) @ vt
