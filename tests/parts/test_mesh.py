@@ -168,8 +168,8 @@ def test_turned_and_mirrored_copies_are_decomposed_once(cache, monkeypatch):
         assert sum(p.volume for p in pieces) == pytest.approx(sum(p.volume for p in first), rel=1e-9)
         inside = trimesh.Trimesh(np.vstack([p.vertices for p in pieces])).convex_hull
         assert inside.contains(copy.vertices * 0.999 + copy.vertices.mean(axis=0) * 0.001).all()
-    # a copy with one vertex moved by 10 µm is another shape
+    # a copy with one vertex moved by 0.2 mm is another shape
     v = np.asarray(mesh.vertices) - np.asarray(mesh.vertices).mean(axis=0)
     moved = v.copy()
-    moved[0] += 1e-5
+    moved[0] += 2e-4
     assert same_shape(v, v @ R.T) is not None and same_shape(v, moved) is None

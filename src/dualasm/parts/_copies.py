@@ -11,8 +11,9 @@ from scipy.spatial import KDTree
 
 from ..geometry import Array
 
-#: Vertices of the two meshes must meet within this after the alignment [m].
-SAME_M = 1e-6
+#: Vertices of the two meshes must meet within this after the alignment [m]: far below what
+#: the convex pieces approximate (CAD exports of one part twice differ by some 30 µm here).
+SAME_M = 5e-5
 #: Principal variances this close (relative) leave the axes between them undetermined: the
 #: shape is then also tried turned about the third axis, every :data:`TURN_DEG`.
 DEGENERATE = 1e-2
@@ -30,7 +31,7 @@ def same_shape(a: Array, b: Array) -> Array | None:
     wa, va = np.linalg.eigh(np.cov(a.T))
     wb, vb = np.linalg.eigh(np.cov(b.T))
     scale = max(float(wa.max()), 1e-300)
-    if np.abs(wa - wb).max() > 1e-6 * scale + SAME_M**2:
+    if np.abs(wa - wb).max() > 1e-4 * scale:  # principal variances apart: another shape
         return None
     tree_b = KDTree(b)
     rng = np.random.default_rng(0)
