@@ -153,8 +153,8 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
         "paper's figures, with the paper's inconsistencies named. Every plan is a cell of a sweep run in "
         "local processes (--workers) or on a Ray cluster (--ray); finished cells are kept in "
         "DIR/paper-cells.jsonl, so a sweep run again (after an interruption, say) does only the cells it "
-        "lacks. Writes DIR/paper.md, DIR/paper.csv and DIR/paper-*.png. The full run takes about half an "
-        "hour on 2 cores; --quick a few minutes.",
+        "lacks. Writes DIR/paper.md, DIR/paper.csv and DIR/paper-*.png. On 2 cores, --runs 3 --workers 2 "
+        "took 15 minutes (1098 plans); the defaults take about an hour; --quick about a minute and a half.",
     )
     pa.add_argument("--runs", type=_count, default=10, help="seeds per setting (default: 10, as the paper)")
     pa.add_argument(
