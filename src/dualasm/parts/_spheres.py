@@ -47,17 +47,24 @@ def _solid_points(mesh: trimesh.Trimesh, spacing: float) -> np.ndarray:
     return np.vstack([inside, surface, mesh.vertices])
 
 
+#: Points checked against every sphere at once: bounds the distance matrix (a robot's large
+#: link meshes have some 10^5 samples against 10^3 spheres).
+CHUNK = 4096
+
+
 def _grow_to_cover(mesh: trimesh.Trimesh, centres: np.ndarray, radii: np.ndarray, spacing: float):
+    """Each surface sample (and vertex) no sphere holds grows the sphere nearest to holding it."""
     n = int(np.ceil(4.0 * mesh.area / spacing**2)) + 1
     surface = trimesh.sample.sample_surface(mesh, n, seed=1)[0]
     check = np.vstack([surface, mesh.vertices])
-    d = np.linalg.norm(check[:, None] - centres[None], axis=-1)
-    outside = np.all(d > radii[None], axis=1)
-    if outside.any():
-        radii = radii.copy()
-        nearest = np.argmin(d[outside] - radii[None], axis=1)
-        np.maximum.at(radii, nearest, d[outside, nearest] + spacing)
-    return centres, radii
+    grown = radii.copy()
+    for start in range(0, len(check), CHUNK):
+        d = np.linalg.norm(check[start : start + CHUNK, None] - centres[None], axis=-1)
+        outside = np.all(d > radii[None], axis=1)  # against the spheres as they were: chunks agree
+        if outside.any():
+            nearest = np.argmin(d[outside] - radii[None], axis=1)
+            np.maximum.at(grown, nearest, d[outside, nearest] + spacing)
+    return centres, grown
 
 
 def cover_cylinder(radius: float, length: float) -> tuple[np.ndarray, np.ndarray]:
