@@ -107,6 +107,11 @@ def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
     return lines + ["| " + " | ".join(r) + " |" for r in rows]
 
 
+def _section(title: str, text: str, head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    """A table's heading, what it measures, and the table."""
+    return [title, "", text, "", *_table(head, rows)]
+
+
 def _grasp_label(results: Results, cells: Sequence[Cell], task: str) -> str:
     """The grasp counts of a column: the base's · the first part's (the holding and the
     assembling hand's candidates at step 1)."""
@@ -139,15 +144,14 @@ def table2(cells: PaperCells, results: Results) -> list[str]:
     )
     rows.append(["Plans solved"] + [v for t in TASKS for v in (_solved(results, base[t]), "")])
     head = ["", *(v for t in TASKS for v in (f"{SET_NAMES[t]}: ours", "paper"))]
-    return [
+    return _section(
         "## Table 2: time per stage",
-        "",
         f"Mean over {sizes.runs} seeds (lowest–highest). Poses and IK: the collision checks and IK of "
         "choosing the step (our cd + ik); RRT: the motions (rrt + smoothing + straight moves). "
         "The paper's total is the sum of its four rows.",
-        "",
-        *_table(head, rows),
-    ]
+        head,
+        rows,
+    )
 
 
 def table3(cells: PaperCells, results: Results) -> list[str]:
@@ -179,17 +183,16 @@ def table3(cells: PaperCells, results: Results) -> list[str]:
             got = [results.done[c.key] for c in cells.orders[(t, o, False)] if c.key in results.done]
             row.append(", ".join(sorted({pairs(r) for r in got if r["status"] == "solved"})) or "n/a")
     rows.append([*row, PAPER_T3[1][2], PAPER_T3[2][2]])
-    return [
+    return _section(
         "## Table 3: the two selection orders",
-        "",
         f"Mean over {sizes.runs} seeds. At trial {sizes.trial}: the first {sizes.trial - 1} plans that "
         "the search completes are rejected at step 1 (each rejection excludes that step's pose and "
         "grasp pair, as a failed motion does), so the time covers "
         f"{sizes.trial} whole searches and their motions. Candidate pairs: the valid pairs each order "
         "produced at the pose it chose (distinct holding grasps · assembling grasps), over the seeds.",
-        "",
-        *_table(head, rows),
-    ]
+        head,
+        rows,
+    )
 
 
 def table4(cells: PaperCells, results: Results) -> list[str]:
