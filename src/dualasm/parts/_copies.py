@@ -12,7 +12,7 @@ from scipy.spatial import KDTree
 from ..geometry import Array
 
 #: Vertices of the two meshes must meet within this after the alignment [m]: far below what
-#: the convex pieces approximate (CAD exports of one part twice differ by some 30 µm here).
+#: the convex pieces approximate (the Fabrica beam's two cross beams differ by 33 µm).
 SAME_M = 5e-5
 #: Principal variances this close (relative) leave the axes between them undetermined: the
 #: shape is then also tried turned about the third axis, every :data:`TURN_DEG`.
