@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 from rich.console import Console
@@ -17,6 +16,12 @@ _count, _seed, _seconds = whole(1), whole(0), positive
 def _robot_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--robot", default="nextage", help="built-in robot or robot config file (default: nextage)"
+    )
+
+
+def _out_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--out", default="bench-results", metavar="DIR", help="folder for the tables (default: bench-results)"
     )
 
 
@@ -139,9 +144,7 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
         "plate-2..plate-10 in steps of 2, the four Fabrica tasks)",
     )
     sc.add_argument("--seeds", default="0-2", help="seeds, as 0-2 or 0,3,5 (default: 0-2)")
-    sc.add_argument(
-        "--out", default="bench-results", metavar="DIR", help="folder for the tables (default: bench-results)"
-    )
+    _out_flag(sc)
     sc.add_argument("--quick", action="store_true", help="hub-2 and plate-2 at seed 0: to check the outputs")
     sc.set_defaults(func=handler)
     pa = which.add_parser(
@@ -163,9 +166,7 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
         help="one seed, two grasp densities, two position counts, trial 3, two orientation sets at one "
         "position: to check the outputs",
     )
-    pa.add_argument(
-        "--out", default="bench-results", metavar="DIR", help="folder for the tables (default: bench-results)"
-    )
+    _out_flag(pa)
     pa.add_argument(
         "--workers",
         type=_count,
@@ -195,9 +196,7 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
         "the machine and versions, go to the terminal and to DIR/peers.md and DIR/peers.csv. Needs "
         "pinocchio: pip install 'dualasm[bench]'.",
     )
-    pe.add_argument(
-        "--out", default="bench-results", metavar="DIR", help="folder for the tables (default: bench-results)"
-    )
+    _out_flag(pe)
     pe.add_argument("--repeats", type=_count, default=3, help="repeats of every measurement (default: 3)")
     pe.add_argument("--quick", action="store_true", help="small sizes: a minute, to check the outputs")
     _robot_flag(pe)
@@ -496,7 +495,7 @@ def _run_paper(args: argparse.Namespace, console: Console) -> None:
 
     from ._paper import PaperCells, PaperSizes
     from ._paper_tables import write_paper
-    from ._sweep import Results, run_sweep
+    from ._sweep import Results, run_sweep, threads_per_worker
 
     out = Path(args.out)
     store = out / "paper-cells.jsonl"
@@ -506,12 +505,10 @@ def _run_paper(args: argparse.Namespace, console: Console) -> None:
     cells = PaperCells.build(sizes)
     results = Results(store)
     every = cells.all()
-    todo = len({c.key for c in every} - set(results.done))
+    keys = {c.key for c in every}
+    todo = len(keys - set(results.done))
     where = f"on the Ray cluster at {args.ray}" if args.ray else f"in {args.workers} local process(es)"
-    console.print(
-        f"paper: {len({c.key for c in every})} plans, {todo} to run {where} "
-        f"({len({c.key for c in every}) - todo} already in {store})"
-    )
+    console.print(f"paper: {len(keys)} plans, {todo} to run {where} ({len(keys) - todo} already in {store})")
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
     with Progress(*columns, console=console) as bar:
         job = bar.add_task("plans", total=todo)
@@ -524,7 +521,7 @@ def _run_paper(args: argparse.Namespace, console: Console) -> None:
     if args.ray:
         how = f"Plans ran as Ray tasks on the cluster at {args.ray}, one kernel thread each."
     else:
-        threads = max(1, (os.cpu_count() or 1) // args.workers)
+        threads = threads_per_worker(args.workers)
         how = f"Plans ran {args.workers} at a time in local processes, {threads} kernel thread(s) each."
     command = f"dualasm bench paper {'--quick' if args.quick else f'--runs {args.runs}'}"
     how += f" Made by `{command}`; {sizes.runs} seed(s) per setting."

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._paper import ORIENTATION_SETS, SPINS, TASKS, PaperCells
+from ._paper import ORIENTATION_SETS, POSITIONS, SPINS, TASKS, PaperCells
 from ._sweep import Cell, Results
 
 SET_NAMES = {"rings": "Set 1 (rings)", "blocks": "Set 2 (blocks)"}
@@ -68,7 +68,7 @@ INCONSISTENCIES = """\
 
 
 def _values(results: Results, cells: Sequence[Cell], key=None) -> list[float]:
-    rows = [results.done[c.key] for c in cells if c.key in results.done]
+    rows = results.of(cells)
     return [float(key(r) if key else r["wall_s"]) for r in rows]
 
 
@@ -83,14 +83,14 @@ def _mean(values: list[float]) -> str:
 
 def _timed(results: Results, cells: Sequence[Cell]) -> str:
     """The mean plan time of ``cells``, and how many were solved when not all were."""
-    rows = [results.done[c.key] for c in cells if c.key in results.done]
+    rows = results.of(cells)
     solved = sum(r["status"] == "solved" for r in rows)
     shown = _mean([r["wall_s"] for r in rows])
     return shown if solved == len(rows) else f"{shown}, {solved}/{len(rows)} solved"
 
 
 def _solved(results: Results, cells: Sequence[Cell]) -> str:
-    rows = [results.done[c.key] for c in cells if c.key in results.done]
+    rows = results.of(cells)
     return f"{sum(r['status'] == 'solved' for r in rows)}/{len(rows)}"
 
 
@@ -132,7 +132,7 @@ def table2(cells: PaperCells, results: Results) -> list[str]:
         ("First gravity-constrained RRT", _motion("first")),
         ("The remaining gravity-constrained RRT", _motion("later")),
     )
-    base = {t: cells.grid.get((t, sizes.approaches[0], 4), []) for t in TASKS}
+    base = {t: cells.grid.get((t, sizes.approaches[0], POSITIONS), []) for t in TASKS}
     for i, (label, key) in enumerate(what):
         row = [label]
         for t in TASKS:
@@ -180,7 +180,7 @@ def table3(cells: PaperCells, results: Results) -> list[str]:
     row = ["Candidate pairs at step 1 (holding · assembling)"]
     for t in TASKS:
         for o in (1, 2):
-            got = [results.done[c.key] for c in cells.orders[(t, o, False)] if c.key in results.done]
+            got = results.of(cells.orders[(t, o, False)])
             row.append(", ".join(sorted({pairs(r) for r in got if r["status"] == "solved"})) or "n/a")
     rows.append([*row, PAPER_T3[1][2], PAPER_T3[2][2]])
     return _section(
@@ -238,7 +238,7 @@ def table5(cells: PaperCells, results: Results, rng_seed: int = 0) -> list[str]:
         rows = []
         for name in sizes.sets:
             n, forced = cells.forced[(t, name)]
-            got = [results.done[c.key] for c in forced if c.key in results.done]
+            got = results.of(forced)
             times = np.array([r["wall_s"] for r in got] + [0.0] * (n - len(forced)))
             ok = np.array([r["status"] == "solved" for r in got] + [False] * (n - len(forced)))
             complete = len(got) == len(forced)
@@ -304,18 +304,16 @@ def table6(cells: PaperCells, results: Results) -> list[str]:
     out = [
         "## Table 6: time per process against grasp counts",
         "",
-        f"Mean over {sizes.runs} seeds at 4 assembly positions [s]. 1: the first step (with the "
+        f"Mean over {sizes.runs} seeds at {POSITIONS} assembly positions [s]. 1: the first step (with the "
         "pick-up of the base), 2: the later steps. CD: collision checks; IK; RRT: the motions "
         "(RRT-Connect, smoothing, straight moves); grasps: grasp synthesis and regrasps (the paper "
         "has no such row); SUM: the whole plan (wall).",
     ]
     for t in TASKS:
-        per = {
-            a: [results.done[c.key] for c in cells.grid[(t, a, 4)] if c.key in results.done]
-            for a in sizes.approaches
-        }
+        per = {a: results.of(cells.grid[(t, a, POSITIONS)]) for a in sizes.approaches}
         head = ["process"] + [
-            f"{a} approaches: {_grasp_label(results, cells.grid[(t, a, 4)], t)}" for a in sizes.approaches
+            f"{a} approaches: {_grasp_label(results, cells.grid[(t, a, POSITIONS)], t)}"
+            for a in sizes.approaches
         ]
         rows = [
             [label]
@@ -414,7 +412,7 @@ def _plots(cells: PaperCells, results: Results, folder: Path) -> list[Path]:
         for n in sizes.positions:
             x, y = [], []
             for a in sizes.approaches:
-                got = [results.done[c.key] for c in cells.grid[(t, a, n)] if c.key in results.done]
+                got = results.of(cells.grid[(t, a, n)])
                 if got:
                     x.append(sum(list(got[0]["grasps"].values())[:2]))
                     y.append(statistics.fmean(r["wall_s"] for r in got))
@@ -437,7 +435,7 @@ def _plots(cells: PaperCells, results: Results, folder: Path) -> list[Path]:
         x, y = [], []
         for name in sizes.sets:
             n, forced = cells.forced[(t, name)]
-            got = [results.done[c.key] for c in forced if c.key in results.done]
+            got = results.of(forced)
             if len(got) == len(forced) and n:
                 x.append(n // max(sizes.set_positions, 1))
                 y.append(100 * sum(r["status"] == "solved" for r in got) / n)

@@ -76,6 +76,10 @@ class Results:
     def __getitem__(self, cell: Cell) -> dict:
         return self.done[cell.key]
 
+    def of(self, cells: Iterable[Cell]) -> list[dict]:
+        """The results of those of ``cells`` that have finished, in their order."""
+        return [self.done[c.key] for c in cells if c.key in self.done]
+
 
 Progress = Callable[[Cell, dict], None]
 
@@ -107,8 +111,13 @@ def _failed(cell: Cell, error: BaseException) -> DualasmError:
     return DualasmError(f"sweep cell {cell.key} failed: {type(error).__name__}: {error}")
 
 
+def threads_per_worker(workers: int) -> int:
+    """The compiled kernels' threads of each of ``workers`` local processes: the cores shared."""
+    return max(1, (os.cpu_count() or 1) // workers)
+
+
 def _in_pool(todo: list[Cell], results: Results, workers: int, said: Progress) -> None:
-    threads = max(1, (os.cpu_count() or 1) // workers)
+    threads = threads_per_worker(workers)
     # spawned, not forked: a worker starts clean of this process's threads and kernel state
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
         running: dict[Future, Cell] = {pool.submit(run_cell, c.fn, c.params, threads): c for c in todo}

@@ -9,7 +9,7 @@ from itertools import product
 import numpy as np
 from scipy.spatial import KDTree
 
-from ..geometry import Array
+from ..geometry import Array, axis_angle_to_matrix
 
 #: Vertices of the two meshes must meet within this after the alignment [m]: far below what
 #: the convex pieces approximate (the Fabrica beam's two cross beams differ by 33 µm).
@@ -41,8 +41,8 @@ def same_shape(a: Array, b: Array) -> Array | None:
     for k, gap in enumerate(gaps):
         if gap < DEGENERATE:  # axes k and k + 1 undetermined: turn about the remaining one
             axis = va[:, 2 if k == 0 else 0]
-            turns = np.radians(np.arange(0.0, 360.0, TURN_DEG))
-            candidates = [R @ _turn(axis, t) for R in candidates for t in turns]
+            turns = axis_angle_to_matrix(axis, np.radians(np.arange(0.0, 360.0, TURN_DEG)))
+            candidates = [R @ T for R in candidates for T in turns]
             break  # (all three alike, a ball-like shape: these turns only; a miss decomposes it anew)
     scores = [float(tree_b.query(probe @ R.T)[0].max()) for R in candidates]
     for i in np.argsort(scores)[:4]:
@@ -64,9 +64,3 @@ def _refine(a: Array, b: Array, tree_b: KDTree, R: Array, rounds: int = 12) -> A
         u, _, vt = np.linalg.svd(b[j].T @ a)
         R = u @ np.diag([1.0, 1.0, det * np.sign(np.linalg.det(u @ vt))]) @ vt
     return None
-
-
-def _turn(axis: Array, angle: float) -> Array:
-    """The rotation by ``angle`` [rad] about the unit ``axis`` (Rodrigues)."""
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
