@@ -422,7 +422,7 @@ def _free_kernel(Ts, S, P, world, pairs, margin, out):  # pragma: no cover
     self-collision (``pairs``) and of the world's pieces."""
     n, n_spheres, n_groups = Ts.shape[0], S.link.shape[0], S.group_link.shape[0]
     identity = np.eye(4)
-    n_world = world.centre.shape[0]
+    w_lo, w_hi = world.range[0], world.range[1]  # not a literal 0: that would compile the callees twice
     for b in numba.prange(n):
         W = np.empty((n_spheres, 3))
         for s in range(n_spheres):
@@ -458,10 +458,10 @@ def _free_kernel(Ts, S, P, world, pairs, margin, out):  # pragma: no cover
         for g in range(n_groups if free else 0):  # the world: pieces at rest, an identity "link"
             if not S.group_world[g]:
                 continue
-            if not _clear_of_link(identity, W, GW, g, S, world, 0, n_world, margin):
+            if not _clear_of_link(identity, W, GW, g, S, world, w_lo, w_hi, margin):
                 L = S.group_link[g]  # the spheres touch: the link's own convex pieces may still clear
                 lo, hi = P.range[L], P.range[L + 1]
-                if hi == lo or not _pieces_apart(Ts[b, L], P, lo, hi, identity, world, 0, n_world, margin):
+                if hi == lo or not _pieces_apart(Ts[b, L], P, lo, hi, identity, world, w_lo, w_hi, margin):
                     free = False
                     break
         out[b] = free

@@ -70,16 +70,18 @@ def chain_tcp_jacobian(
     of a chain at arm values ``qa`` (other joints from ``qfull``); ``work`` is ``(3, 4, 4)`` scratch."""
     dof = qa.shape[0]
     W, local, tmp = work[0], work[1], work[2]
-    W[:, :] = 0.0
-    for i in range(4):
-        W[i, i] = 1.0
+    for r in range(4):  # element by element: slice assignments cost seconds of compilation
+        for c in range(4):
+            W[r, c] = 1.0 if r == c else 0.0
     for i in range(origin.shape[0]):
         v = 0.0
         if kind[i] != 0:
             v = qa[var[i]] if var[i] >= 0 else qfull[full_col[i]]
         joint_local(origin[i], axis[i], kind[i], v, local)
         compose(W, local, tmp)
-        W[:, :] = tmp
+        for r in range(4):
+            for c in range(4):
+                W[r, c] = tmp[r, c]
         k = var[i]
         if k >= 0:  # column k: the joint axis in the world frame (position filled in below)
             ax, ay, az = axis[i, 0], axis[i, 1], axis[i, 2]

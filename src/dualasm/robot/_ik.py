@@ -229,60 +229,118 @@ def _ik_kernel(
     out,
     attempts,
 ):
-    n, dof = qa0.shape
-    for b in numba.prange(n):
-        T = np.empty((4, 4))
-        J = np.empty((6, dof))
-        work = np.empty((3, 4, 4))
-        A = np.empty((6, 6))
-        e, y, Jp = np.empty(6), np.empty(6), np.empty(6)
-        dq, dq2, pull, q = np.empty(dof), np.empty(dof), np.empty(dof), np.empty(dof)
-        best = qa0[b].copy()
-        best_dist = np.inf
-        found = 0
-        for attempt in range(restarts.shape[1] + 1):
-            q[:] = qa0[b] if attempt == 0 else restarts[b, attempt - 1]
-            converged = False
-            for _ in range(max_iter):
-                chain_tcp_jacobian(q, qfull[b], origin, axis, kind, full_col, var, T_flange_tcp, T, J, work)
-                _error(targets[b], T, w, e)
-                perr = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
-                rerr = np.sqrt(e[3] ** 2 + e[4] ** 2 + e[5] ** 2) / w
-                if perr < 0.5 * pos_tol and rerr < 0.5 * rot_tol:
-                    converged = True
-                    break
-                for k in range(dof):
-                    J[3, k] *= w
-                    J[4, k] *= w
-                    J[5, k] *= w
-                lam = (e @ e) + 1e-6
-                _dls_step(J, e, lam, A, y, dq)
-                if null_gain > 0.0 and dof > 6:  # pull towards the seed without moving the tool
-                    for k in range(dof):
-                        pull[k] = null_gain * (qa0[b, k] - q[k])
-                    for i in range(6):
-                        v = 0.0
-                        for k in range(dof):
-                            v += J[i, k] * pull[k]
-                        Jp[i] = v
-                    _dls_step(J, Jp, lam, A, y, dq2)
-                    for k in range(dof):
-                        dq[k] += pull[k] - dq2[k]
-                step = np.max(np.abs(dq))
-                scale = max_step / step if step > max_step else 1.0
-                for k in range(dof):
-                    q[k] = min(max(q[k] + scale * dq[k], lo[k]), hi[k])
-            if not converged:
-                continue
-            dist = np.sum((q - qa0[b]) ** 2)
-            if dist < best_dist:
-                best_dist = dist
-                best[:] = q
-            found += 1
-            attempts[b] = attempt + 1
-            if found >= best_of:
+    for b in numba.prange(qa0.shape[0]):
+        attempts[b] = _ik_one(
+            targets[b],
+            qa0[b],
+            qfull[b],
+            restarts[b],
+            origin,
+            axis,
+            kind,
+            full_col,
+            var,
+            T_flange_tcp,
+            lo,
+            hi,
+            pos_tol,
+            rot_tol,
+            max_iter,
+            w,
+            max_step,
+            null_gain,
+            best_of,
+            out[b],
+        )
+
+
+@numba.njit(cache=True)
+def _ik_one(
+    target,
+    qa0,
+    qfull,
+    restarts,
+    origin,
+    axis,
+    kind,
+    full_col,
+    var,
+    T_flange_tcp,  # pragma: no cover
+    lo,
+    hi,
+    pos_tol,
+    rot_tol,
+    max_iter,
+    w,
+    max_step,
+    null_gain,
+    best_of,
+    out,
+):
+    """Solve one target from its seed ``qa0`` and then its ``restarts``; the solution (or the last
+    iterate) goes to ``out``; returns the attempts made."""
+    dof = qa0.shape[0]
+    T = np.empty((4, 4))
+    J = np.empty((6, dof))
+    work = np.empty((3, 4, 4))
+    A = np.empty((6, 6))
+    e, y, Jp = np.empty(6), np.empty(6), np.empty(6)
+    dq, dq2, pull, q = np.empty(dof), np.empty(dof), np.empty(dof), np.empty(dof)
+    best = np.empty(dof)
+    best_dist = np.inf
+    found = 0
+    attempts = restarts.shape[0] + 1
+    for attempt in range(restarts.shape[0] + 1):
+        for k in range(dof):  # element by element: slice assignments cost seconds of compilation
+            q[k] = qa0[k] if attempt == 0 else restarts[attempt - 1, k]
+        converged = False
+        for _ in range(max_iter):
+            chain_tcp_jacobian(q, qfull, origin, axis, kind, full_col, var, T_flange_tcp, T, J, work)
+            _error(target, T, w, e)
+            perr = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
+            rerr = np.sqrt(e[3] ** 2 + e[4] ** 2 + e[5] ** 2) / w
+            if perr < 0.5 * pos_tol and rerr < 0.5 * rot_tol:
+                converged = True
                 break
-        if found == 0:
-            attempts[b] = restarts.shape[1] + 1
-            best[:] = q
-        out[b] = best
+            for k in range(dof):
+                J[3, k] *= w
+                J[4, k] *= w
+                J[5, k] *= w
+            lam = 0.0
+            for i in range(6):
+                lam += e[i] * e[i]
+            lam += 1e-6
+            _dls_step(J, e, lam, A, y, dq)
+            if null_gain > 0.0 and dof > 6:  # pull towards the seed without moving the tool
+                for k in range(dof):
+                    pull[k] = null_gain * (qa0[k] - q[k])
+                for i in range(6):
+                    v = 0.0
+                    for k in range(dof):
+                        v += J[i, k] * pull[k]
+                    Jp[i] = v
+                _dls_step(J, Jp, lam, A, y, dq2)
+                for k in range(dof):
+                    dq[k] += pull[k] - dq2[k]
+            step = 0.0
+            for k in range(dof):
+                step = max(step, abs(dq[k]))
+            scale = max_step / step if step > max_step else 1.0
+            for k in range(dof):
+                q[k] = min(max(q[k] + scale * dq[k], lo[k]), hi[k])
+        if not converged:
+            continue
+        dist = 0.0
+        for k in range(dof):
+            dist += (q[k] - qa0[k]) ** 2
+        if dist < best_dist:
+            best_dist = dist
+            for k in range(dof):
+                best[k] = q[k]
+        found += 1
+        attempts = attempt + 1
+        if found >= best_of:
+            break
+    for k in range(dof):
+        out[k] = best[k] if found > 0 else q[k]
+    return attempts
