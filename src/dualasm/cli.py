@@ -328,8 +328,10 @@ def _plan_and_write(args: argparse.Namespace, config, console) -> int:
     check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
     robot = Robot.load(task.robot)
     from .threads import fit_to_load
+    from .warmup import start
 
     fit_to_load()  # the cores other processes leave free: faster on a busy machine, the same plan
+    start(task.robot)  # the first run after installing: the collision kernel compiled alongside
     judge = None
     if args.verify:
         from .sim import PhysicsJudge

@@ -106,11 +106,10 @@ class Pairs(NamedTuple):
 
     spheres: np.ndarray
     """``(p, 2)`` group pairs checked sphere against sphere."""
-    one_way: np.ndarray
-    """``(p, 2)`` (group, link): the group's spheres against the link's pieces."""
-    two_way: np.ndarray
-    """``(p, 4)`` (group a, link a, group b, link b): free if either side's spheres clear the
-    other's pieces, or else if the pieces are apart."""
+    pieces: np.ndarray
+    """``(p, 4)`` (group a, link a, group b, link b): free if a's spheres clear b's pieces; where
+    a has pieces too (group b >= 0), also if b's spheres clear a's pieces, or else if the pieces
+    are apart. Rows with b's group -1 (a without pieces) come first."""
 
 
 class FastChecker:
@@ -203,9 +202,9 @@ class FastChecker:
             if has_pieces[a] and has_pieces[b]:
                 two_way.append((group_of[a], a, group_of[b], b))
             elif has_pieces[b]:
-                one_way.append((group_of[a], b))
+                one_way.append((group_of[a], a, -1, b))
             elif has_pieces[a]:
-                one_way.append((group_of[b], a))
+                one_way.append((group_of[b], b, -1, a))
             else:
                 spheres.append((group_of[a], group_of[b]))
 
@@ -222,8 +221,7 @@ class FastChecker:
                     add(n_links + i, n_links + j)
         return Pairs(
             np.array(spheres, dtype=np.int64).reshape(-1, 2),
-            np.array(one_way, dtype=np.int64).reshape(-1, 2),
-            np.array(two_way, dtype=np.int64).reshape(-1, 4),
+            np.array(one_way + two_way, dtype=np.int64).reshape(-1, 4),
         )
 
     # -- checks --------------------------------------------------------------------------------
@@ -435,24 +433,28 @@ def _free_kernel(Ts, S, P, world, pairs, margin, out):  # pragma: no cover
             if not _spheres_apart(W, GW, S, pairs.spheres[p, 0], pairs.spheres[p, 1], margin):
                 free = False
                 break
-        for p in range(pairs.one_way.shape[0] if free else 0):
-            g, L = pairs.one_way[p, 0], pairs.one_way[p, 1]
-            if not _clear_of_link(Ts[b, L], W, GW, g, S, P, P.range[L], P.range[L + 1], margin):
-                free = False
-                break
-        for p in range(pairs.two_way.shape[0] if free else 0):
-            ga, La, gb, Lb = (
-                pairs.two_way[p, 0],
-                pairs.two_way[p, 1],
-                pairs.two_way[p, 2],
-                pairs.two_way[p, 3],
-            )
-            a_lo, a_hi, b_lo, b_hi = P.range[La], P.range[La + 1], P.range[Lb], P.range[Lb + 1]
-            if _clear_of_link(Ts[b, Lb], W, GW, ga, S, P, b_lo, b_hi, margin):
-                continue
-            if not _clear_of_link(Ts[b, La], W, GW, gb, S, P, a_lo, a_hi, margin) and not _pieces_apart(
-                Ts[b, La], P, a_lo, a_hi, Ts[b, Lb], P, b_lo, b_hi, margin
-            ):  # neither side's spheres clear the other's pieces: the pieces against each other
+        for p in range(pairs.pieces.shape[0] if free else 0):
+            ga, La, gb, Lb = pairs.pieces[p, 0], pairs.pieces[p, 1], pairs.pieces[p, 2], pairs.pieces[p, 3]
+            clear = False
+            for side in range(1 if gb < 0 else 2):  # ga's spheres against Lb's pieces, then gb's against La's
+                g, L = (ga, Lb) if side == 0 else (gb, La)
+                if _clear_of_link(Ts[b, L], W, GW, g, S, P, P.range[L], P.range[L + 1], margin):
+                    clear = True
+                    break
+            if not clear and (
+                gb < 0
+                or not _pieces_apart(
+                    Ts[b, La],
+                    P,
+                    P.range[La],
+                    P.range[La + 1],
+                    Ts[b, Lb],
+                    P,
+                    P.range[Lb],
+                    P.range[Lb + 1],
+                    margin,
+                )
+            ):  # no side's spheres clear the other's pieces and, where both have pieces, the pieces touch
                 free = False
                 break
         for g in range(n_groups if free else 0):  # the world: pieces at rest, an identity "link"
