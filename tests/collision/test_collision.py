@@ -148,3 +148,17 @@ def test_a_box_piece_is_the_box_trimesh_makes_with_the_same_planes():
         assert np.isclose(ours.volume, theirs.volume) and ours.is_watertight
         fresh = trimesh.Trimesh(ours.vertices, ours.faces)  # planes found from the faces again
         assert np.allclose(np.sort(halfspaces(ours), axis=0), np.sort(halfspaces(fresh), axis=0), atol=1e-9)
+
+
+def test_the_built_in_robot_ships_its_current_sphere_model(nextage, monkeypatch, tmp_path):
+    from dualasm.collision._model import SHIPPED, model_file_name
+
+    # the file for this URDF, config and fitting version: stale after any change to them
+    assert (SHIPPED / model_file_name(nextage)).is_file()
+    monkeypatch.setenv("DUALASM_CACHE", str(tmp_path))  # an empty cache, as on a fresh install
+    shipped = SphereModel.for_robot(nextage)
+    fitted = SphereModel.for_robot(nextage, use_cache=False)
+    assert np.array_equal(shipped.link, fitted.link)
+    assert np.array_equal(shipped.centre, fitted.centre) and np.array_equal(shipped.radius, fitted.radius)
+    assert shipped.disabled == fitted.disabled
+    assert not list(tmp_path.iterdir())  # nothing fitted nor written

@@ -9,6 +9,7 @@ import itertools
 import json
 import logging
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import trimesh
@@ -22,6 +23,19 @@ from ._hand import ConvexSet
 
 log = logging.getLogger(__name__)
 MODEL_VERSION = 3
+#: The sphere models of the built-in robots, shipped so that a fresh install need not fit them
+#: (about 2 s): the same files as the cache's.
+SHIPPED = Path(__file__).parents[1] / "robot" / "data"
+
+
+def model_file_name(robot: Robot) -> str:
+    """The sphere model's file name: the robot's name and a digest of what the model depends on
+    (its URDF, home, fixed joints and the fitting's version)."""
+    key = hashlib.sha256(
+        robot.config.urdf.read_bytes()
+        + json.dumps([MODEL_VERSION, robot.home.tolist(), sorted(robot.config.fixed.items())]).encode()
+    ).hexdigest()[:16]
+    return f"spheres-{robot.config.name}-{key}.npz"
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,12 +54,11 @@ class SphereModel:
 
     @classmethod
     def for_robot(cls, robot: Robot, *, use_cache: bool = True) -> SphereModel:
-        """The sphere model of a robot, from the cache when its URDF and config are unchanged."""
-        key = hashlib.sha256(
-            robot.config.urdf.read_bytes()
-            + json.dumps([MODEL_VERSION, robot.home.tolist(), sorted(robot.config.fixed.items())]).encode()
-        ).hexdigest()[:16]
-        path = cache_dir() / f"spheres-{robot.config.name}-{key}.npz"
+        """The sphere model of a robot, from the cache (or the models shipped for the built-in
+        robots) when its URDF and config are unchanged."""
+        path = cache_dir() / model_file_name(robot)
+        if use_cache and not path.is_file() and (SHIPPED / path.name).is_file():
+            path = SHIPPED / path.name
         if use_cache and str(path) in _LOADED and path.is_file():
             return _LOADED[str(path)]  # read once per process: every plan asks for it
         if use_cache and path.is_file():
