@@ -109,7 +109,10 @@ def test_edges_are_checked_at_the_resolution(nextage, model):
 
 
 def test_cache_round_trip(nextage, model, tmp_path, monkeypatch):
+    from dualasm.collision import _model
+
     monkeypatch.setenv("DUALASM_CACHE", str(tmp_path))
+    monkeypatch.setattr(_model, "SHIPPED", tmp_path / "none shipped")  # as for a robot of one's own
     built = SphereModel.for_robot(nextage)
     again = SphereModel.for_robot(nextage)
     assert len(list(tmp_path.glob("spheres-*.npz"))) == 1
