@@ -205,3 +205,21 @@ def test_blocks_plans_with_denser_grasps_that_hold_the_default_ones(nextage):
     )
     plan = plan_task(task, nextage, seed=0, config=config)
     assert plan.status == "solved", plan.reason
+
+
+def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):
+    from dualasm.bench._scale import synthetic_task
+    from dualasm.planner import _select, plan_task
+
+    task = synthetic_task("plate", 6)  # step 1 has no pose for both hands: every round fails there
+    once = plan_task(task, nextage, seed=0)
+    counter = iter(range(10**6))
+    monkeypatch.setattr(_select, "_search_key", lambda *a: str(next(counter)))  # never the same
+    every = plan_task(task, nextage, seed=0)
+    assert once.status == every.status == "failed"
+    # the second round met the first one's search again and stopped, with the same failure
+    assert once.reason.endswith("(a further round would search the same again)")
+    assert once.reason.startswith(every.reason.split(" (after")[0])
+    c1, c8 = once.stats["counts"], every.stats["counts"]
+    assert c1["attempts"] == 2 and c8["attempts"] == 8
+    assert c8["poses_tried"] == 8 * c1["poses_tried"]  # what the skipped rounds would have redone

@@ -199,12 +199,15 @@ def _search(
     stuck: list[str] = []
     tried: set[str] = set()
     exclude, ik = Exclusions(), IkCache()  # the same targets come back in later rounds
+    searched: dict = {}  # and the same failed pose searches, where nothing they depend on changed
     choices: list[StepChoice] = []
     reason = "no attempt"
     for attempt in range(config.attempts):
         tally.counts["attempts"] += 1
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
-        choices = select_all(setting, rng=rng, exclude=exclude, deadline=deadline, spent=tally.choice, ik=ik)
+        choices = select_all(
+            setting, rng=rng, exclude=exclude, deadline=deadline, spent=tally.choice, ik=ik, searched=searched
+        )
         blocked = choices[-1].blocked if choices else None
         if blocked is not None and blocked not in tried:
             tried.add(blocked)  # no grasp of it can be taken where it rests: turn it over first

@@ -6,6 +6,7 @@ has no choice."""
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 from collections.abc import Callable, Iterator
@@ -170,12 +171,16 @@ def select_step(
     exclude: Exclusions | None = None,
     deadline: float = math.inf,
     ik: IkCache | None = None,
+    searched: dict[str, StepChoice] | None = None,
 ) -> StepChoice:
     """Choose pose, grasps and configurations for step ``k`` (1-based) with ``holding_arm``
     holding the base; from step 2 on the holding grasp is given (``hold_grasp``). What
     ``exclude`` names is not tried. Past ``deadline`` (``time.perf_counter()``) the search gives
     up with that reason. Each call draws from its own streams spawned from ``rng`` (so a call's
-    choice does not depend on how many numbers earlier calls drew)."""
+    choice does not depend on how many numbers earlier calls drew). ``searched`` keeps the
+    pose searches that failed (kept across rounds, as ``ik`` is): one met again with the same
+    pick-ups and exclusions would fail the same way (its IK is cached, its checks exact), so
+    it fails at once and asks for no further round."""
     ctx, clock = StepContext(setting, k, holding_arm), _Clock(k, holding_arm)
     ex_hold, ex_add, bad_pairs = (exclude or Exclusions()).for_step(holding_arm, k)
     poses = setting.allowed_poses(k)
@@ -201,8 +206,35 @@ def select_step(
         picks = pick_ups_for_step(ctx, cand, pick_rng)
     if picks.status == "failed":
         return clock.failed(picks.reason, counts, picks.blocked)
+    key = _search_key(k, holding_arm, hold_grasp, picks, (ex_hold, ex_add, bad_pairs))
+    if searched is not None and key in searched:
+        return replace(
+            searched[key],
+            reason=f"{searched[key].reason} (a further round would search the same again)",
+            counts=counts,
+            seconds=clock._done(),
+            retry=False,
+        )
     search = _PoseSearch(ctx, picks, bad_pairs, ik or IkCache(), pose_rng, clock)
-    return search.run(poses, deadline, counts)
+    choice = search.run(poses, deadline, counts)
+    if searched is not None and choice.retry:
+        searched[key] = choice
+    return choice
+
+
+def _search_key(k: int, arm: str, hold_grasp: int | None, picks: StepPickUps, exclusions) -> str:
+    """What a failed pose search depends on beyond the cached IK: the step, the arm, the holding
+    grasp, the exclusions and the pick-ups (the grasps with their configurations, and the
+    grasps of each tier of holding grasps; not their order, as a search that fails has tried
+    them all)."""
+    assert picks.add is not None and picks.hold is not None
+    tiers = [sorted(picks.hold.idx[t].tolist()) for t in picks.tiers]
+    h = hashlib.sha256(repr((k, arm, hold_grasp, [sorted(e) for e in exclusions], tiers)).encode())
+    for p in (picks.add, picks.hold):
+        order = np.argsort(p.idx, kind="stable")
+        for a in p:
+            h.update(np.ascontiguousarray(a[order]).tobytes())
+    return h.hexdigest()
 
 
 def _listed(values: tuple[int, ...], most: int = 8) -> str:
@@ -287,19 +319,21 @@ def select_all(
     deadline: float = math.inf,
     spent: Callable[[StepChoice], None] | None = None,
     ik: IkCache | None = None,
+    searched: dict[str, StepChoice] | None = None,
 ) -> list[StepChoice]:
     """Choices for every step: each holding arm in turn (the task's, if it names one); when a
     later step has no choice, back to step 1 with that holding grasp excluded (as is all that
     ``exclude`` names), at most ``config.max_backtracks`` times per arm. Returns the steps'
     choices (all solved), or the choices of the failed attempt that got furthest, ending with
-    its failure. ``spent(choice)`` sees every step choice made, kept or not."""
+    its failure. ``spent(choice)`` sees every step choice made, kept or not; ``ik`` and
+    ``searched`` as :func:`select_step` takes them."""
     exclude, spent, ik = exclude or Exclusions(), spent or (lambda _c: None), ik or IkCache()
     task = setting.task
     last: list[StepChoice] = []
     for arm in arms if task.holding_arm is None else (task.holding_arm,):
         excluded = exclude
         for _ in range(setting.config.max_backtracks):
-            chosen = _one_attempt(setting, arm, excluded, rng, deadline, spent, ik)
+            chosen = _one_attempt(setting, arm, excluded, rng, deadline, spent, ik, searched)
             if len(chosen) > len(last):  # report the attempt that got furthest (the first on a tie)
                 last = chosen
             if chosen[-1].solved or time.perf_counter() > deadline:
@@ -324,9 +358,11 @@ def grasps_like(setting: Setting, g: int) -> np.ndarray:
     return np.union1d(np.flatnonzero(near & (turned < c.backtrack_apart_deg)), [g])
 
 
-def _one_attempt(setting, arm, exclude, rng, deadline, spent, ik) -> list[StepChoice]:
+def _one_attempt(setting, arm, exclude, rng, deadline, spent, ik, searched) -> list[StepChoice]:
     """Step 1, then every later step with step 1's holding grasp, until one fails."""
-    first = select_step(setting, 1, arm, rng=rng, exclude=exclude, deadline=deadline, ik=ik)
+    first = select_step(
+        setting, 1, arm, rng=rng, exclude=exclude, deadline=deadline, ik=ik, searched=searched
+    )
     spent(first)
     chosen = [first]
     while chosen[-1].solved and len(chosen) < len(setting.task.steps):
@@ -340,6 +376,7 @@ def _one_attempt(setting, arm, exclude, rng, deadline, spent, ik) -> list[StepCh
             exclude=exclude,
             deadline=deadline,
             ik=ik,
+            searched=searched,
         )
         spent(c)
         chosen.append(c)
