@@ -175,3 +175,28 @@ def test_a_task_gives_the_assembly_space_it_needs(write_task):
         load_task(write_task((header, header + '\n[space]\norientations = "icosphere9"\n')))
     with pytest.raises(DualasmError, match=r"space\.turns: unknown key"):
         load_task(write_task((header, header + "\n[space]\nturns = 3\n")))
+
+
+def test_a_task_gives_the_box_of_assembly_positions_it_needs(write_task):
+    from dualasm.planner import PlanConfig
+    from dualasm.task import load_task
+
+    header = 'robot = "nextage"\n'
+    box = "\n[space]\ncenter = [0.4, 0.0, 0.15]\nhalf_extent = [0.1, 0.2, 0.08]\npositions = 40\n"
+    task = load_task(write_task((header, header + box)))
+    assert task.space == {"center": (0.4, 0.0, 0.15), "half_extent": (0.1, 0.2, 0.08), "positions": 40}
+    space = PlanConfig().for_task(task).space
+    assert (
+        space.center == (0.4, 0.0, 0.15) and space.half_extent == (0.1, 0.2, 0.08) and space.positions == 40
+    )
+    assert PlanConfig().for_task(task, chosen=["positions"]).space.positions == PlanConfig().space.positions
+    for bad, match in [
+        (
+            "half_extent = [0.1, -0.2, 0.08]",
+            r"space\.half_extent: found \[0\.1, -0\.2, 0\.08\]; expected three half",
+        ),
+        ("positions = 0", r"space\.positions: found 0; expected an integer in \[1, 1000\]"),
+        ("center = [0.4, 0.0]", r"space\.center"),
+    ]:
+        with pytest.raises(DualasmError, match=match):
+            load_task(write_task((header, header + f"\n[space]\n{bad}\n")))

@@ -118,9 +118,22 @@ def parse_task(data: dict, path: Path) -> Task:
 
 
 def _parse_space(r: Reader) -> dict:
-    """The ``[space]`` table: the assembly poses' orientation set and spins this task needs."""
-    r.check_keys({"orientations", "spins"})
+    """The ``[space]`` table: the assembly poses this task needs: their orientation set and
+    spins, and the box of positions (``center``, ``half_extent`` [m], ``positions``)."""
+    r.check_keys({"orientations", "spins", "center", "half_extent", "positions"})
     out: dict = {}
+    if "center" in r.table:
+        out["center"] = tuple(float(v) for v in r.vector("center"))
+    if "half_extent" in r.table:
+        half = r.vector("half_extent")
+        if not np.all((half >= 0) & (half <= 1)):
+            raise r.error("half_extent", half.tolist(), "three half sizes in [0, 1] m")
+        out["half_extent"] = tuple(float(v) for v in half)
+    if "positions" in r.table:
+        n = r.get("positions", int)
+        if not 1 <= n <= 1000:
+            raise r.error("positions", n, "an integer in [1, 1000]")
+        out["positions"] = n
     if "orientations" in r.table:
         name = r.get("orientations", str)
         if name not in DIRECTION_SETS:

@@ -98,8 +98,9 @@ class Task:
     """``"left"``/``"right"`` when the task fixes which arm holds the sub-assembly."""
     source: Path | None = None
     space: Mapping[str, Any] = field(default_factory=dict)
-    """Assembly-space settings its plans need (``orientations``, ``spins``: the planner's
-    ``SpaceConfig`` fields), replacing the planner's defaults (a setting the user gives wins)."""
+    """Assembly-space settings its plans need (``orientations``, ``spins``, ``center``,
+    ``half_extent``, ``positions``: the planner's ``SpaceConfig`` fields), replacing the
+    planner's defaults (a setting the user gives wins)."""
     cones: bool = False
     """``[gravity] cones``: the gravity constraint keeps every free direction of every loose
     placed part from gravity (cones from the meshes, see ``precedence.with_free_cones``), not
