@@ -61,3 +61,26 @@ def test_bench_scale_refuses_a_bad_name_before_planning(name, said, tmp_path, ca
     assert main(["bench", "scale", "--tasks", f"hub-2,{name}", "--out", str(tmp_path)]) == 2
     assert said in capsys.readouterr().err
     assert not (tmp_path / "scale.csv").exists()
+
+
+@pytest.mark.parametrize("n", [8, 10])
+def test_plates_of_many_blocks_plan(n, nextage):
+    from dualasm.planner import plan_task
+
+    plan = plan_task(scale_task(f"plate-{n}"), nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    assert len(plan.choices) == n
+
+
+def test_the_other_hand_taking_its_approach_width_at_home_is_checked_with_the_pair(nextage, monkeypatch):
+    """plate-8 at 40 positions chose a pair whose other hand, at home, closes its jaws onto the
+    plate the first hand holds there: the motion then failed at its start in every round."""
+    from dualasm.bench import _scale
+    from dualasm.planner import plan_task
+
+    monkeypatch.setattr(_scale, "PLATE_SPACE", {**_scale.PLATE_SPACE, "positions": 40})
+    task = scale_task("plate-8")
+    assert task.space["positions"] == 40
+    plan = plan_task(task, nextage, seed=0)
+    assert "start state invalid" not in plan.reason
+    assert plan.status == "failed" and "works for both hands" in plan.reason  # no such pair left

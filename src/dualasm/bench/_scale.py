@@ -7,7 +7,9 @@ synthetic tasks and on the Fabrica built-ins.
   branches both above the horizontal). Six branches would put one under the block, which then
   could not rest on the table.
 - ``plate-N``: N blocks on a tray with a handle (as ``blocks``: one row up to four blocks, two
-  rows beyond), 175 deg.
+  rows beyond), 175 deg. Its ``[space]`` asks for 80 positions in a box two to three times
+  the default's each way (:data:`PLATE_SPACE`): with the hands 0.14 m apart on a longer or
+  wider plate, the arms' elbows meet at every default position (plate-6: each pair tried).
 
 Start poses come from the robot: the hub where the holding arm reaches it from above and clear
 of the arms at home (the tray where ``blocks`` has its tray, growing away from its handle), the
@@ -46,6 +48,8 @@ BLOCK, PITCH, HOLD_END = 0.025, 0.036, 0.14
 ONE_ROW, ROW_PITCH = 4, 0.05
 #: Where the plate's handle end lies on the table (x, y) [m]; the plate runs from there to +y.
 PLATE_END = (0.30, 0.03)
+#: The plate's assembly positions: how many, and the box they fill [m].
+PLATE_SPACE = {"positions": 80, "center": [0.34, 0.0, 0.14], "half_extent": [0.1, 0.2, 0.08]}
 #: Parts the other arm fetches start on a grid leaving this much [m] between them.
 START_GAP = 0.03
 FABRICA = ("fabrica-beam", "fabrica-plumbers-block", "fabrica-gamepad", "fabrica-car")
@@ -128,6 +132,7 @@ def synthetic_task(family: str, size: int) -> Task:
         "robot": "nextage",
         "description": f"bench scale: {family} with {size} parts to add",
         "gravity": {"threshold_deg": threshold},
+        **({"space": PLATE_SPACE} if family == "plate" else {}),
         "parts": [base, *added],
         "steps": steps,
     }

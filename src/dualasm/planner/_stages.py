@@ -269,8 +269,8 @@ def pair_set(
 
 def pairs_ok(ctx: StepContext, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
     """The ``rows`` whose pair is valid at the pre-insertion (both arms carrying, the jaws at the
-    grasps' widths), with the other arm at its stand-off (jaws open by the approach margin), and
-    at the insertion."""
+    grasps' widths), with the other arm at its stand-off and at home (jaws open by the approach
+    margin: they take that width at home, before the arm sets off), and at the insertion."""
     both, fetching, inserting = ctx.scenes.both, ctx.scenes.fetching, ctx.scenes.inserting
     holder, adder = ctx.holding_arm, ctx.adder
     w_hold, w_add = ctx.hold_grasps.width[pairs.g1], ctx.add_grasps.width[pairs.g2]
@@ -278,6 +278,13 @@ def pairs_ok(ctx: StepContext, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
     r = rows[ok]
     ok[ok] = fetching.valid(
         pairs.q_off[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN}
+    )
+    r = rows[ok]
+    robot = ctx.setting.robot
+    q_home = pairs.q_off[r].copy()
+    q_home[:, robot.arm_columns[adder]] = robot.home[robot.arm_columns[adder]]
+    ok[ok] = fetching.valid(
+        q_home, pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN}
     )
     r = rows[ok]
     ok[ok] = inserting.valid(pairs.q_ins[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r]})
