@@ -208,10 +208,11 @@ def test_blocks_plans_with_denser_grasps_that_hold_the_default_ones(nextage):
 
 
 def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):
-    from dualasm.bench._scale import synthetic_task
+    from dualasm.bench import _scale
     from dualasm.planner import _select, plan_task
 
-    task = synthetic_task("plate", 6)  # step 1 has no pose for both hands: every round fails there
+    monkeypatch.setattr(_scale, "PLATE_SPACE", {})  # the default positions, where
+    task = _scale.synthetic_task("plate", 6)  # step 1 has no pose for both hands: every round fails
     once = plan_task(task, nextage, seed=0)
     counter = iter(range(10**6))
     monkeypatch.setattr(_select, "_search_key", lambda *a: str(next(counter)))  # never the same
