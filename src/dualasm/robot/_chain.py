@@ -8,7 +8,7 @@ import numba
 import numpy as np
 
 from ..geometry import Array
-from ._kinematics import compose, joint_local
+from ._kinematics import compose, copy_pose, joint_local
 from ._robot import Robot
 
 
@@ -70,7 +70,7 @@ def chain_tcp_jacobian(
     of a chain at arm values ``qa`` (other joints from ``qfull``); ``work`` is ``(3, 4, 4)`` scratch."""
     dof = qa.shape[0]
     W, local, tmp = work[0], work[1], work[2]
-    for r in range(4):  # element by element: slice assignments cost seconds of compilation
+    for r in range(4):  # the identity, element by element (see copy_pose)
         for c in range(4):
             W[r, c] = 1.0 if r == c else 0.0
     for i in range(origin.shape[0]):
@@ -79,9 +79,7 @@ def chain_tcp_jacobian(
             v = qa[var[i]] if var[i] >= 0 else qfull[full_col[i]]
         joint_local(origin[i], axis[i], kind[i], v, local)
         compose(W, local, tmp)
-        for r in range(4):
-            for c in range(4):
-                W[r, c] = tmp[r, c]
+        copy_pose(tmp, W)
         k = var[i]
         if k >= 0:  # column k: the joint axis in the world frame (position filled in below)
             ax, ay, az = axis[i, 0], axis[i, 1], axis[i, 2]

@@ -98,29 +98,17 @@ def solve_ik(
     restarts = rng.uniform(lo, hi, size=(n, config.restarts, chain.dof))
     qa = np.empty((n, chain.dof))
     attempts = np.zeros(n, dtype=np.int64)
-    _ik_kernel(
-        T,
-        qa0,
-        robot.full_q(seeds),
-        restarts,
-        chain.origin,
-        chain.axis,
-        chain.kind,
-        chain.full_col,
-        chain.var,
-        chain.T_flange_tcp,
-        lo,
-        hi,
-        config.pos_tol,
-        config.rot_tol,
-        config.max_iter,
-        config.rot_weight,
-        config.max_step,
-        config.null_gain,
-        config.best_of,
-        qa,
-        attempts,
+    arm = (chain.origin, chain.axis, chain.kind, chain.full_col, chain.var, chain.T_flange_tcp, lo, hi)
+    settings = (
+        float(config.pos_tol),
+        float(config.rot_tol),
+        int(config.max_iter),
+        float(config.rot_weight),
+        float(config.max_step),
+        float(config.null_gain),
+        int(config.best_of),
     )
+    _ik_kernel(T, qa0, robot.full_q(seeds), restarts, arm, settings, qa, attempts)
     q = seeds.copy()
     q[:, chain.columns] = qa
     reached = robot.tcp(q, side)
@@ -206,79 +194,19 @@ def _dls_step(J, e, lam, A, y, dq):  # pragma: no cover
 
 
 @numba.njit(parallel=True, cache=True)
-def _ik_kernel(
-    targets,
-    qa0,
-    qfull,
-    restarts,
-    origin,
-    axis,
-    kind,
-    full_col,
-    var,
-    T_flange_tcp,  # pragma: no cover
-    lo,
-    hi,
-    pos_tol,
-    rot_tol,
-    max_iter,
-    w,
-    max_step,
-    null_gain,
-    best_of,
-    out,
-    attempts,
-):
+def _ik_kernel(targets, qa0, qfull, restarts, arm, settings, out, attempts):  # pragma: no cover
+    """``out[b]``, ``attempts[b]``: target b solved as :func:`_ik_one` does."""
     for b in numba.prange(qa0.shape[0]):
-        attempts[b] = _ik_one(
-            targets[b],
-            qa0[b],
-            qfull[b],
-            restarts[b],
-            origin,
-            axis,
-            kind,
-            full_col,
-            var,
-            T_flange_tcp,
-            lo,
-            hi,
-            pos_tol,
-            rot_tol,
-            max_iter,
-            w,
-            max_step,
-            null_gain,
-            best_of,
-            out[b],
-        )
+        attempts[b] = _ik_one(targets[b], qa0[b], qfull[b], restarts[b], arm, settings, out[b])
 
 
 @numba.njit(cache=True)
-def _ik_one(
-    target,
-    qa0,
-    qfull,
-    restarts,
-    origin,
-    axis,
-    kind,
-    full_col,
-    var,
-    T_flange_tcp,  # pragma: no cover
-    lo,
-    hi,
-    pos_tol,
-    rot_tol,
-    max_iter,
-    w,
-    max_step,
-    null_gain,
-    best_of,
-    out,
-):
+def _ik_one(target, qa0, qfull, restarts, arm, settings, out):  # pragma: no cover
     """Solve one target from its seed ``qa0`` and then its ``restarts``; the solution (or the last
-    iterate) goes to ``out``; returns the attempts made."""
+    iterate) goes to ``out``; returns the attempts made. ``arm``: the chain's arrays and joint
+    limits (as :func:`solve_ik` packs them); ``settings``: the :class:`IkConfig` numbers."""
+    origin, axis, kind, full_col, var, T_flange_tcp, lo, hi = arm
+    pos_tol, rot_tol, max_iter, w, max_step, null_gain, best_of = settings
     dof = qa0.shape[0]
     T = np.empty((4, 4))
     J = np.empty((6, dof))

@@ -151,12 +151,19 @@ def _limits(j) -> tuple[float, float, float]:
 
 
 @numba.njit(cache=True, inline="always")
+def copy_pose(src, out):  # pragma: no cover
+    """out = src for 4x4 arrays, element by element (a slice assignment in a compiled function
+    costs seconds of compilation)."""
+    for r in range(4):
+        for c in range(4):
+            out[r, c] = src[r, c]
+
+
+@numba.njit(cache=True, inline="always")
 def joint_local(origin, axis, kind, v, local):  # pragma: no cover
     """local = origin · motion(v): a turn about ``axis`` (revolute), a shift along it
     (prismatic) or nothing (fixed)."""
-    for r in range(4):  # element by element: a slice assignment here costs seconds of compilation
-        for c in range(4):
-            local[r, c] = origin[r, c]
+    copy_pose(origin, local)
     if kind == 0:
         return
     ax, ay, az = axis[0], axis[1], axis[2]
@@ -194,9 +201,7 @@ def compose(A, B, out):  # pragma: no cover
 def _fk_kernel(q, parent, origin, axis, kind, q_index, q_scale, q_offset, out):  # pragma: no cover
     n, n_links = q.shape[0], parent.shape[0]
     for b in numba.prange(n):
-        for r in range(4):  # element by element: a slice assignment costs seconds of compilation
-            for c in range(4):
-                out[b, 0, r, c] = origin[0, r, c]
+        copy_pose(origin[0], out[b, 0])
         local = np.empty((4, 4))
         for i in range(1, n_links):
             v = q_scale[i] * q[b, q_index[i]] + q_offset[i] if kind[i] != 0 else 0.0
