@@ -147,6 +147,27 @@ def add_bench_parser(sub, handler, *, with_plan_flags: bool = True) -> None:
     _out_flag(sc)
     sc.add_argument("--quick", action="store_true", help="hub-2 and plate-2 at seed 0: to check the outputs")
     sc.set_defaults(func=handler)
+    de = which.add_parser(
+        "decompose",
+        help="seconds spent decomposing the Fabrica meshes, on a first and a later run",
+        description="Convex decomposition of the built-in fabrica-* tasks' meshes (what `dualasm "
+        "init` decomposes from the Fabrica folders), each run from an empty process memory: a first "
+        "run with an empty cache folder (shipped pieces read), the same without the shipped pieces "
+        "(as for meshes the package does not know: CoACD, one process per core), and a later run "
+        "reading the cache folder [s].",
+    )
+    de.add_argument(
+        "--assemblies",
+        default=None,
+        metavar="NAMES",
+        help="comma-separated fabrica-* tasks (default: all four)",
+    )
+    de.add_argument(
+        "--known-only",
+        action="store_true",
+        help="skip the run without shipped pieces (about 80 s on 2 cores for all four)",
+    )
+    de.set_defaults(func=handler)
     pa = which.add_parser(
         "paper",
         help="the paper's experiments (its Tables 2 to 6) on rings and blocks, beside its figures",
@@ -391,6 +412,37 @@ def run_bench(args: argparse.Namespace) -> int:
         console.print(table)
         written = write_scale(rows, Path(args.out), machine_report())
         console.print("wrote " + ", ".join(str(p) for p in written))
+    elif args.bench == "decompose":
+        from ._decompose import ASSEMBLIES, bench_decompose, check_names
+
+        names: list[str] = args.assemblies.split(",") if args.assemblies else list(ASSEMBLIES)
+        check_names(names)
+        with Console(stderr=True).status("decompose") as status:
+            rows = bench_decompose(
+                names, unknown=not args.known_only, progress=lambda text: status.update(f"decompose: {text}")
+            )
+        from rich.table import Table
+
+        table = Table(
+            "assembly",
+            "meshes",
+            "pieces",
+            "first [s]",
+            "unknown [s]",
+            "later [s]",
+            title="convex decomposition: first run, first run without shipped pieces, later run",
+        )
+        for r in rows:
+            unknown = "-" if r["unknown_s"] is None else f"{r['unknown_s']:.2f}"
+            table.add_row(
+                r["assembly"],
+                str(r["meshes"]),
+                str(r["pieces"]),
+                f"{r['first_s']:.2f}",
+                unknown,
+                f"{r['later_s']:.2f}",
+            )
+        console.print(table)
     elif args.bench == "peers":
         from ..robot import Robot
         from ._peers import bench_peers, number, write_peers

@@ -125,10 +125,13 @@ def decompose(
 
 
 def decompose_all(
-    meshes: list[trimesh.Trimesh], threshold: float = 0.05, *, use_cache: bool = True
+    meshes: list[trimesh.Trimesh], threshold: float = 0.05, *, use_cache: bool = True, shipped: bool = True
 ) -> list[list[trimesh.Trimesh]]:
     """:func:`decompose` for several meshes, the distinct uncached ones at once, one process
-    per core."""
+    per core. A shape whose pieces ship with the package (a built-in task's mesh) is read
+    unless ``shipped`` is false."""
+    from ._shipped import shipped_pieces  # here: `python -m dualasm.parts._shipped` runs it
+
     centres = [np.asarray(m.vertices, dtype=np.float64).mean(axis=0) for m in meshes]
     keys = [_piece_key(m, c, threshold) for m, c in zip(meshes, centres, strict=True)]
     todo: dict[str, tuple[trimesh.Trimesh, Array]] = {}
@@ -139,6 +142,10 @@ def decompose_all(
             continue
         if use_cache and path.is_file():
             _pieces_memo[key] = read_piece_arrays(path)
+            continue
+        ready = shipped_pieces(shipped_key(mesh, centre, threshold)) if use_cache and shipped else None
+        if ready is not None:  # a built-in task's mesh: its pieces ship with the package
+            _pieces_memo[key] = ready
             continue
         original = _copy_of(mesh, centre, todo)
         if original is not None:
@@ -177,13 +184,21 @@ def _copy_of(mesh: trimesh.Trimesh, centre: Array, todo: dict) -> tuple[str, Arr
     return None
 
 
-def _piece_key(mesh: trimesh.Trimesh, centre: Array, threshold: float) -> str:
-    """The shape's key, blind to where it is: vertices about their mean, to the nanometre."""
+def _piece_key(mesh: trimesh.Trimesh, centre: Array, threshold: float, *, coacd: str | None = None) -> str:
+    """The shape's key, blind to where it is: vertices about their mean, to the nanometre, with
+    the decomposition's settings and the version of CoACD (``coacd``, default: the one installed)."""
+    version = _coacd_version() if coacd is None else coacd
     return content_key(
         np.round(np.asarray(mesh.vertices, dtype=np.float64) - centre, 9) + 0.0,
         np.asarray(mesh.faces, dtype=np.int64),
-        f"{threshold!r} coacd {_coacd_version()} {sorted(COACD_SEARCH.items())} v{DECOMPOSE_VERSION}",
+        f"{threshold!r} coacd {version} {sorted(COACD_SEARCH.items())} v{DECOMPOSE_VERSION}",
     )
+
+
+def shipped_key(mesh: trimesh.Trimesh, centre: Array, threshold: float = 0.05) -> str:
+    """The key under which a shape's shipped pieces are found: :func:`_piece_key` for any version
+    of CoACD (the pieces stay valid when CoACD is upgraded)."""
+    return _piece_key(mesh, centre, threshold, coacd="any")
 
 
 def simplified(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
