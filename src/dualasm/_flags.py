@@ -69,7 +69,7 @@ def _metavar(f: _Flag, kind: type) -> str:
     """The unit the docstring gives (``[m]`` -> ``M``), else what kind of value."""
     unit = re.search(r"\[([^\]]+)\]", f.doc)
     if unit and kind is not str:
-        return unit.group(1).upper().replace(" ", "")
+        return unit.group(1).upper().replace(" OR ", "|").replace(" ", "")  # [rad or m] -> RAD|M
     return {int: "N", float: "X", str: "NAME"}.get(kind, "VALUE")
 
 

@@ -350,7 +350,7 @@ def run_bench(args: argparse.Namespace) -> int:
         from ._plan import bench_plan
 
         seeds = _seeds(args.seeds)
-        targets = {"rings": 2.0, "blocks": 3.0}
+        targets = {"rings": 0.5, "blocks": 1.5}  # medians on a 2-core machine, busy or not
         for name in args.tasks.split(","):
 
             def show(seed, row, name=name):
