@@ -6,7 +6,7 @@ import pytest
 from dualasm.precedence import ReachMap, reach_layout
 from dualasm.precedence._reach import _top_down
 from dualasm.precedence._task import GAP
-from dualasm.robot import solve_ik
+from dualasm.robot import Robot, solve_ik
 
 
 @pytest.fixture(scope="module")
@@ -102,3 +102,19 @@ def test_a_layout_with_headroom_keeps_tall_parts_out_from_under_the_arms(nextage
     assert room.under(without[0][None], footprints[0])[0] < heights[0]  # the default spot is under the arm
     for c, f, top in zip(spots, footprints, heights, strict=True):
         assert room.under(c[None], f)[0] >= top
+
+
+def test_another_tcp_or_table_height_is_measured_anew(nextage, reach, tmp_path):
+    """The map is cached by what decides it: a config differing only in its TCP or table height
+    (under the same robot name) does not read the other's map."""
+    text = nextage.config.source.read_text()
+    text = text.replace('urdf = "nextage.urdf"', f'urdf = "{nextage.config.urdf}"')
+    for old, new in (
+        ("height = -0.08", "height = 0.02"),
+        ("tcp_xyz = [0.12, 0.0, 0.0]", "tcp_xyz = [0.20, 0.0, 0.0]"),
+    ):
+        assert old in text
+        path = tmp_path / f"nextage-{len(new)}.toml"
+        path.write_text(text.replace(old, new))
+        other = ReachMap.measure(Robot.load(path), "left")
+        assert other.reached.sum() != reach[0].reached.sum(), new

@@ -4,7 +4,7 @@ points, grippers, home configuration and the table."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from importlib import resources
+from importlib import metadata, resources
 from pathlib import Path
 
 from ..errors import DualasmError, did_you_mean
@@ -29,6 +29,9 @@ class GripperConfig:
     """How far the finger tips reach beyond the TCP along x [m]; the palm sits behind the fingers."""
     joints: tuple[str, ...] = ()
     """URDF joints that open the jaws (each by half the width), if the URDF models them."""
+    closed_width: float = 0.0
+    """The jaws' gap with those joints at 0 [m]: each joint opens by half of what the width
+    exceeds it by (Baxter's fingers, say, leave 16 mm between their pads when closed)."""
 
 
 @dataclass(frozen=True)
@@ -91,7 +94,7 @@ class RobotConfig:
         fixed = {k: fixed_r.get(k, float) for k in fixed_r.table}
         return cls(
             name=top.get("name", str, path.stem),
-            urdf=(path.parent / top.get("urdf", str)).resolve(),
+            urdf=_urdf(top, path),
             waist=w_joints,
             waist_home=waist.vector("home", len(w_joints), [0.0] * len(w_joints)),
             arms=arms,
@@ -99,6 +102,33 @@ class RobotConfig:
             fixed=fixed,
             source=path,
         )
+
+
+#: ``urdf = "python-package://NAME/PATH"``: the file PATH ends with inside the installed Python
+#: distribution NAME (a robot description package, e.g. example-robot-data), wherever pip put it.
+PACKAGE_URL = "python-package://"
+
+
+def _urdf(r: Reader, path: Path) -> Path:
+    """The URDF a config names: a path relative to the config, or a file of an installed package."""
+    value = r.get("urdf", str)
+    if not value.startswith(PACKAGE_URL):
+        return (path.parent / value).resolve()
+    name, _, inner = value.removeprefix(PACKAGE_URL).partition("/")
+    try:
+        dist = metadata.distribution(name)
+    except metadata.PackageNotFoundError:
+        extra = f'; for this robot: pip install "dualasm[{path.stem}]"' if path.parent == _DATA else ""
+        raise r.error(
+            "urdf", value, f"the Python package {name!r} installed (pip install {name}{extra})"
+        ) from None
+    for f in dist.files or ():
+        if inner and f.as_posix().endswith(f"/{inner}"):
+            return Path(str(dist.locate_file(f))).resolve()
+    raise r.error("urdf", value, f"a file ending in {inner!r} in the installed package {name!r}")
+
+
+_DATA = Path(__file__).parent / "data"
 
 
 def _arm(r: Reader, side: str) -> ArmConfig:
@@ -109,7 +139,7 @@ def _arm(r: Reader, side: str) -> ArmConfig:
     from ..geometry import pose_from_xyz_rpy
 
     g = r.sub("gripper")
-    g.check_keys({"stroke", "palm_size", "finger_size", "finger_tip", "joints"})
+    g.check_keys({"stroke", "palm_size", "finger_size", "finger_tip", "joints", "closed_width"})
     stroke = g.number("stroke", positive=True)
     if stroke is None:
         raise g.error("stroke", "nothing", "the jaws' stroke [m], a positive number")
@@ -119,6 +149,7 @@ def _arm(r: Reader, side: str) -> ArmConfig:
         g.vector("finger_size"),
         g.number("finger_tip", 0.01, lo=-1.0, hi=1.0),
         tuple(g.get("joints", list, [])),
+        g.number("closed_width", 0.0, lo=0.0, hi=stroke),
     )
     return ArmConfig(
         name=side,

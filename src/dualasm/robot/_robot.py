@@ -97,8 +97,8 @@ class Robot:
 
     def full_q(self, q: Array, opening: Mapping[str, float | Array] | None = None) -> Array:
         """Planned joint vectors ``(n, dof)`` -> the URDF's full joint vectors; ``opening`` sets
-        a gripper's jaw opening [m] (each of its joints at half of it) where the URDF models
-        the jaws, instead of the config's fixed values."""
+        a gripper's jaw opening [m] (each of its joints at half of what it exceeds the gripper's
+        ``closed_width`` by) where the URDF models the jaws, instead of the config's fixed values."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
         if q.shape[-1] != self.dof:
             raise DualasmError(
@@ -107,8 +107,11 @@ class Robot:
         full = np.tile(self.full_default, (q.shape[0], 1))
         full[:, self.to_full] = q
         for side, width in (opening or {}).items():
-            for j in self.arm(side).gripper.joints:
-                full[:, self.tree.joint_index(j)] = width / 2
+            gripper = self.arm(side).gripper
+            for j in gripper.joints:
+                full[:, self.tree.joint_index(j)] = (
+                    np.maximum(np.asarray(width) - gripper.closed_width, 0.0) / 2
+                )
         return full
 
     def fk(self, q: Array, opening: Mapping[str, float | Array] | None = None) -> Array:
