@@ -41,7 +41,7 @@ def shortcut(
     waypoints of ``path`` ``(k, d)``, stopping after ``patience`` rejected ones in a row; every
     edge of the result is checked state by state at ``resolution`` [rad]."""
     path = np.asarray(path, dtype=float)
-    if len(path) > 2 and not np.any(check(edge_states(path[0], path[-1], resolution))):
+    if len(path) > 2 and not blocked(check, edge_states(path[0], path[-1], resolution)):
         return path[[0, -1]]
     misses = 0
     for _ in range(attempts):
@@ -50,9 +50,40 @@ def shortcut(
         i, j = np.sort(rng.choice(len(path), 2, replace=False))
         if j - i < 2:
             continue
-        if not np.any(check(edge_states(path[i], path[j], resolution))):
+        if not blocked(check, edge_states(path[i], path[j], resolution)):
             path = np.vstack([path[: i + 1], path[j:]])
             misses = 0
         else:
             misses += 1
     return path
+
+
+#: States checked in the first batch of an edge; each later batch is twice the one before.
+FIRST_BATCH = 8
+
+
+def blocked(check: Check, states: Array) -> bool:
+    """Whether any of ``states`` is invalid, the same answer as checking them all at once, with
+    less work when one is: the states in the order that halves the edge again and again (its
+    middle first, where a shortcut usually meets an obstacle), in growing batches, stopping at
+    the first batch with an invalid state."""
+    order = spread_order(len(states))
+    start, size = 0, FIRST_BATCH
+    while start < len(order):
+        if np.any(check(states[order[start : start + size]])):
+            return True
+        start, size = start + size, 2 * size
+    return False
+
+
+def spread_order(n: int) -> np.ndarray:
+    """``0 .. n-1`` in the order of successive halvings of the range (van der Corput): each
+    prefix spreads over the whole range."""
+    if n <= 0:
+        return np.zeros(0, dtype=np.int64)
+    bits = max(1, int(np.ceil(np.log2(n))))
+    k = np.arange(1 << bits)
+    reversed_k = np.zeros_like(k)
+    for b in range(bits):
+        reversed_k |= ((k >> b) & 1) << (bits - 1 - b)
+    return reversed_k[reversed_k < n]
