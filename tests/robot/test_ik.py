@@ -129,3 +129,22 @@ def test_the_ik_kernel_is_compiled_for_one_layout(nextage):
     solve_ik(nextage, "left", T, rng=rng, seed=np.asfortranarray(np.tile(nextage.home, (3, 1))))
     layouts = {str(sig[1]) for sig in _ik._ik_kernel.signatures}
     assert layouts == {"array(float64, 2d, C)"}, layouts
+
+
+@pytest.mark.parametrize("robot_name", ["nextage", "baxter"])
+def test_a_stalled_attempt_gives_way_to_the_next_restart(robot_name, nextage, baxter):
+    """With ``stall`` an attempt whose error has not halved in that many iterations ends early:
+    screening's setting (6 restarts, stall 8) solves reachable targets at least about as often
+    as 4 restarts run to the end; checking at every iteration (stall 1) gives up on attempts
+    that would converge."""
+    robot = {"nextage": nextage, "baxter": baxter}[robot_name]
+    _, T = _reachable_targets(robot, "left", 1000, np.random.default_rng(3))
+    rate = {}
+    for restarts, stall in ((4, 0), (6, 8), (4, 8), (4, 1)):
+        config = IkConfig(restarts=restarts, stall=stall)
+        res = solve_ik(robot, "left", T, rng=np.random.default_rng(4), config=config)
+        _check(robot, "left", res, T, config)
+        rate[restarts, stall] = res.rate
+    assert rate[6, 8] >= rate[4, 0] - 0.01, rate
+    assert rate[4, 8] < rate[6, 8], rate  # the stall costs some successes, more restarts win them back
+    assert rate[4, 1] < rate[4, 0] - 0.05, rate

@@ -24,8 +24,9 @@ class SelectConfig:
     order: Literal[1, 2] = 2
     """Selection order (1: a holding grasp at a time against every assembling grasp; 2: every
     feasible pair at a pose at once)."""
-    screen_ik: IkConfig = field(default_factory=lambda: IkConfig(restarts=4))
-    """IK while screening candidates at assembly poses (few restarts: most are tried once)."""
+    screen_ik: IkConfig = field(default_factory=lambda: IkConfig(restarts=6, stall=8))
+    """IK while screening candidates at assembly poses (few restarts, and an attempt that stalls
+    gives way to the next: most targets are tried once)."""
     pick_ik: IkConfig = field(default_factory=lambda: IkConfig(restarts=6))
     """IK of the pick-ups (solved once per grasp and round; a grasp missed here is lost to every
     step of the round, so with more restarts)."""

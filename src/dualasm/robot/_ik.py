@@ -35,12 +35,15 @@ class IkConfig:
     """Pull towards the seed in the null space (redundant arms)."""
     best_of: int = 1
     """Collect this many solutions and keep the one nearest the seed (continuity along paths)."""
+    stall: int = 0
+    """Give an attempt up when its error has not halved in this many iterations (0: never): one
+    stuck at a joint limit or out of reach ends early, and the next restart begins."""
 
     def __post_init__(self) -> None:
         check_fields(
             self,
             positive=("pos_tol", "rot_tol", "max_iter", "rot_weight", "max_step", "best_of"),
-            non_negative=("restarts", "limit_margin", "null_gain"),
+            non_negative=("restarts", "limit_margin", "null_gain", "stall"),
         )
 
 
@@ -107,6 +110,7 @@ def solve_ik(
         float(config.max_step),
         float(config.null_gain),
         int(config.best_of),
+        int(config.stall),
     )
     _ik_kernel(T, qa0, robot.full_q(seeds), restarts, arm, settings, qa, attempts)
     q = seeds.copy()
@@ -206,7 +210,7 @@ def _ik_one(target, qa0, qfull, restarts, arm, settings, out):  # pragma: no cov
     iterate) goes to ``out``; returns the attempts made. ``arm``: the chain's arrays and joint
     limits (as :func:`solve_ik` packs them); ``settings``: the :class:`IkConfig` numbers."""
     origin, axis, kind, full_col, var, T_flange_tcp, lo, hi = arm
-    pos_tol, rot_tol, max_iter, w, max_step, null_gain, best_of = settings
+    pos_tol, rot_tol, max_iter, w, max_step, null_gain, best_of, stall = settings
     dof = qa0.shape[0]
     T = np.empty((4, 4))
     J = np.empty((6, dof))
@@ -222,7 +226,8 @@ def _ik_one(target, qa0, qfull, restarts, arm, settings, out):  # pragma: no cov
         for k in range(dof):  # element by element: slice assignments cost seconds of compilation
             q[k] = qa0[k] if attempt == 0 else restarts[attempt - 1, k]
         converged = False
-        for _ in range(max_iter):
+        mark = np.inf  # the squared error at the last check for a stall
+        for it in range(max_iter):
             chain_tcp_jacobian(q, qfull, origin, axis, kind, full_col, var, T_flange_tcp, T, J, work)
             _error(target, T, w, e)
             perr = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
@@ -237,6 +242,10 @@ def _ik_one(target, qa0, qfull, restarts, arm, settings, out):  # pragma: no cov
             lam = 0.0
             for i in range(6):
                 lam += e[i] * e[i]
+            if stall > 0 and it % stall == 0:
+                if lam > 0.25 * mark:  # the error has not halved since the last check: stuck
+                    break
+                mark = lam
             lam += 1e-6
             _dls_step(J, e, lam, A, y, dq)
             if null_gain > 0.0 and dof > 6:  # pull towards the seed without moving the tool
