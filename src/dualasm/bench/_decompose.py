@@ -33,7 +33,7 @@ def check_names(names: list[str]) -> None:
 def bench_decompose(
     names: list[str], *, unknown: bool = True, progress: Callable[[str], None] = lambda _: None
 ) -> list[dict]:
-    """Per assembly: its concave meshes and distinct shapes, and the seconds of each run (``None``
+    """Per assembly: how many concave meshes, their pieces, and the seconds of each run (``None``
     for the run without shipped pieces when ``unknown`` is false)."""
     check_names(names)
     rows = []

@@ -64,9 +64,9 @@ FIRST_BATCH = 8
 
 def blocked(check: Check, states: Array) -> bool:
     """Whether any of ``states`` is invalid, the same answer as checking them all at once, with
-    less work when one is: the states in the order that halves the edge again and again (its
-    middle first, where a shortcut usually meets an obstacle), in growing batches, stopping at
-    the first batch with an invalid state."""
+    less work when one is: the states in the order that halves the edge again and again (the
+    first batch already spread over it, its middle among them, where a shortcut usually meets an
+    obstacle), in growing batches, stopping at the first batch with an invalid state."""
     order = spread_order(len(states))
     start, size = 0, FIRST_BATCH
     while start < len(order):
