@@ -59,7 +59,10 @@ def write_text_atomically(path: str | Path, text: str) -> None:
         raise DualasmError(f"{path}: cannot be written ({exc.strerror or exc})") from None
 
 
+#: The built-in tasks' folder: their files, meshes and pieces.
+BUILTIN_TASKS = Path(__file__).parent / "task" / "builtin"
+
+
 def builtin_task_files() -> dict[str, Path]:
     """Built-in task names and their files (found without importing the task package)."""
-    folder = Path(__file__).parent / "task" / "builtin"
-    return {f.stem: f for f in folder.iterdir() if f.suffix == ".toml"}
+    return {f.stem: f for f in BUILTIN_TASKS.iterdir() if f.suffix == ".toml"}

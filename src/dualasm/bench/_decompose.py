@@ -13,12 +13,11 @@ import os
 import tempfile
 import time
 from collections.abc import Callable
-from pathlib import Path
 
 from ..errors import DualasmError
+from ..files import BUILTIN_TASKS
 from ..parts import _mesh, decompose_all, read_part_mesh
 
-BUILTIN = Path(__file__).parents[1] / "task" / "builtin"
 ASSEMBLIES = ("fabrica-beam", "fabrica-car", "fabrica-gamepad", "fabrica-plumbers-block")
 
 
@@ -38,7 +37,7 @@ def bench_decompose(
     check_names(names)
     rows = []
     for name in names:
-        meshes = [read_part_mesh(p) for p in sorted((BUILTIN / f"{name}_meshes").glob("*.ply"))]
+        meshes = [read_part_mesh(p) for p in sorted((BUILTIN_TASKS / f"{name}_meshes").glob("*.ply"))]
         meshes = [m for m in meshes if not m.is_convex]
         row: dict = {"assembly": name, "meshes": len(meshes)}
         saved = os.environ.get("DUALASM_CACHE")

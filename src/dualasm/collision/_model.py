@@ -9,7 +9,6 @@ import itertools
 import json
 import logging
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import trimesh
@@ -18,6 +17,7 @@ from ..cache import cache_dir, save_arrays
 from ..geometry import Array, transform_points
 from ..parts import cover_cylinder, cover_with_spheres
 from ..robot import Robot
+from ..robot._config import ROBOT_DATA
 from ._geometry import link_shapes
 from ._hand import ConvexSet
 
@@ -25,7 +25,7 @@ log = logging.getLogger(__name__)
 MODEL_VERSION = 3
 #: The sphere models of the built-in robots, shipped so that a fresh install need not fit them
 #: (about 2 s): the same files as the cache's.
-SHIPPED = Path(__file__).parents[1] / "robot" / "data"
+SHIPPED = ROBOT_DATA
 
 
 def model_file_name(robot: Robot) -> str:

@@ -12,12 +12,12 @@ import functools
 import json
 import sys
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 import trimesh
 
-BUILTIN = Path(__file__).parents[1] / "task" / "builtin"
+from ..files import BUILTIN_TASKS as BUILTIN
+
 INDEX = BUILTIN / "pieces-index.json"
 
 

@@ -4,7 +4,7 @@ points, grippers, home configuration and the table."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from importlib import metadata, resources
+from importlib import metadata
 from pathlib import Path
 
 from ..errors import DualasmError, did_you_mean
@@ -13,6 +13,8 @@ from ..geometry import Array
 from ..task import Reader
 
 ARMS = ("left", "right")
+#: The built-in robots' configs, URDFs and shipped sphere models.
+ROBOT_DATA = Path(__file__).parent / "data"
 
 
 @dataclass(frozen=True)
@@ -118,7 +120,7 @@ def _urdf(r: Reader, path: Path) -> Path:
     try:
         dist = metadata.distribution(name)
     except metadata.PackageNotFoundError:
-        extra = f'; for this robot: pip install "dualasm[{path.stem}]"' if path.parent == _DATA else ""
+        extra = f'; for this robot: pip install "dualasm[{path.stem}]"' if path.parent == ROBOT_DATA else ""
         raise r.error(
             "urdf", value, f"the Python package {name!r} installed (pip install {name}{extra})"
         ) from None
@@ -126,9 +128,6 @@ def _urdf(r: Reader, path: Path) -> Path:
         if inner and f.as_posix().endswith(f"/{inner}"):
             return Path(str(dist.locate_file(f))).resolve()
     raise r.error("urdf", value, f"a file ending in {inner!r} in the installed package {name!r}")
-
-
-_DATA = Path(__file__).parent / "data"
 
 
 def _arm(r: Reader, side: str) -> ArmConfig:
@@ -162,8 +161,7 @@ def _arm(r: Reader, side: str) -> ArmConfig:
 
 
 def builtin_robots() -> dict[str, Path]:
-    folder = resources.files("dualasm.robot") / "data"
-    return {Path(f.name).stem: Path(str(f)) for f in folder.iterdir() if f.name.endswith(".toml")}
+    return {f.stem: f for f in ROBOT_DATA.iterdir() if f.suffix == ".toml"}
 
 
 def resolve_robot(name_or_path: str | Path) -> Path:
