@@ -38,7 +38,7 @@ def test_axis_spheres_contain_a_cylinder():
 
 
 def test_every_link_shape_is_covered(nextage, model):
-    for shape in link_shapes(nextage.config.urdf):
+    for shape in link_shapes(nextage.config):
         mine = model.link == nextage.tree.link_index(shape.link)
         # a cylinder's own surface (the shape mesh is the polygon around it)
         mesh = trimesh.creation.cylinder(*shape.size, sections=64) if shape.kind == "cylinder" else shape.mesh

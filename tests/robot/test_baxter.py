@@ -1,5 +1,6 @@
-"""The built-in Baxter: its URDF comes from the installed example-robot-data package, unedited;
-its own grippers' fingers open with the planner's jaws, and its TCP lies between their pads."""
+"""The built-in Baxters: the URDF comes from the installed example-robot-data package, unedited.
+``baxter-electric``'s own grippers' fingers open with the planner's jaws, and its TCP lies
+between their pads; ``baxter`` carries dualasm's gripper on its flanges instead."""
 
 import re
 
@@ -13,7 +14,7 @@ from dualasm.robot import Robot
 
 @pytest.fixture(scope="module")
 def baxter() -> Robot:
-    return Robot.load("baxter")
+    return Robot.load("baxter-electric")
 
 
 def test_the_urdf_is_the_installed_package_file(baxter):
@@ -25,13 +26,13 @@ def test_the_urdf_is_the_installed_package_file(baxter):
 
 
 def test_a_missing_package_names_itself_and_how_to_install(tmp_path):
-    text = (Robot.load("baxter").config.source).read_text()
+    text = (Robot.load("baxter-electric").config.source).read_text()
     text = text.replace("python-package://example-robot-data/", "python-package://no-such-robot-data/")
     path = tmp_path / "mine.toml"
     path.write_text(text)
     with pytest.raises(
         DualasmError,
-        match=r"mine.toml: urdf: .*'no-such-robot-data' installed \(pip install no-such-robot-data\)",
+        match=r"mine.toml: urdf: .*'no-such-robot-data' installed \(pip install no-such-robot-data\)$",
     ):
         Robot.load(path)
     path.write_text(
@@ -46,9 +47,7 @@ def pad_centres(robot: Robot, side: str, width: float) -> np.ndarray:
     Ts = robot.fk(robot.home[None], {side: width})[0]
     flange = np.linalg.inv(Ts[robot.flange_index[side]])
     prefix = side[0] + "_gripper_"
-    pads = [
-        s for s in link_shapes(robot.config.urdf) if s.link.startswith(prefix) and s.link.endswith("_tip")
-    ]
+    pads = [s for s in link_shapes(robot.config) if s.link.startswith(prefix) and s.link.endswith("_tip")]
     assert len(pads) == 2
     return np.array([(flange @ Ts[robot.links.index(s.link)] @ s.T_link_shape)[:3, 3] for s in pads])
 
@@ -66,3 +65,19 @@ def test_the_fingers_open_to_the_jaw_width_and_the_tcp_lies_between_them(baxter,
     assert np.allclose(pad_centres(baxter, side, 0.0), closed)  # no narrower than closed
     approach = baxter.arm(side).T_flange_tcp[:3, 0]
     assert np.allclose(approach, [0, 0, 1])  # the TCP's x, the approach, is the hand's z
+
+
+@pytest.mark.parametrize("name", ["baxter", "baxter-electric"])
+def test_without_the_package_a_builtin_baxter_names_its_extra(monkeypatch, name):
+    from importlib import metadata
+
+    real = metadata.distribution
+
+    def distribution(package):
+        if package == "example-robot-data":
+            raise metadata.PackageNotFoundError(package)
+        return real(package)
+
+    monkeypatch.setattr("dualasm.robot._config.metadata.distribution", distribution)
+    with pytest.raises(DualasmError, match=re.escape('for this robot: pip install "dualasm[baxter]")')):
+        Robot.load(name)

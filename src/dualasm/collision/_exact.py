@@ -66,8 +66,7 @@ class ExactChecker:
     ):
         self.robot, self.opening = robot, dict(opening or {})
         self.shapes = [
-            (robot.tree.link_index(s.link), s.T_link_shape, _coal_shape(s))
-            for s in link_shapes(robot.config.urdf)
+            (robot.tree.link_index(s.link), s.T_link_shape, _coal_shape(s)) for s in link_shapes(robot.config)
         ]
         self.link_pairs = model.link_pairs()
         identity = _transform(np.eye(4))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,6 +9,8 @@ import numpy as np
 import trimesh
 
 from ..errors import DualasmError
+from ..robot import RobotConfig
+from ..robot._urdf import mount_key, resolve_mesh, robot_urdf
 
 
 @dataclass(frozen=True, eq=False)
@@ -25,31 +26,22 @@ class LinkShape:
     """The shape as a mesh in its own frame (for meshes: as loaded, scaled)."""
 
 
-def link_shapes(urdf_path: str | Path) -> list[LinkShape]:
-    """Every ``<collision>`` element of a URDF (read once per file and version of it: the
-    planner asks for them on every plan)."""
-    path = Path(urdf_path)
-    if not path.is_file():
-        return _read_link_shapes(path)  # its own error
-    stat = path.stat()
-    return list(_cached_link_shapes(str(path.resolve()), stat.st_mtime_ns, stat.st_size))
+def link_shapes(config: RobotConfig) -> list[LinkShape]:
+    """Every ``<collision>`` element of a robot config's URDF, mounted grippers included (read
+    once per file version and mount: the planner asks for them on every plan)."""
+    urdf = config.urdf
+    key = (str(urdf), urdf.stat().st_mtime_ns if urdf.is_file() else 0, mount_key(config))
+    if key not in _SHAPES:
+        shapes = []
+        for link in robot_urdf(config).robot.links:
+            for col in link.collisions:
+                T = np.eye(4) if col.origin is None else np.asarray(col.origin, dtype=float)
+                shapes.append(_shape(link.name, col.geometry, T, urdf))
+        _SHAPES[key] = tuple(shapes)
+    return list(_SHAPES[key])
 
 
-@functools.lru_cache(maxsize=8)
-def _cached_link_shapes(path: str, _mtime_ns: int, _size: int) -> tuple[LinkShape, ...]:
-    return tuple(_read_link_shapes(Path(path)))
-
-
-def _read_link_shapes(urdf_path: Path) -> list[LinkShape]:
-    import yourdfpy
-
-    urdf = yourdfpy.URDF.load(str(urdf_path), build_scene_graph=False, load_meshes=False)
-    shapes = []
-    for link in urdf.robot.links:
-        for col in link.collisions:
-            T = np.eye(4) if col.origin is None else np.asarray(col.origin, dtype=float)
-            shapes.append(_shape(link.name, col.geometry, T, urdf_path))
-    return shapes
+_SHAPES: dict[tuple, tuple[LinkShape, ...]] = {}
 
 
 def _shape(link: str, g, T: np.ndarray, urdf_path: Path) -> LinkShape:
@@ -76,18 +68,3 @@ def _shape(link: str, g, T: np.ndarray, urdf_path: Path) -> LinkShape:
         mesh.apply_scale(scale)
         return LinkShape(link, "mesh", T, tuple(scale), mesh)
     raise DualasmError(f"{urdf_path}: link {link!r} has a collision element without geometry")
-
-
-def resolve_mesh(filename: str, urdf_path: Path) -> Path:
-    """A mesh path from a URDF: ``package://pkg/rest`` is searched for upwards from the URDF."""
-    if filename.startswith("file://"):
-        return Path(filename[7:])
-    if filename.startswith("package://"):
-        package, _, rest = filename[10:].partition("/")
-        for folder in urdf_path.resolve().parents:
-            for candidate in (folder / package / rest, folder / rest):
-                if candidate.is_file():
-                    return candidate
-        raise DualasmError(f"{urdf_path}: mesh {filename} not found above the URDF")
-    path = Path(filename)
-    return path if path.is_absolute() else urdf_path.parent / path

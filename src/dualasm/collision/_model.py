@@ -18,6 +18,7 @@ from ..geometry import Array, transform_points
 from ..parts import cover_cylinder, cover_with_spheres
 from ..robot import Robot
 from ..robot._config import ROBOT_DATA
+from ..robot._urdf import mount_key
 from ._geometry import link_shapes
 from ._hand import ConvexSet
 
@@ -30,10 +31,11 @@ SHIPPED = ROBOT_DATA
 
 def model_file_name(robot: Robot) -> str:
     """The sphere model's file name: the robot's name and a digest of what the model depends on
-    (its URDF, home, fixed joints and the fitting's version)."""
+    (its URDF, mounted grippers, home, fixed joints and the fitting's version)."""
     key = hashlib.sha256(
         robot.config.urdf.read_bytes()
         + json.dumps([MODEL_VERSION, robot.home.tolist(), sorted(robot.config.fixed.items())]).encode()
+        + mount_key(robot.config).encode()
     ).hexdigest()[:16]
     return f"spheres-{robot.config.name}-{key}.npz"
 
@@ -91,7 +93,7 @@ class SphereModel:
     def build(cls, robot: Robot) -> SphereModel:
         log.info("fitting spheres to the collision geometry of %s", robot.config.name)
         links, centres, radii = [], [], []
-        for shape in link_shapes(robot.config.urdf):
+        for shape in link_shapes(robot.config):
             if shape.kind == "cylinder":
                 c, r = cover_cylinder(*shape.size)
             elif shape.kind == "sphere":
@@ -148,7 +150,7 @@ class LinkPieces:
     @classmethod
     def from_shapes(cls, robot: Robot) -> LinkPieces:
         links, meshes = [], []
-        for shape in link_shapes(robot.config.urdf):
+        for shape in link_shapes(robot.config):
             piece = _convex_piece(shape)
             if piece is not None:
                 links.append(robot.tree.link_index(shape.link))

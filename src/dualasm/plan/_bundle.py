@@ -22,6 +22,7 @@ from ..gravity import removal_angles
 from ..parts import save_pieces
 from ..planner import Plan
 from ..robot import ARMS, Robot
+from ..robot._urdf import resolve_mesh
 from ..task import Task, load_task
 from ._output import check_out_folder, task_inputs, write_atomically
 from ._schema import FORMAT, validate
@@ -284,15 +285,19 @@ def _robot_files(robot: Robot) -> tuple[str, str]:
 
 def _write_robot(robot: Robot, folder: Path) -> None:
     """Copy the URDF (and the mesh files it names by relative path) and the robot config, its
-    ``urdf`` key pointing at the copy, into ``folder`` (names of :func:`_robot_files`)."""
+    ``urdf`` key pointing at the copy, into ``folder`` (names of :func:`_robot_files`). A mesh
+    named ``package://PKG/REST`` goes to ``PKG/REST`` beside the URDF, where it is looked for."""
     src = Path(robot.config.urdf)
     shutil.copyfile(src, folder / src.name)
-    for name in re.findall(r'filename="([^"]+)"', src.read_text()):
-        if "://" in name or Path(name).is_absolute():
+    for name in sorted(set(re.findall(r'filename="([^"]+)"', src.read_text()))):
+        if name.startswith("package://"):
+            target = folder / name.removeprefix("package://")
+        elif "://" in name or Path(name).is_absolute():
             continue
-        target = folder / name
+        else:
+            target = folder / name
         target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(src.parent / name, target)
+        shutil.copyfile(resolve_mesh(name, src), target)
     config = tomllib.loads(Path(str(robot.config.source)).read_text())
     config["urdf"] = src.name
     (folder / Path(_robot_files(robot)[1]).name).write_text(tomli_w.dumps(config))

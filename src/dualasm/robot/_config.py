@@ -11,6 +11,7 @@ from ..errors import DualasmError, did_you_mean
 from ..files import read_toml
 from ..geometry import Array
 from ..task import Reader
+from ._urdf import finger_joint
 
 ARMS = ("left", "right")
 #: The built-in robots' configs, URDFs and shipped sphere models.
@@ -34,6 +35,11 @@ class GripperConfig:
     closed_width: float = 0.0
     """The jaws' gap with those joints at 0 [m]: each joint opens by half of what the width
     exceeds it by (Baxter's fingers, say, leave 16 mm between their pads when closed)."""
+    mounted: bool = False
+    """dualasm adds this gripper to the flange as boxes of these sizes (palm and two fingers,
+    the palm's frame the TCP's), in place of the robot's own hand (see ``robot._urdf``)."""
+    replaces: tuple[str, ...] = ()
+    """URDF links below the flange whose geometry a mounted gripper takes the place of."""
 
 
 @dataclass(frozen=True)
@@ -94,6 +100,9 @@ class RobotConfig:
         )
         fixed_r = top.sub("fixed", {})
         fixed = {k: fixed_r.get(k, float) for k in fixed_r.table}
+        for side, arm in arms.items():  # a mounted gripper is open where no width is given
+            if arm.gripper.mounted:
+                fixed.setdefault(finger_joint(side), arm.gripper.stroke / 2)
         return cls(
             name=top.get("name", str, path.stem),
             urdf=_urdf(top, path),
@@ -109,6 +118,8 @@ class RobotConfig:
 #: ``urdf = "python-package://NAME/PATH"``: the file PATH ends with inside the installed Python
 #: distribution NAME (a robot description package, e.g. example-robot-data), wherever pip put it.
 PACKAGE_URL = "python-package://"
+#: The extra of dualasm that installs a robot description package.
+EXTRAS = {"example-robot-data": "baxter"}
 
 
 def _urdf(r: Reader, path: Path) -> Path:
@@ -120,7 +131,7 @@ def _urdf(r: Reader, path: Path) -> Path:
     try:
         dist = metadata.distribution(name)
     except metadata.PackageNotFoundError:
-        extra = f'; for this robot: pip install "dualasm[{path.stem}]"' if path.parent == ROBOT_DATA else ""
+        extra = f'; for this robot: pip install "dualasm[{EXTRAS[name]}]"' if name in EXTRAS else ""
         raise r.error(
             "urdf", value, f"the Python package {name!r} installed (pip install {name}{extra})"
         ) from None
@@ -138,17 +149,34 @@ def _arm(r: Reader, side: str) -> ArmConfig:
     from ..geometry import pose_from_xyz_rpy
 
     g = r.sub("gripper")
-    g.check_keys({"stroke", "palm_size", "finger_size", "finger_tip", "joints", "closed_width"})
+    g.check_keys(
+        {"stroke", "palm_size", "finger_size", "finger_tip", "joints", "closed_width", "mounted", "replaces"}
+    )
     stroke = g.number("stroke", positive=True)
     if stroke is None:
         raise g.error("stroke", "nothing", "the jaws' stroke [m], a positive number")
+    mounted = bool(g.get("mounted", bool, False))
+    replaces = g.get("replaces", list, [])
+    if not all(isinstance(n, str) for n in replaces):
+        raise g.error("replaces", replaces, "an array of URDF link names")
+    if replaces and not mounted:
+        raise g.error(
+            "replaces", replaces, "nothing unless mounted = true (it names what the mount replaces)"
+        )
+    jaws = tuple(g.get("joints", list, []))
+    if mounted and jaws:
+        raise g.error("joints", list(jaws), "nothing: a mounted gripper's jaws are dualasm's own joints")
+    if mounted and "closed_width" in g.table:
+        raise g.error("closed_width", g.table["closed_width"], "nothing: a mounted gripper closes to 0")
     gripper = GripperConfig(
         stroke,
         g.vector("palm_size"),
         g.vector("finger_size"),
         g.number("finger_tip", 0.01, lo=-1.0, hi=1.0),
-        tuple(g.get("joints", list, [])),
+        (finger_joint(side),) if mounted else jaws,
         g.number("closed_width", 0.0, lo=0.0, hi=stroke),
+        mounted,
+        tuple(replaces),
     )
     return ArmConfig(
         name=side,

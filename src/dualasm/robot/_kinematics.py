@@ -43,19 +43,13 @@ class KinematicTree:
     @classmethod
     def from_urdf(cls, path: str | Path) -> KinematicTree:
         """Read the kinematic tree of a URDF file (meshes are not loaded)."""
-        import yourdfpy
+        from ._urdf import load_urdf
 
-        path = Path(path)
-        if not path.is_file():
-            raise DualasmError(f"{path}: URDF file not found")
-        try:
-            urdf = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False)
-        except Exception as exc:  # lxml and yourdfpy raise many types
-            raise DualasmError(f"{path}: could not parse URDF ({exc})") from exc
-        return cls._from_yourdfpy(urdf, path)
+        return cls.from_yourdfpy(load_urdf(path), Path(path))
 
     @classmethod
-    def _from_yourdfpy(cls, urdf, path: Path) -> KinematicTree:
+    def from_yourdfpy(cls, urdf, path: Path) -> KinematicTree:
+        """The tree of a URDF as yourdfpy holds it (``path``: its file, for error messages)."""
         by_child = {j.child: j for j in urdf.robot.joints}
         roots = [link.name for link in urdf.robot.links if link.name not in by_child]
         if len(roots) != 1:

@@ -14,6 +14,7 @@ from ..geometry import Array
 from ..geometry.tolerances import JOINT_ATOL
 from ._config import ARMS, ArmConfig, RobotConfig
 from ._kinematics import KinematicTree
+from ._urdf import robot_urdf
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,7 +39,7 @@ class Robot:
 
     @classmethod
     def from_config(cls, config: RobotConfig) -> Robot:
-        tree = KinematicTree.from_urdf(config.urdf)
+        tree = KinematicTree.from_yourdfpy(robot_urdf(config), config.urdf)
         where = config.source or config.name
         names = list(config.waist) + [j for side in ARMS for j in config.arms[side].joints]
         if len(set(names)) != len(names):
