@@ -128,7 +128,9 @@ def built_bundle(nextage, tmp_path_factory):
 
     def build(name: str):
         if name not in built:
-            plan = plan_task(load_task(name), nextage, seed=0)
+            task = load_task(name)
+            robot = nextage if task.robot == "nextage" else Robot.load(task.robot)
+            plan = plan_task(task, robot, seed=0)
             assert plan.status == "solved", plan.reason
             folder = tmp_path_factory.mktemp(name) / name
             write_bundle(plan, folder)

@@ -233,3 +233,18 @@ def test_margin_colours():
 def test_view_refuses_a_folder_without_a_plan(tmp_path, capsys):
     assert main(["view", str(tmp_path)]) == 2
     assert "no plan.json" in capsys.readouterr().err
+
+
+def test_a_baxter_plan_shows_the_robot_with_its_mounted_grippers(built_bundle, browser):
+    served = Served(str(built_bundle("rings-baxter")[1]))
+    page = browser.new_page(viewport={"width": 800, "height": 600})
+    try:
+        page.goto(served.url)
+        page.get_by_text("rings-baxter · seed 0 · solved").wait_for(timeout=60_000)
+        shown = settled(page)
+        page.get_by_label("robot", exact=True).uncheck()
+        robot = changed(shown, becomes(page, shown, same=False))
+        assert robot.mean() > 0.02  # Baxter's meshes fill a good part of the view
+    finally:
+        page.close()
+        served.stop()

@@ -5,6 +5,7 @@ import trimesh
 from dualasm.collision import ExactChecker, FastChecker, Obstacle, SphereModel, interpolate, link_shapes
 from dualasm.geometry import transform_points
 from dualasm.parts import cover_cylinder, cover_with_spheres
+from dualasm.robot import Robot
 from dualasm.task import builtin_tasks
 
 
@@ -165,3 +166,16 @@ def test_the_built_in_robot_ships_its_current_sphere_model(nextage, monkeypatch,
     assert np.array_equal(shipped.centre, fitted.centre) and np.array_equal(shipped.radius, fitted.radius)
     assert shipped.disabled == fitted.disabled
     assert not list(tmp_path.iterdir())  # nothing fitted nor written
+
+
+def test_baxter_ships_its_sphere_model(monkeypatch, tmp_path):
+    """Baxter's model takes about 45 s to fit: a fresh install reads the shipped one (stale,
+    and this fails, when example-robot-data's URDF or the config's mounts change)."""
+    from dualasm.collision._model import SHIPPED, model_file_name
+
+    baxter = Robot.load("baxter")
+    assert (SHIPPED / model_file_name(baxter)).is_file()
+    monkeypatch.setenv("DUALASM_CACHE", str(tmp_path))
+    model = SphereModel.for_robot(baxter)
+    assert {baxter.links[i] for i in model.link} >= {"dualasm_left_palm", "dualasm_right_finger2"}
+    assert not list(tmp_path.iterdir())

@@ -105,3 +105,28 @@ def test_a_bad_mount_names_its_key(baxter, tmp_path, edit, replacement, message)
     path.write_text(text.replace(edit, replacement, 1))
     with pytest.raises(DualasmError, match=message):
         Robot.load(path)
+
+
+def test_the_fast_checker_calls_nothing_free_that_coal_finds_in_contact(baxter, rng):
+    """Baxter with its mounted grippers in the rings-baxter scene, the base in the left hand:
+    fast free implies exact free, on 1,000 configurations near home and across the limits."""
+    from dualasm.collision import Attachment, ExactChecker, FastChecker, Obstacle, SphereModel
+    from dualasm.geometry import make_pose
+    from dualasm.task import load_task
+
+    task = load_task("rings-baxter")
+    model = SphereModel.for_robot(baxter)
+    h = baxter.config.table.height
+    obstacles = [Obstacle.table(baxter.config.table)]
+    obstacles += [Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts[1:]]
+    base = task.parts[0].part
+    attached = [
+        Attachment("left", base, make_pose(np.eye(3), [0.03, 0.0, 0.0] - base.mesh.bounds.mean(axis=0)))
+    ]
+    near = baxter.home + rng.normal(0.0, 0.5, (500, baxter.dof))
+    q = np.clip(np.vstack([near, baxter.sample(500, rng)]), baxter.lower, baxter.upper)
+    fast = FastChecker(baxter, model, obstacles, attached).collision_free(q)
+    exact = ExactChecker(baxter, model, obstacles, attached).collision_free(q)
+    assert not np.any(fast & ~exact), f"{np.sum(fast & ~exact)} false negatives"
+    assert exact.any() and (~exact).any()
+    assert np.sum(~fast & exact) / exact.sum() < 0.5

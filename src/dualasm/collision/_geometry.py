@@ -26,15 +26,15 @@ class LinkShape:
     """The shape as a mesh in its own frame (for meshes: as loaded, scaled)."""
 
 
-def link_shapes(config: RobotConfig) -> list[LinkShape]:
-    """Every ``<collision>`` element of a robot config's URDF, mounted grippers included (read
-    once per file version and mount: the planner asks for them on every plan)."""
+def link_shapes(config: RobotConfig, *, visual: bool = False) -> list[LinkShape]:
+    """Every ``<collision>`` element of a robot config's URDF (or every ``<visual>`` one), mounted
+    grippers included (read once per file version and mount: the planner asks on every plan)."""
     urdf = config.urdf
-    key = (str(urdf), urdf.stat().st_mtime_ns if urdf.is_file() else 0, mount_key(config))
+    key = (str(urdf), urdf.stat().st_mtime_ns if urdf.is_file() else 0, mount_key(config), visual)
     if key not in _SHAPES:
         shapes = []
         for link in robot_urdf(config).robot.links:
-            for col in link.collisions:
+            for col in link.visuals if visual else link.collisions:
                 T = np.eye(4) if col.origin is None else np.asarray(col.origin, dtype=float)
                 shapes.append(_shape(link.name, col.geometry, T, urdf))
         _SHAPES[key] = tuple(shapes)

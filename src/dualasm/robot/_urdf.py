@@ -85,6 +85,19 @@ def robot_urdf(config: RobotConfig) -> Any:
     return _BUILT[full_key]
 
 
+def robot_urdf_with_meshes(config: RobotConfig) -> Any:
+    """:func:`robot_urdf` with its visual meshes loaded and its scene graph built (for viewers:
+    a mesh is found as :func:`resolve_mesh` finds it)."""
+    import yourdfpy
+
+    return yourdfpy.URDF(
+        robot=copy.deepcopy(robot_urdf(config).robot),
+        build_scene_graph=True,
+        load_meshes=True,
+        filename_handler=lambda fname: str(resolve_mesh(fname, config.urdf)),
+    )
+
+
 def _mount(robot: Any, config: RobotConfig, side: str) -> None:
     """Add one arm's mounted gripper to a yourdfpy ``Robot`` (in place)."""
     import yourdfpy as y
@@ -123,8 +136,9 @@ def _mount(robot: Any, config: RobotConfig, side: str) -> None:
         box = y.Geometry(box=y.Box(size=np.array(size, dtype=float)))
         return y.Link(
             name=name,
-            visuals=[y.Visual(name=name, origin=origin, geometry=box, material=material)],
-            collisions=[y.Collision(name=name, origin=origin.copy(), geometry=copy.deepcopy(box))],
+            # the elements' names are not the link's: a viewer names its scene nodes by them
+            visuals=[y.Visual(name=f"{name}_box", origin=origin, geometry=box, material=material)],
+            collisions=[y.Collision(name=f"{name}_box", origin=origin.copy(), geometry=copy.deepcopy(box))],
         )
 
     def at(xyz: list[float]) -> np.ndarray:

@@ -1,6 +1,7 @@
-"""Still images and videos of a bundle, headless: the bundle's URDF loaded into MuJoCo (its
-offscreen renderer works on the CPU with ``MUJOCO_GL=egl``), the table and every part (in its
-own colour) posed at each waypoint, seen from a fixed camera in front of the robot."""
+"""Still images and videos of a bundle, headless, in MuJoCo (its offscreen renderer works on the
+CPU with ``MUJOCO_GL=egl``): the robot's visual geometry (mounted grippers included) posed link
+by link by dualasm's own kinematics, the table and every part (in its own colour) at each
+waypoint, seen from a fixed camera in front of the robot."""
 
 from __future__ import annotations
 
@@ -9,9 +10,12 @@ from typing import Any
 
 import numpy as np
 
+from ..collision import link_shapes
 from ..errors import DualasmError
 from ..geometry import Array
 from ..plan import Bundle
+from ..robot import TableConfig
+from ..robot._urdf import PREFIX
 from ..sim._model import mujoco
 from ._poses import Waypoint, pose_array, waypoints
 
@@ -24,8 +28,18 @@ PALETTE = (
     (0.65, 0.28, 0.80, 1.0),
     (0.10, 0.75, 0.80, 1.0),
 )
-#: The camera: where it is and what it looks at, world frame [m].
+#: The camera: where it is and what it looks at [m], for a table top centred at TABLE (world
+#: frame, NEXTAGE's); another table moves both with it (:func:`camera`).
 EYE, TARGET = np.array([0.98, -0.42, 0.36]), np.array([0.33, 0.0, 0.03])
+TABLE = np.array([0.45, 0.0, -0.08])
+#: The robot's colours: its links, and a gripper the config mounts.
+ROBOT_RGBA, MOUNT_RGBA = (0.62, 0.65, 0.7, 1.0), (0.35, 0.35, 0.4, 1.0)
+
+
+def camera(table: TableConfig, eye: Array = EYE) -> tuple[Array, Array]:
+    """Where the camera is and what it looks at for a robot's table [m]."""
+    shift = np.array([*table.center, table.height]) - TABLE
+    return eye + shift, TARGET + shift
 
 
 def _look_at(eye: Array, target: Array) -> Array:
@@ -43,10 +57,10 @@ class Scene:
         mj = mujoco()
         self.mj, self.bundle, self.width, self.height = mj, bundle, width, height
         robot, task = bundle.robot, bundle.task
-        spec = mj.MjSpec.from_file(str(robot.config.urdf))
-        spec.compiler.discardvisual = False  # the URDF importer drops geoms that do not collide
+        spec = mj.MjSpec()
         spec.visual.global_.offwidth, spec.visual.global_.offheight = max(width, 640), max(height, 480)
         world = spec.worldbody
+        self._links = self._add_robot(spec)
         world.add_light(pos=[0.4, -0.3, 1.6], dir=[0.0, 0.2, -1.0], diffuse=[0.8, 0.8, 0.8])
         world.add_light(pos=[1.2, 0.6, 1.0], dir=[-0.7, -0.4, -0.5], diffuse=[0.4, 0.4, 0.4])
         table = robot.config.table
@@ -56,7 +70,8 @@ class Scene:
             pos=[table.center[0], table.center[1], table.height - table.thickness / 2],
             rgba=[0.55, 0.5, 0.45, 1.0],
         )
-        world.add_camera(name="front", pos=EYE.tolist(), xyaxes=_look_at(EYE, TARGET).tolist(), fovy=45.0)
+        eye, target = camera(table)
+        world.add_camera(name="front", pos=eye.tolist(), xyaxes=_look_at(eye, target).tolist(), fovy=45.0)
         for i, p in enumerate(task.parts):
             mesh = p.part.mesh
             spec.add_mesh(name=f"part_{p.name}", uservert=mesh.vertices.ravel(), userface=mesh.faces.ravel())
@@ -70,13 +85,39 @@ class Scene:
             )
         self.model = spec.compile()
         self.data = mj.MjData(self.model)
-        self._qpos = np.array([self.model.joint(j).qposadr[0] for j in robot.tree.joints])
+        self._link_mocap = np.array(
+            [self.model.body(f"link_{robot.links[i]}").mocapid[0] for i in self._links]
+        )
         self._mocap = {p.name: self.model.body(f"part_{p.name}").mocapid[0] for p in task.parts}
         self._renderer = mj.Renderer(self.model, height, width)
 
+    def _add_robot(self, spec: Any) -> list[int]:
+        """A mocap body per link with visual geometry, its meshes in the link's frame -> those
+        links' indices."""
+        robot, mj = self.bundle.robot, self.mj
+        bodies: dict[str, Any] = {}
+        for k, shape in enumerate(link_shapes(robot.config, visual=True)):
+            mesh = shape.mesh.copy().apply_transform(shape.T_link_shape)
+            if len(mesh.faces) == 0:
+                continue
+            if shape.link not in bodies:
+                bodies[shape.link] = spec.worldbody.add_body(name=f"link_{shape.link}", mocap=True)
+            spec.add_mesh(name=f"robot_{k}", uservert=mesh.vertices.ravel(), userface=mesh.faces.ravel())
+            bodies[shape.link].add_geom(
+                type=mj.mjtGeom.mjGEOM_MESH,
+                meshname=f"robot_{k}",
+                rgba=list(MOUNT_RGBA if shape.link.startswith(PREFIX) else ROBOT_RGBA),
+                contype=0,
+                conaffinity=0,
+                group=1,
+            )
+        return [robot.tree.link_index(name) for name in bodies]
+
     def pose(self, w: Waypoint) -> None:
         """Put the robot and the parts where waypoint ``w`` has them."""
-        self.data.qpos[self._qpos] = self.bundle.robot.full_q(w.q[None], w.opening)[0]
+        Ts = self.bundle.robot.fk(w.q[None], w.opening)[0, self._links]
+        for m, T in zip(self._link_mocap, Ts, strict=True):
+            self.data.mocap_pos[m], self.data.mocap_quat[m] = pose_array(T)
         for name, T in w.parts.items():
             pos, quat = pose_array(T)
             self.data.mocap_pos[self._mocap[name]], self.data.mocap_quat[self._mocap[name]] = pos, quat

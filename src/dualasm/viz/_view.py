@@ -19,9 +19,10 @@ from ..errors import DualasmError
 from ..geometry import make_pose
 from ..plan import Bundle
 from ..robot import Robot
+from ..robot._urdf import robot_urdf_with_meshes
 from ..task import Task
 from ._poses import Seated, Waypoint, pose_array, waypoints
-from ._render import PALETTE, TARGET
+from ._render import PALETTE, ROBOT_RGBA, camera
 
 #: A removal direction drawn red when its margin to the threshold is under this [deg].
 NEAR_DEG = 10.0
@@ -30,7 +31,7 @@ ARROW_M = 0.08
 #: Updates of the page per second while playing.
 PLAY_HZ = 30.0
 #: The robot's colour (its URDF's own colours are mostly white, like the page).
-ROBOT_RGB = (0.62, 0.65, 0.7)
+ROBOT_RGB = ROBOT_RGBA[:3]
 #: Chromium's flags to show the page headless on a machine with no GPU, no display and a closed
 #: network (software WebGL; no background connections).
 HEADLESS_CHROMIUM = (
@@ -41,7 +42,8 @@ HEADLESS_CHROMIUM = (
     "--disable-component-update",
     "--disable-sync",
 )
-#: Where the page's camera starts, world frame [m] (it looks at the render's target).
+#: Where the page's camera starts, world frame [m] (it looks at the render's target; both move
+#: with the table, see ``camera``).
 EYE = np.array([1.2, -0.62, 0.5])
 
 
@@ -122,8 +124,9 @@ class Viewer:
         self._parts = self._add_parts()
         self._add_table()
         self._add_gui()
-        server.initial_camera.position = tuple(EYE)
-        server.initial_camera.look_at = tuple(TARGET)
+        eye, target = camera(source.robot.config.table, EYE)
+        server.initial_camera.position = tuple(eye)
+        server.initial_camera.look_at = tuple(target)
         self.show(0.0)
 
     # scene
@@ -133,7 +136,10 @@ class Viewer:
         robot = self.source.robot
         self.server.scene.add_frame("/robot", show_axes=False)
         urdf = ViserUrdf(
-            self.server, robot.config.urdf, root_node_name="/robot", mesh_color_override=ROBOT_RGB
+            self.server,
+            robot_urdf_with_meshes(robot.config),
+            root_node_name="/robot",
+            mesh_color_override=ROBOT_RGB,
         )
         names = list(robot.tree.joints)
         self._urdf_order = np.array([names.index(j) for j in urdf.get_actuated_joint_names()])

@@ -1,0 +1,42 @@
+"""`rings` and `blocks` on Baxter (dualasm's gripper on its flanges): planned, passed by the exact
+re-check and by the physics replay, and drawn (its own meshes and the mounted boxes) both
+headless and in the viewer's page."""
+
+import numpy as np
+import pytest
+
+from dualasm.cli import main
+from dualasm.plan import read_bundle
+from dualasm.viz import Scene, key_waypoints
+from dualasm.viz._poses import waypoints
+
+
+@pytest.mark.parametrize("name", ["rings-baxter", "blocks-baxter"])
+def test_planned_checked_and_replayed_on_baxter(built_bundle, name, capsys):
+    plan, folder = built_bundle(name)
+    assert plan.robot.config.name == "baxter" and plan.robot.dof == 14
+    assert main(["check", str(folder)]) == 0
+    assert "the bundle passes every check" in capsys.readouterr().out
+    assert main(["verify", str(folder)]) == 0
+    out = capsys.readouterr().out
+    assert "passed" in out and f"{len(plan.task.steps)} of {len(plan.task.steps)} seats kept" in out
+
+
+def test_the_render_draws_baxter_and_its_mounted_grippers(built_bundle):
+    bundle = read_bundle(built_bundle("rings-baxter")[1])
+    scene = Scene(bundle, 320, 240)
+    first = key_waypoints(bundle)[0]  # step 1's assembly pose: both hands in front of the chest
+    image = scene.render(first)
+    assert image.shape == (240, 320, 3) and image.std() > 10
+    for side in ("left", "right"):  # inside each palm: the gripper's dark grey, not the background
+        T = bundle.robot.tcp(first.q[None], side)[0]
+        col, row = scene.project(T[:3, 3] - 0.08 * T[:3, 0])
+        assert 0 <= col < 320 and 0 <= row < 240, side
+        pixel = image[int(row), int(col)].astype(float)
+        # grey with a touch of blue (MOUNT_RGBA), lit: not the black background, not the warm table
+        assert pixel.max() - pixel.min() < 15 and pixel[2] > pixel[0] and 15 < pixel.mean() < 150, (
+            side,
+            pixel,
+        )
+    start = next(iter(waypoints(bundle)))  # at home, the arms spread wide
+    assert np.abs(scene.render(start).astype(int) - image).mean() > 1
