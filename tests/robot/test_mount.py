@@ -130,3 +130,16 @@ def test_the_fast_checker_calls_nothing_free_that_coal_finds_in_contact(baxter, 
     assert not np.any(fast & ~exact), f"{np.sum(fast & ~exact)} false negatives"
     assert exact.any() and (~exact).any()
     assert np.sum(~fast & exact) / exact.sum() < 0.5
+
+
+def test_every_link_of_the_mounted_robot_is_where_pinocchio_puts_it(baxter, rng):
+    """pinocchio reads the URDF as dualasm mounts it (written out as XML): every link's pose,
+    the mounted fingers (one mimicking the other) at random jaw widths included."""
+    from dualasm.bench._fk import pinocchio_fk
+
+    q = baxter.sample(200, rng)
+    widths = {side: rng.uniform(0.0, baxter.arm(side).gripper.stroke, 200) for side in ARMS}
+    ours = baxter.fk(q, widths)
+    assert np.abs(ours - pinocchio_fk(baxter)(q, widths)).max() < 1e-9
+    finger = baxter.links.index("dualasm_left_finger2")
+    assert np.ptp(ours[:, finger, :3, 3] - ours[:, baxter.flange_index["left"], :3, 3]) > 0.01  # they move

@@ -5,6 +5,8 @@ import pytest
 import trimesh
 
 from dualasm.geometry import transform_points
+from dualasm.precedence._reach import ReachMap
+from dualasm.robot import Robot
 from dualasm.task import builtin_tasks, load_task
 
 NAMES = sorted(builtin_tasks())
@@ -43,10 +45,18 @@ def test_assembled_parts_do_not_overlap(name, rng):
 @pytest.mark.parametrize("name", [n for n in NAMES if not n.startswith("fabrica-")])  # hand-written
 def test_start_poses_in_reach_holding_part_left_others_right(name):
     task = load_task(name)
+    if task.robot == "nextage":  # where DESIGN says NEXTAGE's arms reach the table
+        for i, p in enumerate(task.parts):
+            x, y = p.T_table_start[:2, 3]
+            assert 0.22 <= x <= 0.40, p.name
+            assert (0.06 <= y <= 0.30) if i == 0 else (-0.30 <= y <= -0.06), p.name
+        return
+    robot = Robot.load(task.robot)  # another robot: where IK reaches from above
     for i, p in enumerate(task.parts):
-        x, y = p.T_table_start[:2, 3]
-        assert 0.22 <= x <= 0.40, p.name
-        assert (0.06 <= y <= 0.30) if i == 0 else (-0.30 <= y <= -0.06), p.name
+        side = "left" if i == 0 else "right"
+        xy = p.T_table_start[:2, 3]
+        assert ReachMap.measure(robot, side).contains(xy[None])[0], (p.name, side)
+        assert (xy[1] > 0.05) if side == "left" else (xy[1] < -0.05), p.name
 
 
 def test_rings_matches_the_paper_set_1():

@@ -10,23 +10,39 @@ import numpy as np
 
 from ..errors import DualasmError
 from ..robot import Robot
+from ..robot._urdf import robot_urdf, robot_urdf_xml
 
 
-def pinocchio_fk(robot: Robot):
-    """A per-configuration pinocchio loop: ``q (n, dof)`` -> ``(n, n_links, 4, 4)``."""
+def pinocchio_model(robot: Robot):
+    """pinocchio and its model of the robot's URDF as the config describes it (mounted grippers
+    included: the URDF as dualasm reads it, written out as XML)."""
     try:
         import pinocchio as pin  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
     except ImportError:
         raise DualasmError("pinocchio is needed for this benchmark: pip install 'dualasm[bench]'") from None
-    model = pin.buildModelFromUrdf(str(robot.config.urdf))
+    return pin, pin.buildModelFromXML(robot_urdf_xml(robot.config))
+
+
+def pinocchio_fk(robot: Robot):
+    """A per-configuration pinocchio loop: ``q (n, dof)`` (and jaw ``opening`` as for
+    :meth:`Robot.fk`) -> ``(n, n_links, 4, 4)``. pinocchio
+    takes a mimic joint as a joint of its own: it is set from the joint it mimics."""
+    pin, model = pinocchio_model(robot)
     data = model.createData()
     cols = [model.idx_qs[model.getJointId(j)] for j in robot.tree.joints]
+    mimics = [
+        (model.idx_qs[model.getJointId(j.name)], robot.tree.joints.index(j.mimic.joint), j.mimic)
+        for j in robot_urdf(robot.config).robot.joints
+        if j.mimic is not None and model.existJointName(j.name)
+    ]
     frames = [model.getFrameId(link) for link in robot.links]
 
-    def fk(q: np.ndarray) -> np.ndarray:
-        full = robot.full_q(q)
+    def fk(q: np.ndarray, opening=None) -> np.ndarray:
+        full = robot.full_q(q, opening)
         qp = np.zeros((len(full), model.nq))
         qp[:, cols] = full
+        for col, source, m in mimics:
+            qp[:, col] = (1.0 if m.multiplier is None else m.multiplier) * full[:, source] + (m.offset or 0.0)
         out = np.empty((len(full), len(frames), 4, 4))
         for k, qk in enumerate(qp):
             pin.forwardKinematics(model, data, qk)

@@ -8,16 +8,12 @@ import time
 
 import numpy as np
 
-from ..errors import DualasmError
 from ..robot import IkConfig, Robot, solve_ik
+from ._fk import pinocchio_model
 
 
 def _pinocchio_arm(robot: Robot, side: str):
-    try:
-        import pinocchio as pin  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
-    except ImportError:
-        raise DualasmError("pinocchio is needed for this benchmark: pip install 'dualasm[bench]'") from None
-    model = pin.buildModelFromUrdf(str(robot.config.urdf))
+    pin, model = pinocchio_model(robot)
     full = robot.full_q(robot.home)[0]
     arm_joints = [robot.joint_names[c] for c in robot.arm_columns[side]]
     q_ref = np.zeros(model.nq)

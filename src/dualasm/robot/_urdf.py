@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import json
+import logging
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -83,6 +84,17 @@ def robot_urdf(config: RobotConfig) -> Any:
                 _mount(robot, config, side)
         _BUILT[full_key] = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
     return _BUILT[full_key]
+
+
+def robot_urdf_xml(config: RobotConfig) -> str:
+    """:func:`robot_urdf` written out as URDF text (mesh file names as they are)."""
+    quiet = logging.getLogger("yourdfpy")  # it warns of every package:// name it cannot resolve
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)
+    try:
+        return robot_urdf(config).write_xml_string()
+    finally:
+        quiet.setLevel(level)
 
 
 def robot_urdf_with_meshes(config: RobotConfig) -> Any:
