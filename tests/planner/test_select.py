@@ -5,7 +5,7 @@ from dualasm.collision import Attachment, ExactChecker, Obstacle
 from dualasm.geometry import invert
 from dualasm.gravity import gravity_ok
 from dualasm.planner import SelectConfig, Setting, select_all, select_step
-from dualasm.space import GASpace
+from dualasm.space import GASpace, SpaceConfig
 from dualasm.task import load_task
 
 
@@ -224,3 +224,50 @@ def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):
     c1, c8 = once.stats["counts"], every.stats["counts"]
     assert c1["attempts"] == 2 and c8["attempts"] == 8
     assert c8["poses_tried"] == 8 * c1["poses_tried"]  # what the skipped rounds would have redone
+
+
+def test_the_other_arm_at_its_pick_up_is_clear_of_the_holding_arm_at_the_pose():
+    """On Baxter the holding arm at an assembly pose over the table can stand where the other
+    arm's forearm passes to pick its part up: blocks-baxter (seed 0) chose such pairs and
+    failed their approaches in three rounds. Every first-round choice now passes coal's exact
+    check with the holder at the pose and the other arm at its pick-up (its gripper, which the
+    pick-ups check against the table's parts as boxes, left out)."""
+    from dualasm.collision import SphereModel, gripper_links
+    from dualasm.robot import Robot
+
+    robot = Robot.load("baxter")
+    task = load_task("blocks-baxter")
+    model = SphereModel.for_robot(robot)
+    ga = GASpace.build(task, robot.arm("left").gripper, space_config=SpaceConfig(**task.space))
+    setting = Setting.at_start(task, robot, model, ga, SelectConfig())
+    choices = select_all(setting, rng=np.random.default_rng(0).spawn(3)[0])  # the planner's stream
+    assert [c.status for c in choices] == ["solved"] * len(task.steps)
+    hold_set = setting.ga.grasps[task.base.name].with_flips()
+    h = robot.config.table.height
+    for choice in choices:
+        c = choice.chosen
+        holder = choice.holding_arm
+        adder = "right" if holder == "left" else "left"
+        placed = [p.name for p in task.parts][
+            : [p.name for p in task.parts].index(task.steps[choice.step - 1].part)
+        ]
+        loads = [
+            Attachment(
+                holder, task.part(n).part, invert(hold_set.T_part_tcp[c.hold_grasp]) @ task.T_asm_part(n)
+            )
+            for n in placed
+        ]
+        resting = [
+            Obstacle.part(p.part, task.T_world_start(p.name, h)) for p in task.parts if p.name not in placed
+        ]
+        exact = ExactChecker(robot, model, [Obstacle.table(robot.config.table), *resting], loads)
+        q = c.q_assembly.copy()
+        cols = robot.arm_columns[adder]
+        q[cols] = c.q_pick_add[cols]
+        skip = {robot.links[i] for i in gripper_links(robot, adder)}
+        Ts = robot.fk(q[None])[0]
+        contact = exact.first_contact(Ts)
+        assert contact is None or {contact[0], contact[1]} & (skip | {f"{adder} hand"}), (
+            choice.step,
+            contact,
+        )

@@ -201,6 +201,9 @@ class Scenes(NamedTuple):
     """The holding arm with its load among the parts on the table (the other at its stand-off)."""
     inserting: FastChecker
     """At the insertion, with a margin, the assembling gripper left out (checked as boxes)."""
+    picking: FastChecker
+    """The holding arm with its load among the parts on the table, the other arm at a pick-up
+    with its gripper left out (checked as boxes against the table's parts by the pick-ups)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -272,9 +275,14 @@ class StepContext:
             margin=s.config.insert_margin,
             skip_links=sorted(gripper_links(s.robot, self.adder)),
         )
+        fetching = alone.with_scene(obstacles=table + on_table)
+        picking = FastChecker(
+            s.robot, s.model, table + on_table, held, skip_links=sorted(gripper_links(s.robot, self.adder))
+        )
         return Scenes(
             alone=alone,
             both=alone.with_scene(attached=[*held, added]),
-            fetching=alone.with_scene(obstacles=table + on_table),
+            fetching=fetching,
             inserting=inserting,
+            picking=picking,
         )

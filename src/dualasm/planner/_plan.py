@@ -5,6 +5,7 @@ it was planned for and the next round chooses again."""
 from __future__ import annotations
 
 import hashlib
+import logging
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -27,6 +28,8 @@ from ._select import Exclusions, StepChoice, select_all
 from ._sequence import build_segments
 from ._start import check_clear_of_robot
 from ._state import Motion, Segment, Status, WorldState
+
+log = logging.getLogger(__name__)
 
 PROCESSES = ("grasps", "regrasp", "cd", "ik", "rrt", "smooth", "linear")
 
@@ -229,6 +232,7 @@ def _search(
             and time.perf_counter() < deadline
         ):
             reason = last.reason
+            log.info("round %d: %s; choosing again", attempt + 1, reason)
             continue  # the pick-ups' IK restarts differ in the next round
         if last is None or not last.solved:
             return choices, None, _unsolved(last, stuck)
@@ -241,6 +245,7 @@ def _search(
             if rejected is None:
                 return choices, motion, ""
             step, reason = rejected
+            log.info("round %d: step %d rejected: %s", attempt + 1, step, reason)
             c = choices[step - 1]
             assert c.chosen is not None
             picked = (c.holding_arm, c.step, c.chosen.pose, c.chosen.hold_grasp, c.chosen.add_grasp)
@@ -249,6 +254,7 @@ def _search(
         reason = motion.reason
         if motion.step == 0:
             return choices, None, reason  # a regrasp's motion: nothing the choices of the steps can change
+        log.info("round %d: step %d's motion failed: %s", attempt + 1, motion.step, reason)
         exclude = _exclude_after(motion, choices, exclude)
         if time.perf_counter() > deadline:
             return choices, None, f"{reason} (time limit of {config.time_limit:g} s reached)"

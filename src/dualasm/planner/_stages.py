@@ -229,7 +229,7 @@ def _holding_clear(ctx: StepContext, grasps: np.ndarray, q: Array) -> np.ndarray
 class PairSet(NamedTuple):
     """Candidate pairs at a pose: row ``r`` pairs holding grasp ``g1[r]`` with assembling grasp
     ``g2[r]``; configurations of both arms at the pre-insertion, at the insertion and with the
-    other arm at its stand-off; the carried parts in each hand."""
+    other arm at its stand-off and at its pick-up; the carried parts in each hand."""
 
     i: np.ndarray
     j: np.ndarray
@@ -237,6 +237,7 @@ class PairSet(NamedTuple):
     g2: np.ndarray
     q: Array
     q_off: Array
+    q_pick: Array
     q_ins: Array
     T_load: Array
     """``(pairs, placed + 1, 4, 4)``: the placed parts in the holding hand, then the added part."""
@@ -263,14 +264,17 @@ def pair_set(
     q_ins[:, cols] = pik.q_ins[j][:, cols]
     q_off = pik.q_hold[i].copy()
     q_off[:, cols] = add.q_pre[j][:, cols]
+    q_pick = pik.q_hold[i].copy()
+    q_pick[:, cols] = add.q_pick[j][:, cols]
     T_load = np.concatenate([ctx.T_tcp_held(g1), invert(ctx.add_grasps.T_part_tcp[g2])[:, None]], axis=1)
-    return PairSet(i, j, g1, g2, q, q_off, q_ins, T_load)
+    return PairSet(i, j, g1, g2, q, q_off, q_pick, q_ins, T_load)
 
 
 def pairs_ok(ctx: StepContext, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
     """The ``rows`` whose pair is valid at the pre-insertion (both arms carrying, the jaws at the
-    grasps' widths), with the other arm at its stand-off and at home (jaws open by the approach
-    margin: they take that width at home, before the arm sets off), and at the insertion."""
+    grasps' widths), with the other arm at its stand-off, at its pick-up and at home (jaws open
+    by the approach margin: they take that width at home, before the arm sets off), and at the
+    insertion."""
     both, fetching, inserting = ctx.scenes.both, ctx.scenes.fetching, ctx.scenes.inserting
     holder, adder = ctx.holding_arm, ctx.adder
     w_hold, w_add = ctx.hold_grasps.width[pairs.g1], ctx.add_grasps.width[pairs.g2]
@@ -278,6 +282,10 @@ def pairs_ok(ctx: StepContext, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
     r = rows[ok]
     ok[ok] = fetching.valid(
         pairs.q_off[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN}
+    )
+    r = rows[ok]
+    ok[ok] = ctx.scenes.picking.valid(
+        pairs.q_pick[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN}
     )
     r = rows[ok]
     robot = ctx.setting.robot
