@@ -25,8 +25,8 @@ def pinocchio_model(robot: Robot):
 
 def pinocchio_fk(robot: Robot):
     """A per-configuration pinocchio loop: ``q (n, dof)`` (and jaw ``opening`` as for
-    :meth:`Robot.fk`) -> ``(n, n_links, 4, 4)``. pinocchio
-    takes a mimic joint as a joint of its own: it is set from the joint it mimics."""
+    :meth:`Robot.fk`) -> ``(n, n_links, 4, 4)``. pinocchio takes a mimic joint as a joint of
+    its own: it is set from the joint it mimics."""
     pin, model = pinocchio_model(robot)
     data = model.createData()
     cols = [model.idx_qs[model.getJointId(j)] for j in robot.tree.joints]

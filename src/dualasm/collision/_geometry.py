@@ -67,4 +67,4 @@ def _shape(link: str, g, T: np.ndarray, urdf_path: Path) -> LinkShape:
             ) from exc
         mesh.apply_scale(scale)
         return LinkShape(link, "mesh", T, tuple(scale), mesh)
-    raise DualasmError(f"{urdf_path}: link {link!r} has a collision element without geometry")
+    raise DualasmError(f"{urdf_path}: link {link!r} has a collision or visual element without geometry")

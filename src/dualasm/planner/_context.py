@@ -275,14 +275,13 @@ class StepContext:
             margin=s.config.insert_margin,
             skip_links=sorted(gripper_links(s.robot, self.adder)),
         )
-        fetching = alone.with_scene(obstacles=table + on_table)
         picking = FastChecker(
             s.robot, s.model, table + on_table, held, skip_links=sorted(gripper_links(s.robot, self.adder))
         )
         return Scenes(
             alone=alone,
             both=alone.with_scene(attached=[*held, added]),
-            fetching=fetching,
+            fetching=alone.with_scene(obstacles=table + on_table),
             inserting=inserting,
             picking=picking,
         )

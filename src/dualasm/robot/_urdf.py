@@ -21,6 +21,7 @@ if TYPE_CHECKING:
 
 #: Link and joint names of a mounted gripper start with this.
 PREFIX = "dualasm_"
+#: A mounted gripper's colour (its URDF material; the renderer's too).
 MOUNT_RGBA = (0.35, 0.35, 0.4, 1.0)
 _FILES: dict[tuple, Any] = {}
 _BUILT: dict[str, Any] = {}
@@ -153,18 +154,14 @@ def _mount(robot: Any, config: RobotConfig, side: str) -> None:
             collisions=[y.Collision(name=f"{name}_box", origin=origin.copy(), geometry=copy.deepcopy(box))],
         )
 
-    def at(xyz: list[float]) -> np.ndarray:
-        T = np.eye(4)
-        T[:3, 3] = xyz
-        return T
-
     limit = y.Limit(effort=20.0, velocity=0.1, lower=0.0, upper=g.stroke / 2)
     robot.links += [
         link(palm, [g.finger_tip - fl - pd / 2, 0.0, 0.0], [pd, py, pz]),
         link(f1, [0.0, ft / 2, 0.0], [fl, ft, fw]),
         link(f2, [0.0, -ft / 2, 0.0], [fl, ft, fw]),
     ]
-    fingers = at([g.finger_tip - fl / 2, 0.0, 0.0])
+    fingers = np.eye(4)  # both fingers' joints, at the middle of the fingers' length
+    fingers[:3, 3] = [g.finger_tip - fl / 2, 0.0, 0.0]
     robot.joints += [
         y.Joint(
             name=f"{palm}_joint", type="fixed", parent=arm.flange, child=palm, origin=arm.T_flange_tcp.copy()

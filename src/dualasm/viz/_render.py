@@ -15,7 +15,7 @@ from ..errors import DualasmError
 from ..geometry import Array
 from ..plan import Bundle
 from ..robot import TableConfig
-from ..robot._urdf import PREFIX
+from ..robot._urdf import MOUNT_RGBA, PREFIX
 from ..sim._model import mujoco
 from ._poses import Waypoint, pose_array, waypoints
 
@@ -32,8 +32,8 @@ PALETTE = (
 #: frame, NEXTAGE's); another table moves both with it (:func:`camera`).
 EYE, TARGET = np.array([0.98, -0.42, 0.36]), np.array([0.33, 0.0, 0.03])
 TABLE = np.array([0.45, 0.0, -0.08])
-#: The robot's colours: its links, and a gripper the config mounts.
-ROBOT_RGBA, MOUNT_RGBA = (0.62, 0.65, 0.7, 1.0), (0.35, 0.35, 0.4, 1.0)
+#: The robot's colour (a gripper the config mounts has its own, ``MOUNT_RGBA``).
+ROBOT_RGBA = (0.62, 0.65, 0.7, 1.0)
 
 
 def camera(table: TableConfig, eye: Array = EYE) -> tuple[Array, Array]:
