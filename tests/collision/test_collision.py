@@ -179,3 +179,17 @@ def test_baxter_ships_its_sphere_model(monkeypatch, tmp_path):
     model = SphereModel.for_robot(baxter)
     assert {baxter.links[i] for i in model.link} >= {"dualasm_left_palm", "dualasm_right_finger2"}
     assert not list(tmp_path.iterdir())
+
+
+def test_packed_pieces_know_each_piece_s_box_centre_and_reach(rng):
+    from dualasm.collision._hand import ConvexSet
+
+    pieces = [
+        trimesh.convex.convex_hull(rng.normal(size=(int(rng.integers(8, 40)), 3)) * rng.uniform(0.01, 0.1))
+        for _ in range(7)
+    ]
+    packed = ConvexSet(pieces)
+    for k, p in enumerate(pieces):
+        assert np.allclose(packed.centre[k], p.bounds.mean(axis=0), atol=1e-15)
+        assert np.isclose(packed.radius[k], np.linalg.norm(p.vertices - packed.centre[k], axis=1).max())
+    assert len(ConvexSet([])) == 0

@@ -9,7 +9,6 @@ bounding-sphere broad phase per link."""
 from __future__ import annotations
 
 import copy
-import itertools
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
@@ -300,14 +299,15 @@ def _piece_table(model: SphereModel, load_link: list[int], load_pieces: list, n_
 
 
 def _bounding_spheres(centre: Array, radius: Array, start: np.ndarray) -> tuple[Array, Array]:
-    centres, radii = [], []
-    for a, b in itertools.pairwise(start):
-        lo = (centre[a:b] - radius[a:b, None]).min(axis=0)
-        hi = (centre[a:b] + radius[a:b, None]).max(axis=0)
-        c = (lo + hi) / 2
-        centres.append(c)
-        radii.append(np.max(np.linalg.norm(centre[a:b] - c, axis=1) + radius[a:b]))
-    return np.array(centres), np.array(radii)
+    """A sphere around each group of spheres ``start[g] .. start[g + 1]`` (none empty): centred
+    on the box that holds them, out to the farthest."""
+    first = start[:-1]
+    lo = np.minimum.reduceat(centre - radius[:, None], first, axis=0)
+    hi = np.maximum.reduceat(centre + radius[:, None], first, axis=0)
+    c = (lo + hi) / 2
+    group = np.repeat(np.arange(len(first)), np.diff(start))
+    far = np.linalg.norm(centre - c[group], axis=1) + radius
+    return c, np.maximum.reduceat(far, first)
 
 
 @numba.njit(cache=True, inline="always")

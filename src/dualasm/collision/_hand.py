@@ -47,12 +47,16 @@ class ConvexSet:
         self.plane_start = np.concatenate([[0], np.cumsum([len(p) for p in planes])]).astype(np.int64)
         self.vertices = np.concatenate(verts) if verts else np.zeros((0, 3))
         self.vertex_start = np.concatenate([[0], np.cumsum([len(v) for v in verts])]).astype(np.int64)
-        self.centre = np.array([(v.min(axis=0) + v.max(axis=0)) / 2 for v in verts]).reshape(
-            -1, 3
-        )  # box centre
-        self.radius = np.array(
-            [np.linalg.norm(v - c, axis=1).max() for v, c in zip(verts, self.centre, strict=True)]
-        )
+        if not verts:
+            self.centre, self.radius = np.zeros((0, 3)), np.zeros(0)
+            return
+        first = self.vertex_start[:-1]  # every piece at once: its box's centre, its farthest vertex
+        self.centre = (
+            np.minimum.reduceat(self.vertices, first, axis=0)
+            + np.maximum.reduceat(self.vertices, first, axis=0)
+        ) / 2
+        piece = np.repeat(np.arange(len(verts)), np.diff(self.vertex_start))
+        self.radius = np.maximum.reduceat(np.linalg.norm(self.vertices - self.centre[piece], axis=1), first)
 
     def __len__(self) -> int:
         return len(self.centre)
