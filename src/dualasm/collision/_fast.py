@@ -9,6 +9,7 @@ bounding-sphere broad phase per link."""
 from __future__ import annotations
 
 import copy
+import functools
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
@@ -26,12 +27,17 @@ from ._world import Attachment, Obstacle
 
 def hand_links(robot: Robot, side: str) -> set[int]:
     """The flange link and every link below it (palm, fingers)."""
+    return set(_hand_links(robot, side))
+
+
+@functools.lru_cache(maxsize=16)
+def _hand_links(robot: Robot, side: str) -> frozenset[int]:  # asked for by every checker
     tree = robot.tree
     out = {robot.flange_index[side]}
     for i in range(len(tree.links)):  # parents come before children
         if int(tree.parent[i]) in out:
             out.add(i)
-    return out
+    return frozenset(out)
 
 
 def gripper_links(robot: Robot, side: str) -> set[int]:

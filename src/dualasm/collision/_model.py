@@ -4,6 +4,7 @@ SRDF lists them). Built once per robot and cached on disk."""
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -109,13 +110,17 @@ class SphereModel:
 
     def link_pairs(self) -> list[tuple[int, int]]:
         """Enabled self-collision link pairs (indices into ``links``)."""
+        return list(self._link_pairs)
+
+    @functools.cached_property
+    def _link_pairs(self) -> tuple[tuple[int, int], ...]:  # every checker asks: found once
         off = {frozenset((a, b)) for a, b, _ in self.disabled}
         present = sorted(set(self.link.tolist()))
-        return [
+        return tuple(
             (a, b)
             for a, b in itertools.combinations(present, 2)
             if frozenset((self.links[a], self.links[b])) not in off
-        ]
+        )
 
     def world_centres(self, Ts_world_link: Array) -> Array:
         """Sphere centres ``(n, S, 3)`` for link poses ``(n, n_links, 4, 4)``."""

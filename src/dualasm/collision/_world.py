@@ -25,13 +25,17 @@ class Obstacle:
 
     @classmethod
     def table(cls, table: TableConfig) -> Obstacle:
-        cx, cy = table.center
-        sx, sy = table.size
-        box = trimesh.creation.box(
-            (sx, sy, table.thickness),
-            trimesh.transformations.translation_matrix((cx, cy, table.height - table.thickness / 2)),
-        )
-        return cls("table", (box,))
+        """The table top as a box (made once per table: every scene has it)."""
+        key = (*table.center, *table.size, table.height, table.thickness)
+        if key not in _TABLES:
+            cx, cy = table.center
+            sx, sy = table.size
+            box = trimesh.creation.box(
+                (sx, sy, table.thickness),
+                trimesh.transformations.translation_matrix((cx, cy, table.height - table.thickness / 2)),
+            )
+            _TABLES[key] = cls("table", (box,))
+        return _TABLES[key]
 
     @classmethod
     def part(cls, part: Part, T_world_part: Array, name: str | None = None) -> Obstacle:
@@ -67,6 +71,8 @@ class Attachment:
 
 #: Recently made part obstacles: (id of the part, pose, name) -> (weak reference to the part, obstacle).
 _RECENT: dict = {}
+#: Table obstacles by their numbers (they hold nothing else).
+_TABLES: dict[tuple, Obstacle] = {}
 
 #: The attribute under which a convex piece keeps its planes (pieces are not changed in place).
 _PLANES = "_dualasm_planes"

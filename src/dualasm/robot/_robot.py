@@ -3,6 +3,7 @@ planned joint vector (waist joints, then the left arm, then the right arm)."""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -105,15 +106,24 @@ class Robot:
             raise DualasmError(
                 f"q has {q.shape[-1]} columns; expected {self.dof} ({', '.join(self.joint_names)})"
             )
-        full = np.tile(self.full_default, (q.shape[0], 1))
+        full = np.empty((q.shape[0], len(self.full_default)))
+        full[:] = self.full_default
         full[:, self.to_full] = q
         for side, width in (opening or {}).items():
             gripper = self.arm(side).gripper
-            for j in gripper.joints:
-                full[:, self.tree.joint_index(j)] = (
-                    np.maximum(np.asarray(width) - gripper.closed_width, 0.0) / 2
+            if gripper.joints:
+                full[:, self._jaw_columns[side]] = (
+                    np.maximum(np.asarray(width) - gripper.closed_width, 0.0)[..., None] / 2
                 )
         return full
+
+    @functools.cached_property
+    def _jaw_columns(self) -> dict[str, np.ndarray]:
+        """Per arm, the full vector's columns of the joints that open its jaws."""
+        return {
+            side: np.array([self.tree.joint_index(j) for j in self.arm(side).gripper.joints], dtype=np.int64)
+            for side in ARMS
+        }
 
     def fk(self, q: Array, opening: Mapping[str, float | Array] | None = None) -> Array:
         """World poses of every link ``(n, n_links, 4, 4)`` for planned configurations ``q (n, dof)``
