@@ -193,3 +193,30 @@ def test_packed_pieces_know_each_piece_s_box_centre_and_reach(rng):
         assert np.allclose(packed.centre[k], p.bounds.mean(axis=0), atol=1e-15)
         assert np.isclose(packed.radius[k], np.linalg.norm(p.vertices - packed.centre[k], axis=1).max())
     assert len(ConvexSet([])) == 0
+
+
+def test_checkers_that_share_load_tables_answer_as_fresh_ones(
+    nextage, model, rng, task_scene, random_configurations
+):
+    """The sphere, piece and pair tables of carried parts are kept per set of parts and hands:
+    a checker switched to other loads, or back, answers as one built from scratch."""
+    from dualasm.collision import _fast
+
+    obstacles, attached = task_scene("rings", rng)
+    _, other = task_scene("blocks", rng)
+    q = random_configurations(400, rng)
+    first = FastChecker(nextage, model, obstacles, attached)
+    answers = {}
+    for name, loads in (
+        ("rings", attached),
+        ("blocks", other),
+        ("rings again", attached),
+        ("one", attached[:1]),
+    ):
+        switched = first.with_scene(attached=loads).collision_free(q)
+        _fast._LOAD_TABLES.clear()
+        fresh = FastChecker(nextage, model, obstacles, loads).collision_free(q)
+        assert np.array_equal(switched, fresh), name
+        answers[name] = fresh
+    assert np.array_equal(answers["rings"], answers["rings again"])
+    assert not np.array_equal(answers["rings"], answers["blocks"])  # other loads: other answers

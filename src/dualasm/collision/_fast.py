@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import weakref
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
@@ -23,6 +24,10 @@ from ..robot import Robot
 from ._hand import ConvexSet
 from ._model import SphereModel
 from ._world import Attachment, Obstacle
+
+#: Sphere, piece and pair tables of recent sets of carried parts: (model, parts and hands,
+#: skipped links) -> (weak references to the parts, tables).
+_LOAD_TABLES: dict = {}
 
 
 def hand_links(robot: Robot, side: str) -> set[int]:
@@ -143,13 +148,27 @@ class FastChecker:
     # -- the scene -----------------------------------------------------------------------------
     def _set_loads(self, attached: list[Attachment]) -> None:
         """Carried parts: a part is a virtual link ``n_links + i``, posed at its hand's flange."""
-        robot, model = self.robot, self.model
-        n_links = len(robot.links)
+        robot = self.robot
         self.loads = attached
         self._flange = np.array([robot.flange_index[a.side] for a in attached], dtype=np.int64)
         self._T_flange_load = np.array(
             [robot.arm(a.side).T_flange_tcp @ a.T_tcp_part for a in attached]
         ).reshape(-1, 4, 4)
+        # the tables depend on which parts each hand carries, not where: kept for the same parts
+        key = (id(self.model), tuple((id(a.part), a.side) for a in attached), frozenset(self.skip))
+        hit = _LOAD_TABLES.get(key)
+        if hit is not None and all(ref() is a.part for ref, a in zip(hit[0], attached, strict=True)):
+            self.spheres, self.pieces, self.pairs = hit[1]
+            return
+        self._build_load_tables(attached)
+        if len(_LOAD_TABLES) >= 256:
+            _LOAD_TABLES.pop(next(iter(_LOAD_TABLES)))
+        refs = tuple(weakref.ref(a.part) for a in attached)
+        _LOAD_TABLES[key] = (refs, (self.spheres, self.pieces, self.pairs))
+
+    def _build_load_tables(self, attached: list[Attachment]) -> None:
+        robot, model = self.robot, self.model
+        n_links = len(robot.links)
         link, centre, radius = [model.link], [model.centre], [model.radius]
         piece_link, piece_meshes = [], []
         for i, a in enumerate(attached):
