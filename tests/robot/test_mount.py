@@ -143,3 +143,21 @@ def test_every_link_of_the_mounted_robot_is_where_pinocchio_puts_it(baxter, rng)
     assert np.abs(ours - pinocchio_fk(baxter)(q, widths)).max() < 1e-9
     finger = baxter.links.index("dualasm_left_finger2")
     assert np.ptp(ours[:, finger, :3, 3] - ours[:, baxter.flange_index["left"], :3, 3]) > 0.01  # they move
+
+
+@pytest.mark.parametrize("name", ["baxter", "baxter-electric"])
+def test_bench_ik_compares_with_pinocchio_on_baxter(name, capsys):
+    """pinocchio has the fingers' mimic joints as joints of their own: they are locked with the
+    rest, so its reduced model is the arm's 7 joints."""
+    from dualasm.bench._ik import _pinocchio_arm
+    from dualasm.cli import main
+
+    robot = Robot.load(name)
+    _, reduced, _ = _pinocchio_arm(robot, "left")
+    assert reduced.nq == 7
+    assert (
+        main(["bench", "ik", "--robot", name, "--targets", "40", "--reference-targets", "10", "--runs", "1"])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert out.count("ratio") == 2 and "success 100.0%" in out  # both arms

@@ -19,7 +19,8 @@ def _pinocchio_arm(robot: Robot, side: str):
     q_ref = np.zeros(model.nq)
     for name, value in zip(robot.tree.joints, full, strict=True):
         q_ref[model.idx_qs[model.getJointId(name)]] = value
-    lock = [model.getJointId(j) for j in robot.tree.joints if j not in arm_joints]
+    # every joint but the arm's, mimic joints too (pinocchio has them as joints of their own)
+    lock = [i for i in range(1, model.njoints) if model.names[i] not in arm_joints]
     reduced = pin.buildReducedModel(model, lock, q_ref)
     flange = reduced.getFrameId(robot.arm(side).flange)
     frame = reduced.frames[flange]
