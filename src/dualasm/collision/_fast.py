@@ -26,7 +26,7 @@ from ._model import SphereModel
 from ._world import Attachment, Obstacle
 
 #: Sphere, piece and pair tables of recent sets of carried parts: (model, parts and hands,
-#: skipped links) -> (weak references to the parts, tables).
+#: skipped links) -> (weak references to the model and the parts, tables).
 _LOAD_TABLES: dict = {}
 
 
@@ -157,14 +157,14 @@ class FastChecker:
         # the tables depend on which parts each hand carries, not where: kept for the same parts
         key = (id(self.model), tuple((id(a.part), a.side) for a in attached), frozenset(self.skip))
         hit = _LOAD_TABLES.get(key)
-        if hit is not None and all(ref() is a.part for ref, a in zip(hit[0], attached, strict=True)):
+        owners = (self.model, *(a.part for a in attached))  # an id is only theirs while they live
+        if hit is not None and all(ref() is o for ref, o in zip(hit[0], owners, strict=True)):
             self.spheres, self.pieces, self.pairs = hit[1]
             return
         self._build_load_tables(attached)
         if len(_LOAD_TABLES) >= 256:
             _LOAD_TABLES.pop(next(iter(_LOAD_TABLES)))
-        refs = tuple(weakref.ref(a.part) for a in attached)
-        _LOAD_TABLES[key] = (refs, (self.spheres, self.pieces, self.pairs))
+        _LOAD_TABLES[key] = (tuple(weakref.ref(o) for o in owners), (self.spheres, self.pieces, self.pairs))
 
     def _build_load_tables(self, attached: list[Attachment]) -> None:
         robot, model = self.robot, self.model
