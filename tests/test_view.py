@@ -5,6 +5,7 @@ in their own colours), the timeline moves the scene, the candidates are drawn on
 
 from __future__ import annotations
 
+import contextlib
 import io
 import re
 import subprocess
@@ -105,17 +106,24 @@ def settled(page, tries: int = 40) -> np.ndarray:
     return last
 
 
-@pytest.fixture(scope="module")
-def rings_page(built_bundle, browser):
-    served = Served(str(built_bundle("rings")[1]))
-    page = browser.new_page(viewport={"width": 1000, "height": 700})
+@contextlib.contextmanager
+def opened(browser, source: str, title: str, width: int = 800, height: int = 600):
+    """`dualasm view SOURCE` served and open in a page, once ``title`` shows on it."""
+    served = Served(source)
+    page = browser.new_page(viewport={"width": width, "height": height})
     try:
         page.goto(served.url)
-        page.get_by_text("rings · seed 0 · solved").wait_for(timeout=60_000)
+        page.get_by_text(title).wait_for(timeout=60_000)
         yield page
     finally:
         page.close()
         served.stop()
+
+
+@pytest.fixture(scope="module")
+def rings_page(built_bundle, browser):
+    with opened(browser, str(built_bundle("rings")[1]), "rings · seed 0 · solved", 1000, 700) as page:
+        yield page
 
 
 def test_the_page_draws_the_robot_and_the_parts_in_their_colours(rings_page):
@@ -182,15 +190,8 @@ def test_candidates_are_drawn_on_request(rings_page):
 
 
 def test_a_task_is_shown_at_rest_and_assembled(browser):
-    served = Served("rings")
-    page = browser.new_page(viewport={"width": 800, "height": 600})
-    try:
-        page.goto(served.url)
-        page.get_by_text("the task: parts at rest, and assembled").wait_for(timeout=60_000)
+    with opened(browser, "rings", "the task: parts at rest, and assembled") as page:
         assert settled(page).std() > 10
-    finally:
-        page.close()
-        served.stop()
 
 
 def test_the_source_follows_the_bundle(built_bundle):
@@ -236,15 +237,8 @@ def test_view_refuses_a_folder_without_a_plan(tmp_path, capsys):
 
 
 def test_a_baxter_plan_shows_the_robot_with_its_mounted_grippers(built_bundle, browser):
-    served = Served(str(built_bundle("rings-baxter")[1]))
-    page = browser.new_page(viewport={"width": 800, "height": 600})
-    try:
-        page.goto(served.url)
-        page.get_by_text("rings-baxter · seed 0 · solved").wait_for(timeout=60_000)
+    with opened(browser, str(built_bundle("rings-baxter")[1]), "rings-baxter · seed 0 · solved") as page:
         shown = settled(page)
         page.get_by_label("robot", exact=True).uncheck()
         robot = changed(shown, becomes(page, shown, same=False))
         assert robot.mean() > 0.02  # Baxter's meshes fill a good part of the view
-    finally:
-        page.close()
-        served.stop()

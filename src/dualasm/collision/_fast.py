@@ -30,13 +30,10 @@ from ._world import Attachment, Obstacle
 _LOAD_TABLES: dict = {}
 
 
-def hand_links(robot: Robot, side: str) -> set[int]:
-    """The flange link and every link below it (palm, fingers)."""
-    return set(_hand_links(robot, side))
-
-
 @functools.lru_cache(maxsize=16)
-def _hand_links(robot: Robot, side: str) -> frozenset[int]:  # asked for by every checker
+def hand_links(robot: Robot, side: str) -> frozenset[int]:
+    """The flange link and every link below it (palm, fingers); found once per robot and arm
+    (every checker asks)."""
     tree = robot.tree
     out = {robot.flange_index[side]}
     for i in range(len(tree.links)):  # parents come before children
@@ -45,7 +42,7 @@ def _hand_links(robot: Robot, side: str) -> frozenset[int]:  # asked for by ever
     return frozenset(out)
 
 
-def gripper_links(robot: Robot, side: str) -> set[int]:
+def gripper_links(robot: Robot, side: str) -> frozenset[int]:
     """The links below the flange (palm, fingers)."""
     return hand_links(robot, side) - {robot.flange_index[side]}
 
