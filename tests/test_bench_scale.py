@@ -69,7 +69,7 @@ def test_plates_of_many_blocks_plan(n, nextage):
 
     plan = plan_task(scale_task(f"plate-{n}"), nextage, seed=0)
     assert plan.status == "solved", plan.reason
-    assert len(plan.choices) == n
+    assert len(plan.steps) == n
 
 
 def test_the_other_hand_taking_its_approach_width_at_home_is_checked_with_the_pair(nextage, monkeypatch):

@@ -12,8 +12,13 @@ from dualasm.plan import read_bundle
 
 
 @pytest.fixture(scope="module")
-def rings_bundle(built_bundle):
-    return read_bundle(built_bundle("rings")[1])
+def rings_folder(built_bundle):
+    return built_bundle("rings")[1]
+
+
+@pytest.fixture(scope="module")
+def rings_bundle(rings_folder):
+    return read_bundle(rings_folder)
 
 
 def _read_bag(path):
@@ -30,15 +35,15 @@ def _read_bag(path):
 
 
 @pytest.mark.parametrize("fmt", ["ros2-bag", "mcap"])
-def test_a_bag_round_trips_every_waypoint(rings_bundle, tmp_path, fmt, capsys):
+def test_a_bag_round_trips_every_waypoint(rings_folder, rings_bundle, tmp_path, fmt, capsys):
     out = tmp_path / "plan_bag"
-    assert main(["export", str(rings_bundle.folder), "--format", fmt, "--out", str(out)]) == 0
+    assert main(["export", str(rings_folder), "--format", fmt, "--out", str(out)]) == 0
     assert "messages" in capsys.readouterr().out
     read = _read_bag(out)
     segments = rings_bundle.segments
     assert len(read["/dualasm/trajectory"]) == len(read["/dualasm/gripper"]) == len(segments)
     for (stamp, msg), seg in zip(read["/dualasm/trajectory"], segments, strict=True):
-        assert msg.joint_names == rings_bundle.data["robot"]["joints"] and msg.header.frame_id == seg.name
+        assert msg.joint_names == list(rings_bundle.robot.joint_names) and msg.header.frame_id == seg.name
         assert abs(stamp * 1e-9 - seg.t[0]) < 1e-9
         q = np.array([p.positions for p in msg.points])
         t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
@@ -50,7 +55,7 @@ def test_a_bag_round_trips_every_waypoint(rings_bundle, tmp_path, fmt, capsys):
         assert msg.name == ["left_gripper", "right_gripper"]
         assert np.allclose(msg.position, [seg.opening.get("left", 0.085), seg.opening.get("right", 0.085)])
     # a second export to the same path is refused: nothing is overwritten
-    assert main(["export", str(rings_bundle.folder), "--format", fmt, "--out", str(out)]) == 2
+    assert main(["export", str(rings_folder), "--format", fmt, "--out", str(out)]) == 2
 
 
 def test_velocities_follow_the_waypoints(rings_bundle):
@@ -63,12 +68,12 @@ def test_velocities_follow_the_waypoints(rings_bundle):
     assert np.all(np.abs(v) <= rings_bundle.robot.velocity + 1e-6)  # within the joints' speed limits
 
 
-def test_csv_has_one_row_per_waypoint(rings_bundle, tmp_path, capsys):
+def test_csv_has_one_row_per_waypoint(rings_folder, rings_bundle, tmp_path, capsys):
     out = tmp_path / "plan.csv"
-    assert main(["export", str(rings_bundle.folder), "--format", "csv", "--out", str(out)]) == 0
+    assert main(["export", str(rings_folder), "--format", "csv", "--out", str(out)]) == 0
     with out.open() as f:
         rows = list(csv.reader(f))
-    joints = rings_bundle.data["robot"]["joints"]
+    joints = list(rings_bundle.robot.joint_names)
     assert rows[0] == ["t", "step", "segment", "kind", *joints, "left_gripper", "right_gripper"]
     q = np.vstack([s.q for s in rings_bundle.segments])
     t = np.concatenate([s.t for s in rings_bundle.segments])

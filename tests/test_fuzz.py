@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from dualasm._flags import add_config_flags, config_from_args
 from dualasm.errors import DualasmError
-from dualasm.plan import check_bundle, read_bundle
+from dualasm.plan import check_plan, read_bundle
 from dualasm.planner import PlanConfig
 from dualasm.robot import Robot
 from dualasm.task import load_task
@@ -168,6 +168,6 @@ def test_a_moved_waypoint_never_passes_the_check(peg_bundle, data):
     q = seg.q.copy()
     q[k, j] += delta
     segments = list(bundle.segments)
-    segments[i] = type(seg)(seg.name, seg.step, seg.kind, seg.t, q, seg.attached, seg.gravity, seg.opening)
-    report = check_bundle(dataclasses.replace(bundle, segments=segments), collisions=False)
+    segments[i] = dataclasses.replace(seg, q=q)
+    report = check_plan(dataclasses.replace(bundle, segments=tuple(segments)), collisions=False)
     assert not report.ok and "continuity" in {f.check for f in report.findings}

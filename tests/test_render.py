@@ -13,8 +13,13 @@ from dualasm.viz._render import frames_at
 
 
 @pytest.fixture(scope="module")
-def rings(built_bundle):
-    return read_bundle(built_bundle("rings")[1])
+def rings_folder(built_bundle):
+    return built_bundle("rings")[1]
+
+
+@pytest.fixture(scope="module")
+def rings(rings_folder):
+    return read_bundle(rings_folder)
 
 
 def test_each_part_is_drawn_in_its_colour_where_it_is(rings):
@@ -32,9 +37,9 @@ def test_each_part_is_drawn_in_its_colour_where_it_is(rings):
     assert np.abs(scene.render(key_waypoints(rings)[-1]).astype(int) - image).mean() > 1
 
 
-def test_render_writes_a_contact_sheet_and_videos(rings, tmp_path, capsys):
+def test_render_writes_a_contact_sheet_and_videos(rings_folder, rings, tmp_path, capsys):
     png = tmp_path / "keys.png"
-    assert main(["render", str(rings.folder), "--out", str(png), "--width", "200", "--height", "150"]) == 0
+    assert main(["render", str(rings_folder), "--out", str(png), "--width", "200", "--height", "150"]) == 0
     sheet = imageio.imread(png)
     keys = len(key_waypoints(rings))  # each step's assembly pose and the product: 3 for rings
     assert keys == len(rings.task.steps) + 1 and sheet.shape[:2] == (150, 200 * keys) and sheet.std() > 10
@@ -43,7 +48,7 @@ def test_render_writes_a_contact_sheet_and_videos(rings, tmp_path, capsys):
         main(
             [
                 "render",
-                str(rings.folder),
+                str(rings_folder),
                 "--out",
                 str(gif),
                 "--width",
@@ -60,7 +65,7 @@ def test_render_writes_a_contact_sheet_and_videos(rings, tmp_path, capsys):
     assert len(imageio.mimread(gif)) == expected
     mp4 = tmp_path / "plan.mp4"
     args = ["--width", "96", "--height", "72", "--speed", "40", "--fps", "10"]
-    assert main(["render", str(rings.folder), "--out", str(mp4), *args]) == 0
+    assert main(["render", str(rings_folder), "--out", str(mp4), *args]) == 0
     assert len(imageio.mimread(mp4, memtest=False)) == len(frames_at(rings, 10.0, 40.0))
-    assert main(["render", str(rings.folder), "--out", str(tmp_path / "plan.avi")]) == 2
+    assert main(["render", str(rings_folder), "--out", str(tmp_path / "plan.avi")]) == 2
     assert "expected a .png" in capsys.readouterr().err

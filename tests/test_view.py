@@ -196,7 +196,7 @@ def test_a_task_is_shown_at_rest_and_assembled(browser):
 
 def test_the_source_follows_the_bundle(built_bundle):
     bundle = read_bundle(built_bundle("rings")[1])
-    source = Source.of_bundle(bundle)
+    source = Source.of_plan(bundle)
     times = np.array([w.t for w in source.frames])
     assert np.all(np.diff(times) >= 0) and source.duration == times[-1]
     mid = source.at(times[len(times) // 2] + 1e-6)
@@ -213,11 +213,11 @@ def test_a_failed_plan_shows_its_reason_and_where_it_stopped(tmp_path):
     folder = tmp_path / "failed"
     assert main(["plan", "rings", "--threshold-deg", "180", "--out", str(folder)]) == 1
     bundle = read_bundle(folder)
-    source = Source.of_bundle(bundle)
+    source = Source.of_plan(bundle)
     assert len(source.frames) == 1 and "at rest" in source.label(source.frames[0])
     server, viewer = serve(source, port=0)
     try:
-        assert bundle.data["reason"] and bundle.data["reason"] in viewer.header.content
+        assert bundle.reason and bundle.reason in viewer.header.content
         assert "failed" in viewer.header.content
     finally:
         server.stop()

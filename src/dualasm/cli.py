@@ -387,47 +387,42 @@ def print_plan_summary(console, plan, path) -> None:
 
     task = plan.task
     steps = Table("step", "adds", "holding arm", "assembling arm", "assembly pose", "grasps (hold, add)")
-    for c in plan.choices:
-        if c.chosen is not None:
-            arm = "right" if c.holding_arm == "left" else "left"
-            steps.add_row(
-                str(c.step),
-                task.steps[c.step - 1].part,
-                c.holding_arm,
-                arm,
-                str(c.chosen.pose),
-                f"{c.chosen.hold_grasp}, {c.chosen.add_grasp}",
-            )
+    for s in plan.steps:
+        steps.add_row(
+            str(s.index),
+            s.added,
+            s.holding_arm,
+            s.assembling_arm,
+            str(s.pose),
+            f"{s.hold_grasp}, {s.add_grasp}",
+        )
     stats = plan.stats
     times = Table("process [s]", "step 1", "later steps", "total", title="time per process")
-    for k, v in stats["process_s"].items():
+    for k, v in stats.process_s.items():
         times.add_row(
-            k,
-            f"{stats['process_s_first_step'][k]:.3f}",
-            f"{stats['process_s_later_steps'][k]:.3f}",
-            f"{v:.3f}",
+            k, f"{stats.first_step.get(k, 0.0):.3f}", f"{stats.later_steps.get(k, 0.0):.3f}", f"{v:.3f}"
         )
-    times.add_row("wall", "", "", f"{stats['wall_s']:.3f}")
-    if plan.choices:
+    times.add_row("wall", "", "", f"{stats.wall_s:.3f}")
+    if plan.steps:
         console.print(steps)
     console.print(times)
-    counts = stats["counts"]
-    grasps = ", ".join(f"{n} {g}" for n, g in counts["grasps"].items())
+    counts = stats.counts
+    grasps = ", ".join(f"{n} {g}" for n, g in counts.grasps.items())
     console.print(
-        f"grasps: {grasps}; assembly poses {counts['assembly_poses']} "
-        f"(after the gravity filter, per step: {counts['assembly_poses_per_step']}); "
-        f"poses tried {counts['poses_tried']}, pairs tried {counts['pairs_tried']}, "
-        f"rounds {counts['attempts']}"
+        f"grasps: {grasps}; assembly poses {counts.assembly_poses} "
+        f"(after the gravity filter, per step: {list(counts.assembly_poses_per_step)}); "
+        f"poses tried {counts.poses_tried}, pairs tried {counts.pairs_tried}, "
+        f"rounds {counts.attempts}"
     )
-    if counts.get("regrasps"):
+    if counts.regrasps:
         from collections import Counter
 
         turned = ", ".join(
-            f"{n} ({k} placement{'s' if k > 1 else ''})" for n, k in Counter(counts["regrasps"]).items()
+            f"{n} ({k} placement{'s' if k > 1 else ''})" for n, k in Counter(counts.regrasps).items()
         )
         console.print(f"regrasps before step 1, through stable placements: {turned}")
     if plan.status == "solved":
-        motion = plan.segments[-1].t[-1]
+        motion = plan.duration
         console.print(
             f"[green]solved[/] {task.name} seed {plan.seed}: {len(plan.segments)} segments, "
             f"{motion:.1f} s of motion; bundle {path}"
@@ -441,7 +436,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from rich.progress import Progress
     from rich.table import Table
 
-    from .plan import CHECKS, MAX_JOINT_STEP, check_bundle, read_bundle
+    from .plan import CHECKS, MAX_JOINT_STEP, check_plan, read_bundle
 
     step = MAX_JOINT_STEP if args.max_joint_step is None else args.max_joint_step
     if not step > 0 or step == float("inf"):
@@ -451,15 +446,13 @@ def _cmd_check(args: argparse.Namespace) -> int:
     total = sum(len(s.q) for s in bundle.segments)
     with Progress(console=Console(stderr=True), transient=True) as progress:
         bar = progress.add_task("checking waypoints", total=total)
-        report = check_bundle(
+        report = check_plan(
             bundle,
             collisions=not args.no_collisions,
             max_joint_step=step,
             progress=lambda n: progress.advance(bar, n),
         )
-    table = Table(
-        "check", "items", "result", title=f"{args.bundle}: {bundle.data['task']} seed {bundle.data['seed']}"
-    )
+    table = Table("check", "items", "result", title=f"{args.bundle}: {bundle.task.name} seed {bundle.seed}")
     for check in CHECKS:
         bad = report.failed(check)
         n = report.checked.get(check, "-" if check != "status" else 1)
@@ -675,7 +668,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from .viz import Source, serve
 
     if path.is_dir():
-        source = Source.of_bundle(read_bundle(path))
+        source = Source.of_plan(read_bundle(path))
     else:
         from .robot import Robot
         from .task import load_task

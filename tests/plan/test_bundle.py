@@ -7,7 +7,7 @@ import pytest
 
 from dualasm.cli import main
 from dualasm.errors import DualasmError
-from dualasm.plan import check_bundle, plan_json, read_bundle, validate, write_bundle
+from dualasm.plan import check_plan, plan_json, read_bundle, validate, write_bundle
 from dualasm.planner import plan_task
 from dualasm.task import load_task
 
@@ -49,14 +49,25 @@ def test_bundle_holds_everything_and_reads_back(planned, bundle):
     assert bundle.robot.joint_names == plan.robot.joint_names
     assert len(bundle.segments) == len(plan.segments)
     for a, b in zip(bundle.segments, plan.segments, strict=True):
-        assert a.kind == b.segment.kind and np.array_equal(a.q, b.q) and np.array_equal(a.t, b.t)
-    data = bundle.data
+        assert a.kind == b.kind and np.array_equal(a.q, b.q) and np.array_equal(a.t, b.t)
+    data = json.loads((folder / "plan.json").read_text())
     assert data["format"] == "dualasm.plan/1" and data["status"] == "solved"
     assert [s["added"] for s in data["steps"]] == ["ring1", "ring2"]
+    # what the plan does reads back whole: the same choices, waypoints and times
+    assert bundle.digest() == plan.digest()
+    assert [s.counts for s in bundle.steps] == [s.counts for s in plan.steps]
+    assert bundle.stats == plan.stats
+
+
+def test_a_plan_in_memory_is_checked_as_its_bundle_is(planned, bundle):
+    plan, _ = planned
+    in_memory, read = check_plan(plan, collisions=False), check_plan(bundle, collisions=False)
+    assert in_memory.ok and read.ok
+    assert in_memory.checked == read.checked
 
 
 def test_a_planned_bundle_passes_every_check(bundle):
-    report = check_bundle(bundle)
+    report = check_plan(bundle)
     assert report.ok, report.findings
     waypoints = sum(len(s.q) for s in bundle.segments)
     assert report.checked["collision"] == report.checked["limits"] == waypoints
@@ -87,18 +98,18 @@ def test_reading_a_folder_without_a_plan_says_so(tmp_path):
 def _with_segment(bundle, i, **changes):
     segments = list(bundle.segments)
     segments[i] = dataclasses.replace(segments[i], **changes)
-    return dataclasses.replace(bundle, segments=segments)
+    return dataclasses.replace(bundle, segments=tuple(segments))
 
 
 def test_check_catches_a_joint_jump_and_a_joint_past_its_limit(bundle):
     i = next(k for k, s in enumerate(bundle.segments) if s.kind == "transit" and len(s.q) > 4)
     q = bundle.segments[i].q.copy()
     q[2, 3] += 0.05
-    report = check_bundle(_with_segment(bundle, i, q=q), collisions=False)
+    report = check_plan(_with_segment(bundle, i, q=q), collisions=False)
     assert [f.check for f in report.findings] == ["continuity"]
     q = bundle.segments[i].q.copy()
     q[2:, 3] = bundle.robot.upper[3] + 0.01
-    checks = {f.check for f in check_bundle(_with_segment(bundle, i, q=q), collisions=False).findings}
+    checks = {f.check for f in check_plan(_with_segment(bundle, i, q=q), collisions=False).findings}
     assert "limits" in checks
 
 
@@ -109,7 +120,7 @@ def test_check_catches_a_part_that_jumps_and_ends_off_its_seat(bundle):
     moved = attached[side]["ring2"].copy()
     moved[:3, 3] += 0.002
     attached[side]["ring2"] = moved
-    report = check_bundle(_with_segment(bundle, last, attached=attached), collisions=False)
+    report = check_plan(_with_segment(bundle, last, attached=attached), collisions=False)
     assert {f.check for f in report.findings} == {"hand-over", "final poses"}
 
 
@@ -119,7 +130,7 @@ def test_check_catches_a_stricter_gravity_threshold(bundle):
         dataclasses.replace(s, threshold_deg=179.0) if s.part == "ring1" else s for s in bundle.task.steps
     )
     strict = dataclasses.replace(bundle, task=dataclasses.replace(bundle.task, steps=steps))
-    report = check_bundle(strict, collisions=False)
+    report = check_plan(strict, collisions=False)
     # the plan kept 90 deg: the threshold is broken, and plan.json disagrees with the task
     assert {f.check for f in report.findings} == {"gravity", "task"}
     assert "ring1" in report.failed("gravity")[0].message
@@ -129,7 +140,7 @@ def test_check_catches_a_collision(bundle):
     # a table raised by 5 cm cuts through the parts' start poses and the grasps
     raised = dataclasses.replace(bundle.robot.config.table, height=bundle.robot.config.table.height + 0.05)
     robot = dataclasses.replace(bundle.robot, config=dataclasses.replace(bundle.robot.config, table=raised))
-    report = check_bundle(dataclasses.replace(bundle, robot=robot))
+    report = check_plan(dataclasses.replace(bundle, robot=robot))
     assert "collision" in {f.check for f in report.findings}
 
 
@@ -188,8 +199,8 @@ def test_a_plan_with_free_cones_records_them_and_check_recomputes_them(nextage, 
     write_bundle(plan, tmp_path / "cones")
     bundle = read_bundle(tmp_path / "cones")
     rows = [s.gravity for s in bundle.segments if s.gravity]
-    assert rows and all(len(g["parts"]) == len(g["removal"]) > len(set(g["parts"])) for g in rows)
-    report = check_bundle(bundle, collisions=False)
+    assert rows and all(len(g.parts) == len(g.removal) > len(set(g.parts)) for g in rows)
+    report = check_plan(bundle, collisions=False)
     assert report.ok, report.findings
     single = plan_task(_blocks_at(tmp_path, 65.0, cones=False), nextage, seed=0)
     assert single.status == "solved", single.reason
@@ -198,5 +209,5 @@ def test_a_plan_with_free_cones_records_them_and_check_recomputes_them(nextage, 
     toml = (folder / "task.toml").read_text()
     assert "cones" not in toml
     (folder / "task.toml").write_text(toml.replace("[gravity]\n", "[gravity]\ncones = true\n", 1))
-    findings = check_bundle(read_bundle(folder), collisions=False).findings
+    findings = check_plan(read_bundle(folder), collisions=False).findings
     assert findings and {f.check for f in findings} == {"gravity"}

@@ -10,7 +10,7 @@ from conftest import MINIMAL_TASK  # tests/ is on sys.path (pytest puts conftest
 
 from dualasm.cli import main
 from dualasm.errors import DualasmError
-from dualasm.plan import check_bundle, read_bundle, write_bundle
+from dualasm.plan import check_plan, read_bundle, write_bundle
 
 #: The minimal task with the block as a user's mesh in millimetres beside the task file.
 CUBE_TASK = (
@@ -141,7 +141,7 @@ def test_check_uses_its_own_joint_step_not_the_bundles(peg_bundle, capsys):
         seg["q"], seg["t"] = [seg["q"][i] for i in keep], [seg["t"][i] for i in keep]
 
     _edit(peg_bundle, thin)
-    report = check_bundle(read_bundle(peg_bundle), collisions=False)
+    report = check_plan(read_bundle(peg_bundle), collisions=False)
     assert "continuity" in {f.check for f in report.findings}
     # the same bundle passes when the user asks for its stated limit on purpose
     assert main(["check", str(peg_bundle), "--no-collisions", "--max-joint-step", "10"]) == 0
@@ -167,7 +167,7 @@ def test_check_refuses_numbers_that_are_not_finite(peg_bundle, tmp_path, capsys)
     _edit(peg_bundle, marked)
     path = peg_bundle / "plan.json"
     path.write_text(path.read_text().replace("12345.678", "1e400"))  # valid JSON, read as infinity
-    report = check_bundle(read_bundle(peg_bundle), collisions=False)
+    report = check_plan(read_bundle(peg_bundle), collisions=False)
     assert "finite" in {f.check for f in report.findings}
 
 
@@ -178,7 +178,7 @@ def test_check_compares_plan_json_with_the_task(peg_bundle):
         data["parts"][name]["mass"] *= 2
 
     _edit(peg_bundle, disagree)
-    report = check_bundle(read_bundle(peg_bundle), collisions=False)
+    report = check_plan(read_bundle(peg_bundle), collisions=False)
     messages = " ".join(f.where for f in report.failed("task"))
     assert "threshold_deg" in messages and "mass" in messages
 

@@ -11,14 +11,14 @@ def test_a_rejected_choice_is_not_chosen_again(nextage):
     seen = []
 
     def judge(plan):
-        c = plan.choices[1]
-        seen.append((c.chosen.pose, c.chosen.hold_grasp, c.chosen.add_grasp))
+        c = plan.steps[1]
+        seen.append((c.pose, c.hold_grasp, c.add_grasp))
         return (2, "step 2 rejected for the test") if len(seen) == 1 else None
 
     plan = plan_task(load_task("rings"), nextage, seed=0, judge=judge)
     assert plan.status == "solved" and len(seen) == 2
     assert seen[1] != seen[0]
-    c = plan.choices[1].chosen
+    c = plan.steps[1]
     assert (c.pose, c.hold_grasp, c.add_grasp) == seen[1]
 
 

@@ -11,7 +11,7 @@ from dualasm.task import load_task
 def test_rings_is_planned_end_to_end(nextage):
     plan = plan_task(load_task("rings"), nextage, seed=0)
     assert plan.status == "solved", plan.reason
-    kinds = [s.segment.kind for s in plan.segments]
+    kinds = [s.kind for s in plan.segments]
     assert kinds[:5] == ["transit", "approach", "grasp", "lift", "transfer"]
     assert {"insert", "release", "retreat"} <= set(kinds)
     q = np.vstack([s.q for s in plan.segments])
@@ -23,15 +23,15 @@ def test_rings_is_planned_end_to_end(nextage):
     assert np.all(np.diff(t) >= 0)
     assert np.all(q >= nextage.lower - 1e-9) and np.all(q <= nextage.upper + 1e-9)
     # both rings end up held by the holding hand at their assembled poses relative to the base
-    last = plan.segments[-1].segment
-    holder = plan.choices[0].holding_arm
+    last = plan.segments[-1]
+    holder = plan.steps[0].holding_arm
     T_tcp = last.attached[holder]
     for ring in ("ring1", "ring2"):
         T_base_ring = np.linalg.inv(T_tcp["base"]) @ T_tcp[ring]
         assert np.allclose(T_base_ring, plan.task.T_asm_part(ring), atol=1e-4)
     # step 2 moves the base with ring1 on it under the gravity constraint
-    assert any(s.segment.gravity is not None for s in plan.segments if s.segment.step == 2)
-    assert plan.stats["process_s"]["rrt"] > 0
+    assert any(s.gravity is not None for s in plan.segments if s.step == 2)
+    assert plan.stats.process_s["rrt"] > 0
 
 
 def test_same_seed_same_plan(nextage):
@@ -49,27 +49,27 @@ def test_an_unplannable_task_ends_with_a_reason(nextage, write_task):
 
 def test_every_waypoint_keeps_placed_rings_seated(nextage):
     plan = plan_task(load_task("rings"), nextage, seed=0)
-    holder = plan.choices[0].holding_arm
+    holder = plan.steps[0].holding_arm
     ring1 = plan.task.steps[0]
     for s in plan.segments:
-        if s.segment.step < 2 or "ring1" not in s.segment.attached[holder]:
+        if s.step < 2 or "ring1" not in s.attached[holder]:
             continue
         # ring1 is on the base: at every waypoint its removal direction points above the horizon
-        T_base = nextage.tcp(s.q, holder) @ s.segment.attached[holder]["base"]
+        T_base = nextage.tcp(s.q, holder) @ s.attached[holder]["base"]
         up = (T_base[:, :3, :3] @ ring1.removal)[:, 2]
-        assert np.all(up > 0.0), s.segment.name
+        assert np.all(up > 0.0), s.name
 
 
 def test_the_plumbers_block_plans_and_passes_check(nextage, tmp_path):
     """A Fabrica assembly as `dualasm init` made it, at its own 90 deg (its base stands 145 mm
     tall, out from under the arms, and its insert slides 71 mm into the base, where most hands
     holding it would pass through the base): planned, and the bundle passes the exact re-check."""
-    from dualasm.plan import check_bundle, read_bundle, write_bundle
+    from dualasm.plan import check_plan, read_bundle, write_bundle
 
     plan = plan_task(load_task("fabrica-plumbers-block"), nextage, seed=0)
     assert plan.status == "solved", plan.reason
     write_bundle(plan, tmp_path)
-    report = check_bundle(read_bundle(tmp_path))
+    report = check_plan(read_bundle(tmp_path))
     assert report.ok, report.findings
     assert report.checked["final poses"] == 4
 
@@ -89,9 +89,9 @@ def test_step_one_keeps_to_the_poses_it_is_given(nextage):
     task = load_task("rings")
     free = plan_task(task, nextage, seed=0)
     assert free.status == "solved", free.reason
-    chosen = free.choices[0].chosen
+    chosen = free.steps[0]
     assert chosen is not None
-    setting_poses = free.stats["counts"]["assembly_poses"]
+    setting_poses = free.stats.counts.assembly_poses
     # another pose the gravity filter keeps for step 1: the plan must use it, or fail
     from dualasm.space import AssemblySpace
 
@@ -101,7 +101,7 @@ def test_step_one_keeps_to_the_poses_it_is_given(nextage):
     forced = replace(config, select=replace(config.select, first_poses=(other,)))
     plan = plan_task(task, nextage, seed=0, config=forced)
     if plan.status == "solved":
-        assert plan.choices[0].chosen is not None and plan.choices[0].chosen.pose == other
+        assert plan.steps[0].pose == other
     else:
         assert "step 1" in plan.reason
     # a pose the filter rejects leaves step 1 nothing, and the reason says so
@@ -127,6 +127,6 @@ def test_order_one_pairs_one_holding_grasp_with_many_order_two_many_with_many(ne
             task, nextage, seed=0, config=replace(config, select=replace(config.select, order=order))
         )
         assert plan.status == "solved", plan.reason
-        used[order] = plan.choices[0].counts.chosen_from
+        used[order] = plan.steps[0].counts.chosen_from
     assert used[1][0] == 1 and used[1][1] >= 1
     assert used[2][0] > 1 and used[2][1] >= 1

@@ -29,10 +29,10 @@ def test_a_part_on_its_head_is_turned_over_first(nextage):
 def test_regrasp_task_is_planned_with_the_regrasp_first(nextage):
     plan = plan_task(load_task("regrasp"), nextage, seed=0)
     assert plan.status == "solved", plan.reason
-    kinds = [s.segment.kind for s in plan.segments]
-    first_step = next(i for i, s in enumerate(plan.segments) if s.segment.step == 1)
-    assert "regrasp" in kinds[:first_step] and all(s.segment.step == 0 for s in plan.segments[:first_step])
-    assert plan.stats["counts"]["regrasps"] == ["bolt"]
+    kinds = [s.kind for s in plan.segments]
+    first_step = next(i for i, s in enumerate(plan.segments) if s.step == 1)
+    assert "regrasp" in kinds[:first_step] and all(s.step == 0 for s in plan.segments[:first_step])
+    assert plan.stats.counts.regrasps == ["bolt"]
 
 
 def test_a_bolt_the_right_way_up_needs_no_regrasp(nextage):

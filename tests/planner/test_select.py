@@ -221,7 +221,7 @@ def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):
     # the second round met the first one's search again and stopped, with the same failure
     assert once.reason.endswith("(a further round would search the same again)")
     assert once.reason.startswith(every.reason.split(" (after")[0])
-    c1, c8 = once.stats["counts"], every.stats["counts"]
+    c1, c8 = once.stats.counts, every.stats.counts
     assert c1["attempts"] == 2 and c8["attempts"] == 8
     assert c8["poses_tried"] == 8 * c1["poses_tried"]  # what the skipped rounds would have redone
 

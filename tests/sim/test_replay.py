@@ -9,7 +9,6 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from dualasm.geometry import make_pose
-from dualasm.plan import bundle_of
 from dualasm.planner import PlanConfig, plan_task
 from dualasm.sim import build_world, interpolate_poses, replay, seat_errors
 from dualasm.task import load_task
@@ -91,10 +90,10 @@ def test_seat_errors_are_relative_to_the_base_and_blind_to_a_turn_about_the_remo
 
 @pytest.mark.parametrize("name", ["rings", "blocks"])
 def test_the_gravity_constraint_keeps_parts_seated_and_without_it_they_fall(plans, name):
-    kept, _ = replay(bundle_of(plans[name, True]))
+    kept, _ = replay(plans[name, True])
     assert kept.verdict == "passed", [(s.part, s.worst_mm) for s in kept.seats]
     assert all(s.worst_mm < 5.0 and s.final_mm < 5.0 for s in kept.seats)
-    lost, _ = replay(bundle_of(plans[name, False]))
+    lost, _ = replay(plans[name, False])
     assert lost.verdict == "failed"
     fallen = [s for s in lost.seats if s.status == "left"]
     assert fallen and all(s.worst_mm > 50.0 for s in fallen)  # fallen off, not nudged
@@ -108,7 +107,7 @@ def test_a_seat_the_pieces_cannot_show_is_unverifiable_not_failed(nextage):
     task = load_task("fabrica-beam")  # the base's pieces fill part of its mortises
     plan = plan_task(task, nextage, seed=0)
     assert plan.status == "solved", plan.reason
-    report, frames = replay(bundle_of(plan), frame_every_s=5.0)
+    report, frames = replay(plan, frame_every_s=5.0)
     deep = [s for s in report.seats if s.overlap_mm > 0.5]
     assert deep and all(s.status == "unverifiable" for s in deep)
     assert report.passed and report.verdict in ("unverifiable", "passed")

@@ -9,8 +9,7 @@ import time
 import numpy as np
 
 from ..errors import DualasmError
-from ..robot import Robot
-from ..robot._urdf import robot_urdf, robot_urdf_xml
+from ..robot import Robot, robot_urdf, robot_urdf_xml
 
 
 def pinocchio_model(robot: Robot):

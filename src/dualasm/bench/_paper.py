@@ -99,21 +99,21 @@ def plan_cell(
     t = time.perf_counter()
     plan = plan_task(loaded, robot, seed=seed, config=config, judge=judge if reject_first else None)
     wall = time.perf_counter() - t
-    counts = plan.stats["counts"]
-    first = plan.choices[0].counts if plan.choices else None
+    counts = plan.stats.counts
+    first = plan.steps[0].counts if plan.steps and plan.solved else None
     return {
         "status": plan.status,
         "reason": plan.reason,
         "wall_s": wall,
-        "first": plan.stats["process_s_first_step"],
-        "later": plan.stats["process_s_later_steps"],
-        "poses_tried": counts["poses_tried"],
-        "pairs_tried": counts["pairs_tried"],
-        "rounds": counts["attempts"],
+        "first": dict(plan.stats.first_step),
+        "later": dict(plan.stats.later_steps),
+        "poses_tried": counts.poses_tried,
+        "pairs_tried": counts.pairs_tried,
+        "rounds": counts.attempts,
         "rejected": len(rejected),
-        "grasps": counts["grasps"],
-        "assembly_poses": counts["assembly_poses"],
-        "chosen_from": list(first.chosen_from) if first is not None and plan.status == "solved" else [0, 0],
+        "grasps": dict(counts.grasps),
+        "assembly_poses": counts.assembly_poses,
+        "chosen_from": list(first.chosen_from) if first is not None else [0, 0],
     }
 
 

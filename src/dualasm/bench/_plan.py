@@ -4,13 +4,12 @@ paper's tables), and optionally every bundle re-checked with the exact checker."
 
 from __future__ import annotations
 
-import tempfile
 import time
 from collections.abc import Callable
 
 import numpy as np
 
-from ..plan import check_bundle, read_bundle, write_bundle
+from ..plan import check_plan
 from ..planner import PlanConfig, plan_task
 from ..robot import Robot
 from ..task import Task
@@ -41,15 +40,13 @@ def bench_plan(
             "reason": plan.reason,
             "wall_s": wall,
             "threads": threads,
-            "first": plan.stats["process_s_first_step"],
-            "later": plan.stats["process_s_later_steps"],
-            "poses_tried": plan.stats["counts"]["poses_tried"],
-            "pairs_tried": plan.stats["counts"]["pairs_tried"],
+            "first": dict(plan.stats.first_step),
+            "later": dict(plan.stats.later_steps),
+            "poses_tried": plan.stats.counts.poses_tried,
+            "pairs_tried": plan.stats.counts.pairs_tried,
         }
         if check and plan.status == "solved":
-            with tempfile.TemporaryDirectory() as folder:
-                write_bundle(plan, folder)
-                report = check_bundle(read_bundle(folder))
+            report = check_plan(plan)
             row["check"] = "ok" if report.ok else f"{len(report.findings)} findings"
         rows.append(row)
         if progress is not None:

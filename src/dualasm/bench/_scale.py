@@ -258,7 +258,7 @@ def _plan_one(name: str, seed: int) -> ScaleRow:
     t = time.perf_counter()
     plan = plan_task(task, robot, seed=seed)
     wall = time.perf_counter() - t
-    counts = plan.stats["counts"]
+    counts = plan.stats.counts
     return ScaleRow(
         task.name,
         family_of(name),
@@ -266,8 +266,8 @@ def _plan_one(name: str, seed: int) -> ScaleRow:
         seed,
         plan.status,
         wall,
-        int(counts["poses_tried"]),
-        int(counts["pairs_tried"]),
+        counts.poses_tried,
+        counts.pairs_tried,
         resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         plan.reason,
     )

@@ -9,7 +9,6 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..plan import bundle_of
 from ..planner import PlanConfig, plan_task
 from ..robot import Robot
 from ..sim import replay
@@ -32,7 +31,7 @@ def bench_verify(
             plan = plan_task(task, robot, seed=seed, config=replace(config, gravity=gravity))
             row: dict = {"seed": seed, "gravity": gravity, "status": plan.status, "reason": plan.reason}
             if plan.status == "solved":
-                report, _ = replay(bundle_of(plan))
+                report, _ = replay(plan)
                 first = report.first_failure
                 row.update(
                     verdict=report.verdict,

@@ -1,4 +1,4 @@
-"""The viewer's speed: a bundle served in this process, its page loaded in headless Chromium,
+"""The viewer's speed: a plan served in this process, its page loaded in headless Chromium,
 the plan played; how many scene updates the server sends per second, and how many frames per
 second the page draws meanwhile (``requestAnimationFrame`` callbacks)."""
 
@@ -9,14 +9,14 @@ import time
 from pathlib import Path
 
 from ..errors import DualasmError
-from ..plan import Bundle
+from ..plan import Plan
 
 _COUNT_FRAMES = """() => { window.__frames = 0;
   const tick = () => { window.__frames += 1; requestAnimationFrame(tick); };
   requestAnimationFrame(tick); }"""
 
 
-def bench_view(bundle: Bundle, seconds: float, speed: float, browser: str) -> dict:
+def bench_view(plan: Plan, seconds: float, speed: float, browser: str) -> dict:
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
@@ -26,7 +26,7 @@ def bench_view(bundle: Bundle, seconds: float, speed: float, browser: str) -> di
     from ..viz import HEADLESS_CHROMIUM, Source, serve
 
     t0 = time.perf_counter()
-    source = Source.of_bundle(bundle)
+    source = Source.of_plan(plan)
     server, viewer = serve(source, port=0)
     served_s = time.perf_counter() - t0
     stop = threading.Event()
@@ -38,7 +38,7 @@ def bench_view(bundle: Bundle, seconds: float, speed: float, browser: str) -> di
             page = b.new_page(viewport={"width": 1280, "height": 800})
             t1 = time.perf_counter()
             page.goto(f"http://127.0.0.1:{server.get_port()}")
-            page.get_by_text(f"{bundle.task.name} · seed").wait_for(timeout=120_000)
+            page.get_by_text(f"{plan.task.name} · seed").wait_for(timeout=120_000)
             loaded_s = time.perf_counter() - t1
             page.evaluate(_COUNT_FRAMES)
             time.sleep(2.0)
@@ -57,7 +57,7 @@ def bench_view(bundle: Bundle, seconds: float, speed: float, browser: str) -> di
         server.stop()
     return {
         "waypoints": len(source.frames),
-        "parts": len(bundle.task.parts),
+        "parts": len(plan.task.parts),
         "served_s": served_s,
         "loaded_s": loaded_s,
         "idle_fps": idle,

@@ -9,8 +9,7 @@ import numpy as np
 import trimesh
 
 from ..errors import DualasmError
-from ..robot import RobotConfig
-from ..robot._urdf import mount_key, resolve_mesh, robot_urdf
+from ..robot import RobotConfig, mount_key, resolve_mesh, robot_urdf
 
 
 @dataclass(frozen=True, eq=False)

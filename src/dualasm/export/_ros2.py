@@ -10,7 +10,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..errors import DualasmError
-from ..plan import Bundle
+from ..plan import Plan
 from ..robot import ARMS
 from ._trajectory import trajectories
 
@@ -26,7 +26,7 @@ def _stamp(types, seconds: float, kind: str):
     return types[kind](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
-def write_ros2_bag(bundle: Bundle, path: str | Path, storage: Literal["sqlite3", "mcap"] = "sqlite3") -> int:
+def write_ros2_bag(plan: Plan, path: str | Path, storage: Literal["sqlite3", "mcap"] = "sqlite3") -> int:
     """Write the bag folder ``path`` (it must not exist yet); returns the number of messages.
     Message times are seconds from the start of the plan (as nanoseconds from zero); the
     trajectory's points carry ``time_from_start`` from the segment's start."""
@@ -40,12 +40,12 @@ def write_ros2_bag(bundle: Bundle, path: str | Path, storage: Literal["sqlite3",
         raise DualasmError(f"--out {path}: exists already; expected a new path for the bag folder")
     types = get_typestore(Stores.ROS2_HUMBLE)
     T = types.types
-    joints = list(bundle.data["robot"]["joints"])
+    joints = list(plan.robot.joint_names)
     plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
     count = 0
     with Writer(path, version=9, storage_plugin=plugin) as writer:
         conns = {topic: writer.add_connection(topic, kind, typestore=types) for topic, kind in TOPICS.items()}
-        for seg in trajectories(bundle):
+        for seg in trajectories(plan):
             header = T["std_msgs/msg/Header"](
                 stamp=_stamp(T, seg.start, "builtin_interfaces/msg/Time"), frame_id=seg.name
             )

@@ -1,4 +1,4 @@
-"""A bundle's segments as trajectories a controller takes: joint names, times from the segment's
+"""A plan's segments as trajectories a controller takes: joint names, times from the segment's
 start, positions and velocities, and the jaw openings during the segment."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import Array
-from ..plan import Bundle
+from ..plan import Plan
 from ..robot import ARMS
 
 
@@ -22,7 +22,7 @@ class SegmentTrajectory:
     time_from_start: Array = field(repr=False)
     """``(m,)`` [s] from ``start``."""
     positions: Array = field(repr=False)
-    """``(m, dof)`` [rad or m], in the order of the bundle's ``robot.joints``."""
+    """``(m, dof)`` [rad or m], in the order of the plan's ``robot.joints``."""
     velocities: Array = field(repr=False)
     """``(m, dof)`` [rad/s or m/s]: zero at the segment's ends (it starts and stops at rest),
     central differences between."""
@@ -41,16 +41,16 @@ def velocities(t: Array, q: Array) -> Array:
     return v
 
 
-def trajectories(bundle: Bundle) -> list[SegmentTrajectory]:
-    """One trajectory per segment of ``bundle``, in order."""
-    stroke = {side: bundle.robot.arm(side).gripper.stroke for side in ARMS}
+def trajectories(plan: Plan) -> list[SegmentTrajectory]:
+    """One trajectory per segment of ``plan``, in order."""
+    stroke = {side: plan.robot.arm(side).gripper.stroke for side in ARMS}
     out = []
-    for seg in bundle.segments:
-        t0 = float(seg.t[0])
+    for seg in plan.segments:
+        t0 = float(seg.times[0])
         opening = {side: float(seg.opening.get(side, stroke[side])) for side in ARMS}
         out.append(
             SegmentTrajectory(
-                seg.name, seg.step, seg.kind, t0, seg.t - t0, seg.q, velocities(seg.t, seg.q), opening
+                seg.name, seg.step, seg.kind, t0, seg.times - t0, seg.q, velocities(seg.times, seg.q), opening
             )
         )
     return out

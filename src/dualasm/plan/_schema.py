@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import DualasmError
+from ._model import Kind
 
 FORMAT = "dualasm.plan/1"
 
@@ -27,7 +28,6 @@ _hand = {
         },
     ]
 }
-KINDS = ("transit", "approach", "grasp", "lift", "transfer", "insert", "release", "retreat", "regrasp")
 
 SCHEMA = {
     "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -111,6 +111,13 @@ SCHEMA = {
                     "T_world_asm": _pose,
                     "removal": {"type": "array", "items": _vec3, "minItems": 1},
                     "threshold_deg": {"type": "number", "minimum": 0, "maximum": 180},
+                    "choice": {
+                        "type": "object",
+                        "properties": {
+                            k: {"type": "integer", "minimum": 0} for k in ("pose", "hold_grasp", "add_grasp")
+                        },
+                    },
+                    "counts": {"type": "object"},
                 },
             },
         },
@@ -122,7 +129,8 @@ SCHEMA = {
                 "properties": {
                     "name": {"type": "string"},
                     "step": {"type": "integer", "minimum": 0},
-                    "kind": {"enum": list(KINDS)},
+                    "kind": {"enum": [str(k) for k in Kind]},
+                    "arm": _side,
                     "t": {"type": "array", "items": _num, "minItems": 1},
                     "q": {"type": "array", "items": {"type": "array", "items": _num}, "minItems": 1},
                     "attached": {

@@ -12,6 +12,7 @@ from ..config import check_fields, config_error
 from ..geometry.tolerances import FINAL_POS_TOL, FINAL_ROT_TOL
 from ..grasps import GraspConfig
 from ..motion import PLANNERS, RrtConfig, SmoothConfig
+from ..plan import MAX_JOINT_STEP
 from ..robot import IkConfig
 from ..space import SpaceConfig
 from ..task import Task
@@ -135,7 +136,7 @@ class PlanConfig:
     regrasp: RegraspConfig = field(default_factory=RegraspConfig)
     gravity: bool = True
     """The gravity constraint on the held sub-assembly (without it: to show what it prevents)."""
-    max_joint_step: float = 0.02
+    max_joint_step: float = MAX_JOINT_STEP
     """Successive waypoints differ by at most this in every joint [rad]."""
     acceleration: float = 1.0
     """Joint acceleration limit for timing [rad/s^2]."""

@@ -15,11 +15,12 @@ from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, SphereMode
 from ..geometry import Array
 from ..gravity import HeldGravity
 from ..motion import ArmCheck, PathResult, edge_states, linear_move, ompl_plan, rrt_connect, shortcut
+from ..plan import Gravity, Kind, Segment
 from ..robot import Robot
 from ..task import Task
 from ._config import SequenceConfig
 from ._context import other_arm
-from ._state import Motion, Segment, WorldState
+from ._state import Motion, WorldState
 
 #: One link of a sequence: a motion from a state, or a change of the state itself.
 Move = Callable[[WorldState], Motion | WorldState]
@@ -41,7 +42,7 @@ def chain(state: WorldState, moves: Sequence[Move]) -> Motion:
     return Motion("solved", "", tuple(segments), state)
 
 
-def segment_name(step: int, arm: str, kind: str) -> str:
+def segment_name(step: int, arm: str, kind: Kind) -> str:
     return f"{'regrasp' if step == 0 else f'step{step}'}/{arm}/{kind}"
 
 
@@ -75,14 +76,13 @@ class Mover:
         return now
 
     def _done(
-        self, state: WorldState, arm: str, step: int, kind: str, path: Array, gravity: dict | None = None
+        self, state: WorldState, arm: str, step: int, kind: Kind, path: Array, gravity: Gravity | None = None
     ) -> Motion:
-        segment = Segment(
-            segment_name(step, arm, kind), step, kind, path, state.attached, gravity, dict(state.opening)
-        )
+        name = segment_name(step, arm, kind)
+        segment = Segment(name, step, kind, arm, path, state.attached, dict(state.opening), gravity)
         return Motion("solved", "", (segment,), state.moved_to(path[-1]), step, arm, kind)
 
-    def _failed(self, state: WorldState, arm: str, step: int, kind: str, reason: str) -> Motion:
+    def _failed(self, state: WorldState, arm: str, step: int, kind: Kind, reason: str) -> Motion:
         return Motion("failed", f"step {step}: {arm} arm {kind}: {reason}", (), state, step, arm, kind)
 
     # -- the scene -----------------------------------------------------------------------------
@@ -124,7 +124,7 @@ class Mover:
         arm: str,
         q_goal: Array,
         step: int,
-        kind: str,
+        kind: Kind,
         gravity: HeldGravity | None = None,
     ) -> Motion:
         """A free-space motion of ``arm`` to ``q_goal`` (its columns), under ``gravity`` if given."""
@@ -182,17 +182,11 @@ class Mover:
             planner=self.config.planner,
         )
 
-    def _gravity_info(self, gravity: HeldGravity | None) -> dict | None:
+    def _gravity_info(self, gravity: HeldGravity | None) -> Gravity | None:
         if gravity is None:
             return None
-        info = {
-            "frame_part": self.task.base.name,
-            "removal": gravity.removals.tolist(),
-            "threshold_deg": np.degrees(np.arccos(gravity.cos)).tolist(),
-        }
-        if gravity.parts:
-            info["parts"] = list(gravity.parts)
-        return info
+        threshold_deg = np.degrees(np.arccos(gravity.cos))
+        return Gravity(self.task.base.name, gravity.removals.copy(), threshold_deg, tuple(gravity.parts))
 
     def line(
         self,
@@ -200,7 +194,7 @@ class Mover:
         arm: str,
         T_goal: Array,
         step: int,
-        kind: str,
+        kind: Kind,
         skip_loads: tuple[str, ...] = (),
         precise: bool = False,
     ) -> Motion:
@@ -227,6 +221,6 @@ class Mover:
             return self._failed(state, arm, step, kind, r.reason)
         return self._done(state, arm, step, kind, check.full(r.path))
 
-    def still(self, state: WorldState, arm: str, step: int, kind: str) -> Motion:
+    def still(self, state: WorldState, arm: str, step: int, kind: Kind) -> Motion:
         """Grasp or release: the hand closes or opens, the joints stay."""
         return self._done(state, arm, step, kind, np.stack([state.q, state.q]))

@@ -4,17 +4,17 @@ it was planned for and the next round chooses again."""
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import replace
 
 import numpy as np
 
 from ..collision import SphereModel
 from ..errors import DualasmError
 from ..motion import time_path
+from ..plan import PROCESSES, Plan, PlanCounts, PlanStats, PlanStep, Segment, plan_parts
 from ..precedence import with_free_cones
 from ..robot import Robot
 from ..space import GASpace
@@ -27,53 +27,13 @@ from ._regrasp import Hop, plan_regrasps
 from ._select import Exclusions, StepChoice, select_all
 from ._sequence import build_segments
 from ._start import check_clear_of_robot
-from ._state import Motion, Segment, Status, WorldState
+from ._state import Motion, WorldState
 
 log = logging.getLogger(__name__)
 
-PROCESSES = ("grasps", "regrasp", "cd", "ik", "rrt", "smooth", "linear")
-
 #: A judge of a whole plan (for example a physics replay): ``None`` when it accepts the plan, else
 #: the step whose choice it rejects and why.
-Judge = Callable[["Plan"], "tuple[int, str] | None"]
-
-
-@dataclass(frozen=True, eq=False)
-class TimedSegment:
-    segment: Segment
-    t: np.ndarray = field(repr=False)
-    """``(m,)`` seconds from the start of the plan."""
-    q: np.ndarray = field(repr=False)
-    """``(m, dof)`` waypoints at most ``max_joint_step`` apart."""
-
-
-@dataclass(frozen=True, eq=False)
-class Plan:
-    task: Task
-    robot: Robot
-    seed: int
-    status: Status
-    reason: str
-    choices: list[StepChoice]
-    segments: list[TimedSegment]
-    config: PlanConfig
-    stats: dict
-    """``wall_s``, ``process_s`` (seconds per process, also ``process_s_first_step`` and
-    ``process_s_later_steps``) and ``counts``."""
-
-    def digest(self) -> str:
-        """A short hash of what the plan does (status, reason, every step's choice, every
-        segment's waypoints and times): equal digests, the same plan."""
-        h = hashlib.sha256(f"{self.status}|{self.reason}".encode())
-        for c in self.choices:
-            ch = c.chosen
-            picked = (ch.pose, ch.hold_grasp, ch.add_grasp) if ch is not None else ()
-            h.update(f"{c.step}|{c.holding_arm}|{c.status}|{picked}".encode())
-        for s in self.segments:
-            h.update(s.segment.name.encode())
-            h.update(np.ascontiguousarray(s.q).tobytes())
-            h.update(np.ascontiguousarray(s.t).tobytes())
-        return h.hexdigest()[:12]
+Judge = Callable[[Plan], "tuple[int, str] | None"]
 
 
 class _Tally:
@@ -83,35 +43,80 @@ class _Tally:
         self.t0 = time.perf_counter()
         self.first: dict[str, float] = dict.fromkeys(PROCESSES, 0.0)
         self.rest: dict[str, float] = dict.fromkeys(PROCESSES, 0.0)
-        self.counts: dict = {
-            "poses_screened": 0,
-            "poses_tried": 0,
-            "pairs_tried": 0,
-            "attempts": 0,
-            "regrasps": [],
-        }
+        self.counts = PlanCounts()
+
+    def count(self, **more) -> None:
+        self.counts = replace(self.counts, **more)
 
     def choice(self, c: StepChoice) -> None:  # every step choice made, kept or not
         per = self.first if c.step == 1 else self.rest
         per["cd"] += c.seconds.get("cd", 0.0)
         per["ik"] += c.seconds.get("ik", 0.0)
-        self.counts["poses_screened"] += c.counts.poses_screened
-        self.counts["poses_tried"] += c.counts.poses_tried
-        self.counts["pairs_tried"] += c.counts.pairs_tried
+        n = self.counts
+        self.count(
+            poses_screened=n.poses_screened + c.counts.poses_screened,
+            poses_tried=n.poses_tried + c.counts.poses_tried,
+            pairs_tried=n.pairs_tried + c.counts.pairs_tried,
+        )
 
     def motions(self, seconds: dict[int, dict[str, float]]) -> None:
         for step, per in seconds.items():
             for k, v in per.items():
                 (self.first if step <= 1 else self.rest)[k] += v  # regrasps (step 0) come before step 1
 
-    def stats(self) -> dict:
-        return {
-            "wall_s": time.perf_counter() - self.t0,
-            "process_s": {k: self.first[k] + self.rest[k] for k in PROCESSES},
-            "process_s_first_step": self.first,
-            "process_s_later_steps": self.rest,
-            "counts": self.counts,
-        }
+    def stats(self) -> PlanStats:
+        return PlanStats(time.perf_counter() - self.t0, dict(self.first), dict(self.rest), self.counts)
+
+
+def plan_of(
+    task: Task,
+    robot: Robot,
+    seed: int,
+    config: PlanConfig,
+    choices: list[StepChoice],
+    segments: list[Segment],
+    stats: PlanStats,
+    reason: str = "",
+) -> Plan:
+    """The :class:`Plan` of ``choices`` and timed ``segments`` (none: it failed for ``reason``)."""
+    names = [p.name for p in task.parts]
+    steps = []
+    for c in choices:
+        if c.chosen is None:
+            continue
+        s = task.steps[c.step - 1]
+        ch = c.chosen
+        steps.append(
+            PlanStep(
+                s.index,
+                s.part,
+                tuple(names[: names.index(s.part)]),
+                c.holding_arm,
+                ch.T_world_asm,
+                s.removal[None],
+                s.threshold_deg,
+                ch.pose,
+                ch.hold_grasp,
+                ch.add_grasp,
+                c.counts,
+            )
+        )
+    h = robot.config.table.height
+    status = "solved" if segments else "failed"
+    parts = plan_parts(task, h)
+    return Plan(
+        task,
+        robot,
+        seed,
+        status,
+        reason,
+        tuple(steps),
+        tuple(segments),
+        parts,
+        h,
+        config.max_joint_step,
+        stats,
+    )
 
 
 def plan_task(
@@ -152,22 +157,23 @@ def plan_task(
             f"first_poses {list(config.select.first_poses)}: the assembly space has {len(ga.assembly)} "
             f"poses, indices 0 to {len(ga.assembly) - 1}"
         )
-    tally.counts.update(
+    tally.count(
         grasps={n: len(g) for n, g in ga.grasps.items()},
         assembly_poses=len(ga.assembly),
-        assembly_poses_per_step=[len(setting.allowed_poses(s.index, limit=False)) for s in task.steps],
+        assembly_poses_per_step=tuple(len(setting.allowed_poses(s.index, limit=False)) for s in task.steps),
     )
     mover = Mover(task, robot, model, config.sequence, motion_rng, deadline)
     streams = (select_rng, regrasp_rng)
 
     def solved(choices: list[StepChoice], motion: Motion) -> Plan:
         say("timing the path")
-        timed, t_end = [], 0.0
+        timed: list[Segment] = []
+        t_end = 0.0
         for s in motion.segments:
             ts, qs = time_path(s.q, robot.velocity, config.acceleration, config.max_joint_step)
-            timed.append(TimedSegment(s, ts + t_end, qs))
-            t_end = float(timed[-1].t[-1])
-        return Plan(task, robot, seed, "solved", "", choices, timed, config, tally.stats())
+            timed.append(s.timed(ts + t_end, qs))
+            t_end = float(timed[-1].times[-1])
+        return plan_of(task, robot, seed, config, choices, timed, tally.stats())
 
     def accept(choices: list[StepChoice], motion: Motion) -> tuple[int, str] | None:
         if judge is None:
@@ -177,7 +183,7 @@ def plan_task(
 
     choices, motion, reason = _search(setting, mover, config, streams, deadline, tally, say, accept)
     if motion is None:
-        return Plan(task, robot, seed, "failed", reason, choices, [], config, tally.stats())
+        return plan_of(task, robot, seed, config, choices, [], tally.stats(), reason)
     tally.motions(mover.seconds)
     return solved(choices, motion)
 
@@ -206,7 +212,7 @@ def _search(
     choices: list[StepChoice] = []
     reason = "no attempt"
     for attempt in range(config.attempts):
-        tally.counts["attempts"] += 1
+        tally.count(attempts=tally.counts.attempts + 1)
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
         choices = select_all(
             setting, rng=rng, exclude=exclude, deadline=deadline, spent=tally.choice, ik=ik, searched=searched
@@ -220,7 +226,7 @@ def _search(
             tally.first["regrasp"] += time.perf_counter() - t
             setting = setting.with_layout(found.layout)
             hops += found.hops
-            tally.counts["regrasps"] += [h.part for h in found.hops]
+            tally.count(regrasps=(*tally.counts.regrasps, *(h.part for h in found.hops)))
             stuck += found.stuck
             if found.hops:
                 continue

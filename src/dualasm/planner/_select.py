@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..geometry import Array
+from ..plan import StepCounts
 from ..robot import ARMS
 from ._context import Setting, StepContext
 from ._ikcache import IkCache
@@ -54,22 +55,6 @@ class Chosen:
     """Step 1: the holding arm at its grasp of the base ..."""
     q_pre_hold: Array | None = field(default=None, repr=False)
     """... and at the stand-off before it."""
-
-
-@dataclass(frozen=True)
-class StepCounts:
-    hold_grasps: int = 0
-    """Holding grasps clear of the table and the parts."""
-    add_grasps: int = 0
-    """Assembling grasps clear of the table and the parts."""
-    poses_tried: int = 0
-    """Poses some holding grasp reaches, where the assembling grasps and the pairs were tried."""
-    pairs_tried: int = 0
-    poses_screened: int = 0
-    """Poses whose holding IK was solved (batched) to find those worth trying."""
-    chosen_from: tuple[int, int] = (0, 0)
-    """The valid pairs the selection order produced at the chosen pose: how many holding grasps
-    and how many assembling grasps they use (order 1: one holding grasp; order 2: all)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,13 +122,15 @@ class _Clock:
     def _done(self) -> dict[str, float]:
         return {**self.seconds, "total": time.perf_counter() - self.t0}
 
-    def failed(self, reason: str, counts=StepCounts(), blocked: str | None = None, retry=False) -> StepChoice:
+    def failed(
+        self, reason: str, counts: StepCounts | None = None, blocked: str | None = None, retry=False
+    ) -> StepChoice:
         return StepChoice(
             status="failed",
             reason=f"step {self.k} ({self.holding_arm} arm holding): {reason}",
             step=self.k,
             holding_arm=self.holding_arm,
-            counts=counts,
+            counts=counts or StepCounts(),
             seconds=self._done(),
             blocked=blocked,
             retry=retry,

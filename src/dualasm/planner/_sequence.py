@@ -10,6 +10,7 @@ from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
 from ..grasps import GraspSet
 from ..gravity import HeldGravity
+from ..plan import Kind
 from ..task import gravity_rows
 from ._config import SelectConfig
 from ._context import other_arm
@@ -41,11 +42,11 @@ def fetch(
     robot, lift = m.robot, m.config.lift
     return [
         lambda s: s.opened(arm, width + 2 * OPEN_MARGIN),
-        lambda s: m.transit(s, arm, q_standoff, step, "transit"),
-        lambda s: m.line(s, arm, s.on_table[name] @ T_part_tcp, step, "approach"),
-        lambda s: m.still(s, arm, step, "grasp"),
+        lambda s: m.transit(s, arm, q_standoff, step, Kind.TRANSIT),
+        lambda s: m.line(s, arm, s.on_table[name] @ T_part_tcp, step, Kind.APPROACH),
+        lambda s: m.still(s, arm, step, Kind.GRASP),
         lambda s: s.picked(robot, arm, name).opened(arm, width),
-        lambda s: m.line(s, arm, lifted(s.tcp(robot, arm), lift), step, "lift", skip_loads=(name,)),
+        lambda s: m.line(s, arm, lifted(s.tcp(robot, arm), lift), step, Kind.LIFT, skip_loads=(name,)),
     ]
 
 
@@ -56,11 +57,13 @@ def regrasp_moves(m: Mover, hop: Hop, grasps: GraspSet, select: SelectConfig) ->
     width = float(grasps.width[hop.grasp])
     return [
         *fetch(m, arm, part, grasps.T_part_tcp[hop.grasp], width, hop.q_pre_pick, 0),
-        lambda s: m.transit(s, arm, hop.q_above, 0, "transfer"),
-        lambda s: m.line(s, arm, lifted(s.tcp(robot, arm), -m.config.lift), 0, "regrasp", skip_loads=(part,)),
-        lambda s: m.still(s, arm, 0, "release"),
+        lambda s: m.transit(s, arm, hop.q_above, 0, Kind.TRANSFER),
+        lambda s: m.line(
+            s, arm, lifted(s.tcp(robot, arm), -m.config.lift), 0, Kind.REGRASP, skip_loads=(part,)
+        ),
+        lambda s: m.still(s, arm, 0, Kind.RELEASE),
         lambda s: s.set_down(robot, arm, part).opened(arm, width + 2 * OPEN_MARGIN),
-        lambda s: m.line(s, arm, backed_off(s.tcp(robot, arm), select), 0, "retreat"),
+        lambda s: m.line(s, arm, backed_off(s.tcp(robot, arm), select), 0, Kind.RETREAT),
     ]
 
 
@@ -80,7 +83,7 @@ def step_moves(
         moves += fetch(
             m, holder, base, g.T_part_tcp[ch.hold_grasp], float(g.width[ch.hold_grasp]), ch.q_pre_hold, 1
         )
-        moves.append(lambda s: m.transit(s, holder, ch.q_assembly, 1, "transfer"))
+        moves.append(lambda s: m.transit(s, holder, ch.q_assembly, 1, Kind.TRANSFER))
     else:
         loose = task.seated(c.step - 1)
 
@@ -95,7 +98,9 @@ def step_moves(
                 q_base=s.q,
                 parts=[p.part for p in loose for _ in p.directions],
             )
-            return m.transit(s, holder, ch.q_assembly, c.step, "transfer", gravity=held if gravity else None)
+            return m.transit(
+                s, holder, ch.q_assembly, c.step, Kind.TRANSFER, gravity=held if gravity else None
+            )
 
         moves.append(transfer)
     g = grasps[step.part]
@@ -114,12 +119,12 @@ def step_moves(
     return [
         *moves,
         *fetch(m, adder, step.part, g.T_part_tcp[ch.add_grasp], width, ch.q_pre_add, c.step),
-        lambda s: m.transit(s, adder, ch.q_assembly, c.step, "transfer"),
-        lambda s: m.line(s, adder, seated(s), c.step, "insert", skip_loads=(step.part,), precise=True),
-        lambda s: m.still(s, adder, c.step, "release"),
+        lambda s: m.transit(s, adder, ch.q_assembly, c.step, Kind.TRANSFER),
+        lambda s: m.line(s, adder, seated(s), c.step, Kind.INSERT, skip_loads=(step.part,), precise=True),
+        lambda s: m.still(s, adder, c.step, Kind.RELEASE),
         lambda s: s.handed_over(robot, adder, holder, step.part).opened(adder, width + 2 * OPEN_MARGIN),
-        lambda s: m.line(s, adder, retreat(s), c.step, "retreat", skip_loads=(step.part,)),
-        lambda s: m.transit(s, adder, robot.home, c.step, "transit"),
+        lambda s: m.line(s, adder, retreat(s), c.step, Kind.RETREAT, skip_loads=(step.part,)),
+        lambda s: m.transit(s, adder, robot.home, c.step, Kind.TRANSIT),
     ]
 
 

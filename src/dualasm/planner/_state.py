@@ -6,13 +6,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Literal
 
 from ..geometry import Array, invert
+from ..plan import Kind, Segment, Status
 from ..robot import ARMS, Robot
 from ..task import Task
-
-Status = Literal["solved", "failed"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,22 +72,6 @@ def _with(attached: Mapping[str, Mapping[str, Array]], arm: str, name: str, T: A
 
 
 @dataclass(frozen=True, eq=False)
-class Segment:
-    name: str
-    step: int
-    """The assembly step (0: a regrasp before the steps)."""
-    kind: str
-    q: Array = field(repr=False)
-    """``(m, dof)`` waypoints (planned joint vector)."""
-    attached: Mapping[str, Mapping[str, Array]] = field(repr=False)
-    """Per arm: part name -> ``T_tcp_part``, as the segment starts (and stays)."""
-    gravity: dict | None = None
-    """The gravity constraint in force (``frame_part``, ``removal``, ``threshold_deg``)."""
-    opening: Mapping[str, float] = field(default_factory=dict)
-    """Per arm, the jaw opening [m] through the segment."""
-
-
-@dataclass(frozen=True, eq=False)
 class Motion:
     """Segments from a state and the state they leave, or why they could not be planned
     (``step``, ``arm`` and ``kind`` of the motion that failed)."""
@@ -100,7 +82,7 @@ class Motion:
     state: WorldState
     step: int = 0
     arm: str = ""
-    kind: str = ""
+    kind: Kind | None = None
 
     @property
     def solved(self) -> bool:

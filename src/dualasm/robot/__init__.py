@@ -13,3 +13,10 @@ from ._ik import IkResult as IkResult
 from ._ik import solve_ik as solve_ik
 from ._kinematics import KinematicTree as KinematicTree
 from ._robot import Robot as Robot
+from ._urdf import MOUNT_PREFIX as MOUNT_PREFIX
+from ._urdf import MOUNT_RGBA as MOUNT_RGBA
+from ._urdf import mount_key as mount_key
+from ._urdf import resolve_mesh as resolve_mesh
+from ._urdf import robot_urdf as robot_urdf
+from ._urdf import robot_urdf_with_meshes as robot_urdf_with_meshes
+from ._urdf import robot_urdf_xml as robot_urdf_xml

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from ._config import GripperConfig, RobotConfig
 
 #: Link and joint names of a mounted gripper start with this.
-PREFIX = "dualasm_"
+MOUNT_PREFIX = "dualasm_"
 #: A mounted gripper's colour (its URDF material; the renderer's too).
 MOUNT_RGBA = (0.35, 0.35, 0.4, 1.0)
 _FILES: dict[tuple, Any] = {}
@@ -30,7 +30,7 @@ _BUILT: dict[str, Any] = {}
 def finger_joint(side: str) -> str:
     """The joint that opens a mounted gripper's jaws (by half the width; the other finger
     mimics it)."""
-    return f"{PREFIX}{side}_finger1_joint"
+    return f"{MOUNT_PREFIX}{side}_finger1_joint"
 
 
 def load_urdf(path: str | Path) -> Any:
@@ -136,12 +136,14 @@ def _mount(robot: Any, config: RobotConfig, side: str) -> None:
     g: GripperConfig = arm.gripper
     fl, ft, fw = g.finger_size
     pd, py, pz = g.palm_size
-    palm, f1, f2 = (f"{PREFIX}{side}_{n}" for n in ("palm", "finger1", "finger2"))
+    palm, f1, f2 = (f"{MOUNT_PREFIX}{side}_{n}" for n in ("palm", "finger1", "finger2"))
     taken = set(links) | {j.name for j in robot.joints}
     clash = sorted(taken & {palm, f1, f2, f"{palm}_joint", finger_joint(side), f"{f2}_joint"})
     if clash:
-        raise DualasmError(f"{where}: the URDF already has {clash}; names starting {PREFIX!r} are dualasm's")
-    material = y.Material(name=f"{PREFIX}gripper", color=y.Color(rgba=np.array(MOUNT_RGBA)))
+        raise DualasmError(
+            f"{where}: the URDF already has {clash}; names starting {MOUNT_PREFIX!r} are dualasm's"
+        )
+    material = y.Material(name=f"{MOUNT_PREFIX}gripper", color=y.Color(rgba=np.array(MOUNT_RGBA)))
 
     def link(name: str, centre: list[float], size: list[float]) -> Any:
         origin = np.eye(4)

@@ -176,8 +176,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     bundle = read_bundle(args.bundle)
     if bundle.status != "solved" or not bundle.segments:
         raise DualasmError(
-            f"{args.bundle}: the plan is {bundle.status} ({bundle.data.get('reason') or 'no motion'}): "
-            "nothing to replay"
+            f"{args.bundle}: the plan is {bundle.status} ({bundle.reason or 'no motion'}): nothing to replay"
         )
     with Progress(console=Console(stderr=True), transient=True) as progress:
         bar = progress.add_task("simulating", total=1.0)

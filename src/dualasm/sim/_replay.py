@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..geometry import Array, matrix_to_wxyz
-from ..plan import Bundle, BundleSegment
+from ..plan import Plan
 from ..precedence import piece_overlaps
 from ..robot import ARMS
 from ..task import Task
@@ -125,33 +125,12 @@ class VerifyReport:
         }
 
 
-def gripped(bundle: Bundle, seg: BundleSegment) -> dict[str, dict[str, Array]]:
-    """Per arm, the part its closed jaws hold in ``seg`` (part -> ``T_tcp_part``): the base for the
-    hand carrying the sub-assembly (the parts seated on it are only listed with it), else what the
-    hand carries."""
-    base = bundle.task.base.name
-    out = {}
-    for arm in ARMS:
-        attached = seg.attached[arm]
-        out[arm] = {base: attached[base]} if base in attached else dict(attached)
-    return out
-
-
-def seated(bundle: Bundle, seg: BundleSegment) -> list[str]:
-    """The parts seated on the sub-assembly in ``seg``: carried with the base, not gripped."""
-    base = bundle.task.base.name
-    for arm in ARMS:
-        if base in seg.attached[arm]:
-            return [n for n in seg.attached[arm] if n != base]
-    return []
-
-
-def _tcp_track(bundle: Bundle) -> tuple[Array, dict[str, Array]]:
+def _tcp_track(plan: Plan) -> tuple[Array, dict[str, Array]]:
     """Every waypoint's time ``(n,)`` and, per arm, its tool-centre point ``(n, 4, 4)``."""
-    robot = bundle.robot
-    t = np.concatenate([s.t for s in bundle.segments])
+    robot = plan.robot
+    t = np.concatenate([s.times for s in plan.segments])
     T = {arm: [] for arm in ARMS}
-    for s in bundle.segments:
+    for s in plan.segments:
         Ts = robot.fk(s.q, s.opening)
         for arm in ARMS:
             T[arm].append(Ts[:, robot.flange_index[arm]] @ robot.arm(arm).T_flange_tcp)
@@ -214,7 +193,7 @@ class Frame:
 
 
 def replay(
-    bundle: Bundle,
+    plan: Plan,
     *,
     friction: float = FRICTION,
     tolerance_m: float = TOLERANCE_M,
@@ -225,11 +204,11 @@ def replay(
     frame_every_s: float | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> tuple[VerifyReport, list[Frame]]:
-    """Replay ``bundle`` (a solved plan) in MuJoCo and judge every placed part's seat. Returns the
+    """Replay ``plan`` (solved) in MuJoCo and judge every placed part's seat. Returns the
     report and, when ``frame_every_s`` is given, the parts' simulated poses at that interval.
     ``progress`` is called with the share of the replay done."""
     started = time.perf_counter()
-    task, segments = bundle.task, bundle.segments
+    task, segments = plan.task, plan.segments
     base = task.base.name
     seats = {s.part: Seat(s.part, s.index) for s in task.steps if s.part != base}
     overlaps = seat_overlaps(task)
@@ -238,19 +217,19 @@ def replay(
     unseen = [pair for pair, depth in overlaps.items() if depth > overlap_m]
     for part, _ in unseen:
         seats[part].status = "unverifiable"
-    world = build_world(task, bundle.robot.config.table, friction=friction, timestep=timestep, unseen=unseen)
+    world = build_world(task, plan.robot.config.table, friction=friction, timestep=timestep, unseen=unseen)
     mj, model, data = world.mj, world.model, world.data
     T_asm = {n: task.T_asm_part(n) for n in seats}
     axes = {s.part: np.asarray(s.removal, dtype=float) for s in task.steps}
     coms = {n: np.asarray(task.part(n).part.com, dtype=float) for n in seats}
 
-    t_way, T_way = _tcp_track(bundle)
+    t_way, T_way = _tcp_track(plan)
     end = float(t_way[-1])
     n_motion = int(np.ceil(end / timestep))
     n_steps = n_motion + int(np.ceil(settle_s / timestep))
     times = np.minimum(np.arange(n_steps) * timestep, end)
     handles = {arm: interpolate_poses(t_way, T_way[arm], times) for arm in ARMS}
-    starts = np.array([s.t[0] for s in segments])
+    starts = np.array([s.times[0] for s in segments])
     seg_of = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
     frame_step = None if frame_every_s is None else max(1, round(frame_every_s / timestep))
     frames: list[Frame] = []
@@ -260,14 +239,14 @@ def replay(
         if seg_of[k] != current:
             current = int(seg_of[k])
             seg = segments[current]
-            hold = gripped(bundle, seg)
+            hold = plan.gripped(seg)
             for arm in ARMS:
                 for name in world.body:
                     world.hold(arm, name, hold[arm].get(name))
-            for name in set(seated(bundle, seg)) - set(tracked):
+            for name in set(plan.seated(seg)) - set(tracked):
                 if name in world.seat_weld:  # its seat cannot be shown: kept there, not judged
                     world.fix_to_seat(name, T_asm[name])
-            tracked = seated(bundle, seg)
+            tracked = plan.seated(seg)
         for arm in ARMS:
             world.set_handle(arm, handles[arm][0][k], handles[arm][1][k])
         mj.mj_step(model, data)
@@ -285,7 +264,9 @@ def replay(
                 s.worst_mm, s.worst_deg = max(s.worst_mm, float(d) * 1e3), max(s.worst_deg, float(a))
                 if s.left is None and (d > tolerance_m or a > tolerance_deg):
                     seg = segments[current]
-                    w = int(np.clip(np.searchsorted(seg.t, times[k], side="right") - 1, 0, len(seg.t) - 1))
+                    w = int(
+                        np.clip(np.searchsorted(seg.times, times[k], side="right") - 1, 0, len(seg.times) - 1)
+                    )
                     s.left = Departure(float(data.time), seg.name, seg.step, w, float(d) * 1e3, float(a))
                     if s.status == "seated":
                         s.status = "left"
@@ -300,7 +281,7 @@ def replay(
     failures = [s for s in seats.values() if s.status == "left" and s.left is not None]
     report = VerifyReport(
         task=task.name,
-        seed=int(bundle.data.get("seed", 0)),
+        seed=plan.seed,
         seats=list(seats.values()),
         settings={
             "friction": friction,
@@ -336,10 +317,8 @@ class PhysicsJudge:
         self.settings = settings
         self.last: VerifyReport | None = None
 
-    def __call__(self, plan) -> tuple[int, str] | None:
-        from ..plan import bundle_of
-
-        self.last, _ = replay(bundle_of(plan), **self.settings)
+    def __call__(self, plan: Plan) -> tuple[int, str] | None:
+        self.last, _ = replay(plan, **self.settings)
         seat = self.last.first_failure
         if seat is None or seat.left is None:
             return None

@@ -1,4 +1,4 @@
-"""Where everything is at every waypoint of a bundle: the robot's joints and every part's world
+"""Where everything is at every waypoint of a plan: the robot's joints and every part's world
 pose (carried parts by forward kinematics, the others where they were left)."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..geometry import Array, matrix_to_wxyz
-from ..plan import Bundle
+from ..plan import Plan
 
 
 class Waypoint(NamedTuple):
@@ -36,21 +36,21 @@ class Seated(NamedTuple):
     threshold_deg: float
 
 
-def waypoints(bundle: Bundle) -> Iterator[Waypoint]:
-    task = bundle.task
-    h = float(bundle.data["table_height"])
+def waypoints(plan: Plan) -> Iterator[Waypoint]:
+    task = plan.task
+    h = float(plan.table_height)
     world = {p.name: task.T_world_start(p.name, h) for p in task.parts}
-    for i, seg in enumerate(bundle.segments):
+    for i, seg in enumerate(plan.segments):
         opening = dict(seg.opening)  # absent: the robot config's jaws
-        by_hand = bundle.carried(seg)
+        by_hand = plan.carried(seg)
         carried = {name: T for name, (_, T) in by_hand.items()}
-        loose = bundle.loose(by_hand)
+        loose = plan.loose(by_hand)
         for k in range(len(seg.q)):
             seated = tuple(
                 Seated(s.part, s.removal_world[k], float(s.angle_deg[k]), s.threshold_deg) for s in loose
             )
             parts = {**world, **{n: T[k] for n, T in carried.items()}}
-            yield Waypoint(float(seg.t[k]), i, seg.q[k], opening, parts, seated)
+            yield Waypoint(float(seg.times[k]), i, seg.q[k], opening, parts, seated)
         for name, T in carried.items():
             world[name] = T[-1]
 

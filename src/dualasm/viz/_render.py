@@ -1,4 +1,4 @@
-"""Still images and videos of a bundle, headless, in MuJoCo (its offscreen renderer works on the
+"""Still images and videos of a plan, headless, in MuJoCo (its offscreen renderer works on the
 CPU with ``MUJOCO_GL=egl``): the robot's visual geometry (mounted grippers included) posed link
 by link by dualasm's own kinematics, the table and every part (in its own colour) at each
 waypoint, seen from a fixed camera in front of the robot."""
@@ -13,9 +13,8 @@ import numpy as np
 from ..collision import link_shapes
 from ..errors import DualasmError
 from ..geometry import Array
-from ..plan import Bundle
-from ..robot import TableConfig
-from ..robot._urdf import MOUNT_RGBA, PREFIX
+from ..plan import Plan
+from ..robot import MOUNT_PREFIX, MOUNT_RGBA, TableConfig
 from ..sim._model import mujoco
 from ._poses import Waypoint, pose_array, waypoints
 
@@ -51,12 +50,12 @@ def _look_at(eye: Array, target: Array) -> Array:
 
 
 class Scene:
-    """The bundle's robot, table and parts in MuJoCo, rendered at ``width`` × ``height`` pixels."""
+    """The plan's robot, table and parts in MuJoCo, rendered at ``width`` × ``height`` pixels."""
 
-    def __init__(self, bundle: Bundle, width: int = 640, height: int = 480):
+    def __init__(self, plan: Plan, width: int = 640, height: int = 480):
         mj = mujoco()
-        self.mj, self.bundle, self.width, self.height = mj, bundle, width, height
-        robot, task = bundle.robot, bundle.task
+        self.mj, self.plan, self.width, self.height = mj, plan, width, height
+        robot, task = plan.robot, plan.task
         spec = mj.MjSpec()
         spec.visual.global_.offwidth, spec.visual.global_.offheight = max(width, 640), max(height, 480)
         world = spec.worldbody
@@ -94,7 +93,7 @@ class Scene:
     def _add_robot(self, spec: Any) -> list[int]:
         """A mocap body per link with visual geometry, its meshes in the link's frame -> those
         links' indices."""
-        robot, mj = self.bundle.robot, self.mj
+        robot, mj = self.plan.robot, self.mj
         bodies: dict[str, Any] = {}
         for k, shape in enumerate(link_shapes(robot.config, visual=True)):
             mesh = shape.mesh.copy().apply_transform(shape.T_link_shape)
@@ -106,7 +105,7 @@ class Scene:
             bodies[shape.link].add_geom(
                 type=mj.mjtGeom.mjGEOM_MESH,
                 meshname=f"robot_{k}",
-                rgba=list(MOUNT_RGBA if shape.link.startswith(PREFIX) else ROBOT_RGBA),
+                rgba=list(MOUNT_RGBA if shape.link.startswith(MOUNT_PREFIX) else ROBOT_RGBA),
                 contype=0,
                 conaffinity=0,
                 group=1,
@@ -115,7 +114,7 @@ class Scene:
 
     def pose(self, w: Waypoint) -> None:
         """Put the robot and the parts where waypoint ``w`` has them."""
-        Ts = self.bundle.robot.fk(w.q[None], w.opening)[0, self._links]
+        Ts = self.plan.robot.fk(w.q[None], w.opening)[0, self._links]
         for m, T in zip(self._link_mocap, Ts, strict=True):
             self.data.mocap_pos[m], self.data.mocap_quat[m] = pose_array(T)
         for name, T in w.parts.items():
@@ -138,13 +137,13 @@ class Scene:
         return self.width / 2 + f * p[0] / -p[2], self.height / 2 - f * p[1] / -p[2]
 
 
-def key_waypoints(bundle: Bundle) -> list[Waypoint]:
+def key_waypoints(plan: Plan) -> list[Waypoint]:
     """Each step's assembly pose (the end of its insertion) and the finished product."""
-    every = list(waypoints(bundle))
+    every = list(waypoints(plan))
     last_of = {}
     for w in every:
         last_of[w.segment] = w
-    keys = [last_of[i] for i, s in enumerate(bundle.segments) if s.kind == "insert"]
+    keys = [last_of[i] for i, s in enumerate(plan.segments) if s.kind.seats]
     return [*keys, every[-1]] if every else []
 
 
@@ -160,10 +159,10 @@ def contact_sheet(images: list[np.ndarray], columns: int = 3) -> np.ndarray:
     return sheet
 
 
-def frames_at(bundle: Bundle, fps: float, speed: float) -> list[Waypoint]:
+def frames_at(plan: Plan, fps: float, speed: float) -> list[Waypoint]:
     """The waypoints shown by a video at ``fps`` frames per second, ``speed`` times real time
     (the last waypoint at or before each frame's time, and the final one)."""
-    every = list(waypoints(bundle))
+    every = list(waypoints(plan))
     t = np.array([w.t for w in every])
     times = np.arange(0.0, t[-1], speed / fps)
     idx = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(every) - 1)
@@ -171,7 +170,7 @@ def frames_at(bundle: Bundle, fps: float, speed: float) -> list[Waypoint]:
 
 
 def render_replay(
-    bundle: Bundle,
+    plan: Plan,
     frames: list[tuple[float, dict[str, Array]]],
     out: str | Path,
     *,
@@ -184,9 +183,9 @@ def render_replay(
     Returns the number of images."""
     import imageio.v2 as imageio
 
-    every = list(waypoints(bundle))
+    every = list(waypoints(plan))
     t = np.array([w.t for w in every])
-    scene = Scene(bundle, width, height)
+    scene = Scene(plan, width, height)
     images: list[Any] = []
     for time, parts in frames:
         w = every[int(np.clip(np.searchsorted(t, time, side="right") - 1, 0, len(every) - 1))]
@@ -199,7 +198,7 @@ def render_replay(
 
 
 def render_file(
-    bundle: Bundle,
+    plan: Plan,
     out: str | Path,
     *,
     width: int = 640,
@@ -212,16 +211,14 @@ def render_file(
     import imageio.v2 as imageio
 
     out = Path(out)
-    if not bundle.segments:
-        raise DualasmError(
-            f"{bundle.folder}: the plan has no motion to render ({bundle.data.get('reason', '')})"
-        )
-    scene = Scene(bundle, width, height)
+    if not plan.segments:
+        raise DualasmError(f"{plan.task.name}: the plan has no motion to render ({plan.reason})")
+    scene = Scene(plan, width, height)
     if out.suffix == ".png":
-        images = [scene.render(w) for w in key_waypoints(bundle)]
+        images = [scene.render(w) for w in key_waypoints(plan)]
         imageio.imwrite(out, contact_sheet(images))
         return len(images)
-    frames: list[Any] = [scene.render(w) for w in frames_at(bundle, fps, speed)]
+    frames: list[Any] = [scene.render(w) for w in frames_at(plan, fps, speed)]
     if out.suffix == ".gif":
         imageio.mimwrite(out, frames, duration=1000.0 / fps, loop=0)
     else:

@@ -1,8 +1,8 @@
-"""The browser viewer (a leaf, viser): the bundle's robot (its URDF through yourdfpy, the jaws
+"""The browser viewer (a leaf, viser): the plan's robot (its URDF through yourdfpy, the jaws
 as the plan opens them), the table and the parts in their own colours, a timeline to scrub and
 play, the step and segment on show, each loose part's removal direction against gravity with its
 margin to the threshold, and on request a part's grasp candidates and the assembly poses that
-pass the gravity filter. Given a task instead of a bundle: the parts at their start poses and,
+pass the gravity filter. Given a task instead of a plan: the parts at their start poses and,
 beside them, the product assembled."""
 
 from __future__ import annotations
@@ -17,9 +17,8 @@ import numpy as np
 
 from ..errors import DualasmError
 from ..geometry import make_pose
-from ..plan import Bundle
-from ..robot import Robot
-from ..robot._urdf import robot_urdf_with_meshes
+from ..plan import Plan
+from ..robot import Robot, robot_urdf_with_meshes
 from ..task import Task
 from ._poses import Seated, Waypoint, pose_array, waypoints
 from ._render import PALETTE, ROBOT_RGBA, camera
@@ -65,19 +64,19 @@ def margin_colour(seated: Seated) -> tuple[int, int, int]:
 
 @dataclass
 class Source:
-    """What the page shows: a bundle's waypoints, or a task's parts (``bundle`` None)."""
+    """What the page shows: a plan's waypoints, or a task's parts (``plan`` None)."""
 
     task: Task
     robot: Robot
     frames: list[Waypoint]
-    bundle: Bundle | None = None
+    plan: Plan | None = None
 
     @classmethod
-    def of_bundle(cls, bundle: Bundle) -> Source:
-        frames = list(waypoints(bundle))
+    def of_plan(cls, plan: Plan) -> Source:
+        frames = list(waypoints(plan))
         if not frames:  # a plan that failed before any motion: the robot at home, parts at rest
-            frames = [_resting(bundle.task, bundle.robot, float(bundle.data["table_height"]))]
-        return cls(bundle.task, bundle.robot, frames, bundle)
+            frames = [_resting(plan.task, plan.robot, float(plan.table_height))]
+        return cls(plan.task, plan.robot, frames, plan)
 
     @classmethod
     def of_task(cls, task: Task, robot: Robot) -> Source:
@@ -98,12 +97,12 @@ class Source:
 
     def label(self, w: Waypoint) -> str:
         """What the robot is doing at ``w``, in Markdown."""
-        if self.bundle is None or not self.bundle.segments:
+        if self.plan is None or not self.plan.segments:
             return "**at rest** (no motion)"
-        seg = self.bundle.segments[w.segment]
+        seg = self.plan.segments[w.segment]
         where = f"step {seg.step}" if seg.step else "regrasp"
         constrained = " · gravity-constrained" if seg.gravity else ""
-        return f"**{where}** · segment {w.segment + 1}/{len(self.bundle.segments)} `{seg.name}`{constrained}"
+        return f"**{where}** · segment {w.segment + 1}/{len(self.plan.segments)} `{seg.name}`{constrained}"
 
 
 def _resting(task: Task, robot: Robot, table_height: float) -> Waypoint:
@@ -155,7 +154,7 @@ class Viewer:
                 p.part.mesh.faces,
                 color=tuple(int(255 * c) for c in rgba[:3]),
             )
-        if self.source.bundle is None:  # a task: the product assembled, beside the robot's reach
+        if self.source.plan is None:  # a task: the product assembled, beside the robot's reach
             from ..space import SpaceConfig
 
             T_world_asm = make_pose(np.eye(3), np.asarray(SpaceConfig().center))
@@ -185,12 +184,12 @@ class Viewer:
     def _add_gui(self) -> None:
         gui, src = self.server.gui, self.source
         task = src.task
-        bundle = src.bundle
-        if bundle is None:
+        plan = src.plan
+        if plan is None:
             head = f"### {task.name}\n{task.description}\n\nthe task: parts at rest, and assembled"
         else:
-            head = f"### {task.name} · seed {bundle.data['seed']} · **{bundle.status}**"
-            reason = bundle.data.get("reason") or ""
+            head = f"### {task.name} · seed {plan.seed} · **{plan.status}**"
+            reason = plan.reason
             head += f"\n\n{reason}\n\n(the timeline ends at the last state reached)" if reason else ""
         self.header = gui.add_markdown(head)
         with gui.add_folder("Timeline"):
@@ -308,7 +307,7 @@ class Viewer:
         if not self.show_poses.value:
             return
         src = self.source
-        seg_step = src.bundle.segments[self.current.segment].step if src.bundle and src.bundle.segments else 0
+        seg_step = src.plan.segments[self.current.segment].step if src.plan and src.plan.segments else 0
         step = max(seg_step, 1)
         space = self._ga().assembly
         idx = space.for_step(src.task, step)

@@ -1,0 +1,302 @@
+"""The plan (DESIGN §7): what the robot does, segment by segment, and what each hand carries. The
+planner makes a :class:`Plan`; the bundle reader makes one from ``plan.json``; the check, the
+physics replay, the viewer and the exporters read one. A new kind of motion is a new
+:class:`Kind`: its traits say who moves and which contacts the exact check allows."""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from enum import StrEnum
+from typing import Literal, NamedTuple
+
+import numpy as np
+
+from ..geometry import Array
+from ..gravity import removal_angles
+from ..robot import ARMS, Robot
+from ..task import Task
+from ._stats import PlanStats, StepCounts
+
+Status = Literal["solved", "failed"]
+
+#: The joint step the planner promises between waypoints [rad]; a bundle is checked against it,
+#: whatever ``max_joint_step`` it states.
+MAX_JOINT_STEP = 0.02
+
+
+class Contact(StrEnum):
+    """A contact a segment may make, by the roles of what touches (checked exactly in
+    ``dualasm check``; every other contact is a collision)."""
+
+    CARRIED_TABLE = "carried-table"
+    """Every carried part with the table (lifted off it or set down on it)."""
+    ADDED_SEAT = "added-seat"
+    """The step's added part with the sub-assembly it is seated on (in a regrasp, step 0, the
+    part set down with the table)."""
+    ADDED_HAND = "added-hand"
+    """The step's added part with the fingers of the hand that let it go."""
+
+
+class Kind(StrEnum):
+    """The kinds of segment. Each is one arm moving (its name's middle word), with the contacts
+    it may make and whether it ends with the added part on its seat."""
+
+    contacts: frozenset[Contact]
+    seats: bool
+
+    def __new__(cls, value: str, contacts: tuple[Contact, ...] = (), seats: bool = False) -> Kind:
+        kind = str.__new__(cls, value)
+        kind._value_ = value
+        kind.contacts = frozenset(contacts)
+        kind.seats = seats
+        return kind
+
+    TRANSIT = "transit"
+    """An empty hand moves (or a hand moves home)."""
+    APPROACH = "approach"
+    """Straight in to a grasp, jaws open."""
+    GRASP = "grasp"
+    """The jaws close (the arm stands still)."""
+    LIFT = "lift", (Contact.CARRIED_TABLE,)
+    """Straight up off the table with the part."""
+    TRANSFER = "transfer"
+    """Carrying: a part to the assembly pose, or the sub-assembly under the gravity constraint."""
+    INSERT = "insert", (Contact.ADDED_SEAT,), True
+    """Straight along the removal direction onto the sub-assembly."""
+    RELEASE = "release", (Contact.ADDED_SEAT, Contact.ADDED_HAND)
+    """The jaws open (the arm stands still), the part on its seat or on the table."""
+    RETREAT = "retreat", (Contact.ADDED_HAND,)
+    """Straight back off the released part."""
+    REGRASP = "regrasp", (Contact.CARRIED_TABLE,)
+    """Straight down to set a part on the table in another stable placement."""
+
+
+@dataclass(frozen=True, eq=False)
+class Gravity:
+    """The gravity constraint in force through a segment: one row per free direction of a loose
+    part."""
+
+    frame_part: str
+    """The part whose frame the directions are in (the base)."""
+    removal: Array = field(repr=False)
+    """``(k, 3)`` free directions, assembly frame."""
+    threshold_deg: Array = field(repr=False)
+    """``(k,)`` each row's threshold [deg]."""
+    parts: tuple[str, ...] = ()
+    """Each row's part (empty in bundles that predate it: the rows follow the steps)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    """One motion of one arm, or a still moment in which a hand opens or closes."""
+
+    name: str
+    """``step{k}/{arm}/{kind}`` (``regrasp/{arm}/{kind}`` before the steps)."""
+    step: int
+    """The assembly step (0: a regrasp before the steps)."""
+    kind: Kind
+    arm: str
+    """The arm that moves."""
+    q: Array = field(repr=False)
+    """``(m, dof)`` waypoints, planned joint vectors (the order of ``Robot.joint_names``)."""
+    attached: Mapping[str, Mapping[str, Array]] = field(repr=False)
+    """Per arm: part name -> ``T_tcp_part`` ``(4, 4)``, through the segment."""
+    opening: Mapping[str, float] = field(default_factory=dict)
+    """Per arm, the jaw opening [m] (absent: the robot config's stroke)."""
+    gravity: Gravity | None = None
+    t: Array | None = field(default=None, repr=False)
+    """``(m,)`` seconds from the start of the plan (``None`` until the path is timed)."""
+
+    def timed(self, t: Array, q: Array) -> Segment:
+        """The segment with times ``t`` ``(m,)`` at waypoints ``q`` ``(m, dof)``."""
+        return replace(self, t=t, q=q)
+
+    @property
+    def times(self) -> Array:
+        """``(m,)`` [s]; the segment must have been timed."""
+        assert self.t is not None, f"{self.name}: not timed"
+        return self.t
+
+
+@dataclass(frozen=True, eq=False)
+class PlanStep:
+    """How one assembly step is done."""
+
+    index: int
+    added: str
+    held: tuple[str, ...]
+    """The parts already in the sub-assembly."""
+    holding_arm: str
+    T_world_asm: Array = field(repr=False)
+    """``(4, 4)`` the assembly pose: the assembly frame in the world as the part is inserted."""
+    removal: Array = field(repr=False)
+    """``(k, 3)`` the added part's removal directions, assembly frame."""
+    threshold_deg: float
+    pose: int | None = None
+    """Index into the assembly space (``None``: not known, as in older bundles)."""
+    hold_grasp: int | None = None
+    """Index of the holding grasp (the grasp set followed by its flipped copy)."""
+    add_grasp: int | None = None
+    counts: StepCounts = field(default_factory=StepCounts)
+
+    @property
+    def assembling_arm(self) -> str:
+        return "right" if self.holding_arm == "left" else "left"
+
+
+class PlanPart(NamedTuple):
+    """A part as the plan states it (checked against the task)."""
+
+    mass: float
+    """[kg]"""
+    com: Array
+    """``(3,)`` centre of mass, part frame [m]."""
+    T_world_start: Array
+    T_asm_part: Array
+
+
+class LooseParts(NamedTuple):
+    """A part seated on a carried sub-assembly, at each waypoint of a segment."""
+
+    part: str
+    angle_deg: Array
+    """``(m,)`` its free direction nearest gravity, to gravity [deg]."""
+    threshold_deg: float
+    removal_world: Array
+    """``(m, 3)`` that direction in the world."""
+
+
+#: Per part a hand carries through a segment: the hand and the part's world poses ``(m, 4, 4)``.
+Carried = dict[str, tuple[str, Array]]
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A plan, solved or not (``status``, ``reason``)."""
+
+    task: Task = field(repr=False)
+    robot: Robot = field(repr=False)
+    seed: int
+    status: Status
+    reason: str
+    steps: tuple[PlanStep, ...] = field(repr=False)
+    """The solved steps, in order."""
+    segments: tuple[Segment, ...] = field(repr=False)
+    """Timed, in order (empty when the plan failed)."""
+    parts: Mapping[str, PlanPart] = field(repr=False)
+    table_height: float
+    """[m], world z of the table top."""
+    max_joint_step: float = MAX_JOINT_STEP
+    """The largest joint change between waypoints the plan states [rad]."""
+    stats: PlanStats = field(default_factory=PlanStats, repr=False)
+
+    @property
+    def solved(self) -> bool:
+        return self.status == "solved"
+
+    @property
+    def duration(self) -> float:
+        """[s] of motion (0 without segments)."""
+        return float(self.segments[-1].times[-1]) if self.segments else 0.0
+
+    def step(self, index: int) -> PlanStep | None:
+        return next((s for s in self.steps if s.index == index), None)
+
+    def digest(self) -> str:
+        """A short hash of what the plan does (status, reason, every step's choice, every
+        segment's waypoints and times): equal digests, the same plan."""
+        h = hashlib.sha256(f"{self.status}|{self.reason}".encode())
+        for s in self.steps:
+            picked = () if s.pose is None else (s.pose, s.hold_grasp, s.add_grasp)
+            h.update(f"{s.index}|{s.holding_arm}|solved|{picked}".encode())
+        for seg in self.segments:
+            h.update(seg.name.encode())
+            h.update(np.ascontiguousarray(seg.q).tobytes())
+            h.update(np.ascontiguousarray(seg.times).tobytes())
+        return h.hexdigest()[:12]
+
+    def carried(self, seg: Segment) -> Carried:
+        """Per part a hand carries through ``seg``: that hand, and the part's world poses
+        ``(m, 4, 4)`` at the segment's waypoints, by forward kinematics."""
+        robot = self.robot
+        Ts = robot.fk(seg.q, seg.opening)
+        out = {}
+        for side in ARMS:
+            T_tcp = Ts[:, robot.flange_index[side]] @ robot.arm(side).T_flange_tcp
+            for name, T in seg.attached[side].items():
+                out[name] = (side, T_tcp @ T)
+        return out
+
+    def loose(self, carried: Carried) -> list[LooseParts]:
+        """Where gravity matters in a segment whose carried parts are ``carried`` (see
+        :meth:`carried`): while a hand carries the base, the loose parts seated on it in that
+        hand (``Task.seated``: every placed part, or with cones those with a free direction),
+        each with the angles [deg] ``(m,)`` to gravity of its free direction nearest gravity at
+        the segment's waypoints, its threshold, and that direction in the world ``(m, 3)``."""
+        base = self.task.base.name
+        holder = carried.get(base, (None,))[0]
+        if holder is None:
+            return []
+        R = carried[base][1][:, :3, :3]
+        placed = sum(carried.get(s.part, (None,))[0] == holder for s in self.task.steps)
+        out = []
+        for s in self.task.seated(placed):
+            angles = removal_angles(R, s.directions)  # (m, k)
+            worst = np.argmin(angles, axis=1)
+            rows = np.arange(len(R))
+            world = np.einsum("mij,mj->mi", R, s.directions[worst])
+            out.append(LooseParts(s.part, angles[rows, worst], s.threshold_deg, world))
+        return out
+
+    def gripped(self, seg: Segment) -> dict[str, dict[str, Array]]:
+        """Per arm, the part its closed jaws hold in ``seg`` (part -> ``T_tcp_part``): the base
+        for the hand carrying the sub-assembly (the parts seated on it are only listed with
+        it), else what the hand carries."""
+        base = self.task.base.name
+        out = {}
+        for arm in ARMS:
+            attached = seg.attached[arm]
+            out[arm] = {base: attached[base]} if base in attached else dict(attached)
+        return out
+
+    def seated(self, seg: Segment) -> list[str]:
+        """The parts seated on the sub-assembly in ``seg``: carried with the base, not gripped."""
+        base = self.task.base.name
+        for arm in ARMS:
+            if base in seg.attached[arm]:
+                return [n for n in seg.attached[arm] if n != base]
+        return []
+
+    def allowed_contacts(self, seg: Segment) -> frozenset[frozenset[str]]:
+        """The pairs of names (parts, ``table``, ``{arm} hand``) that may touch in ``seg``: what
+        its kind's :class:`Contact` roles name."""
+        out: set[frozenset[str]] = set()
+        carried = [n for side in ARMS for n in seg.attached[side]]
+        step = self.step(seg.step)
+        for contact in seg.kind.contacts:
+            if contact is Contact.CARRIED_TABLE or (contact is Contact.ADDED_SEAT and seg.step == 0):
+                out |= {frozenset((n, "table")) for n in carried}
+            elif step is None:
+                continue
+            elif contact is Contact.ADDED_SEAT:
+                seat = seg.attached[step.holding_arm]
+                out |= {frozenset((step.added, n)) for n in seat if n != step.added}
+            elif contact is Contact.ADDED_HAND:
+                out.add(frozenset((step.added, f"{step.assembling_arm} hand")))
+        return frozenset(out)
+
+
+def plan_parts(task: Task, table_height: float) -> dict[str, PlanPart]:
+    """Every part of ``task`` as a plan states it: mass, centre of mass, settled start pose and
+    assembled pose."""
+    return {
+        p.name: PlanPart(
+            float(p.part.mass),
+            np.asarray(p.part.com, dtype=float),
+            task.T_world_start(p.name, table_height),
+            task.T_asm_part(p.name),
+        )
+        for p in task.parts
+    }
