@@ -6,11 +6,11 @@ import csv
 import numpy as np
 import pytest
 
+from dualasm.authoring import ReachMap
 from dualasm.bench._scale import HUB_BRANCHES, hub_parts, plate_parts, scale_task
 from dualasm.cli import main
 from dualasm.errors import DualasmError
 from dualasm.planner import check_clear_of_robot
-from dualasm.precedence import ReachMap
 
 
 @pytest.mark.parametrize("name", ["hub-3", "hub-5", "plate-4", "plate-8"])

@@ -62,7 +62,7 @@ def test_every_plan_knob_is_a_flag_with_its_default_and_unit(capsys):
 def test_plan_flags_reach_the_config(tmp_path):
     import argparse
 
-    from dualasm._flags import add_config_flags, config_from_args
+    from dualasm.cli._flags import add_config_flags, config_from_args
     from dualasm.planner import PlanConfig
 
     parser = argparse.ArgumentParser()
@@ -101,9 +101,8 @@ def test_outputs_and_sizes_are_checked_before_any_work(tmp_path, capsys):
     assert main(["plan", "peg", "--out", str(tmp_path / "p"), "--positions", "2000000"]) == 2
     err = capsys.readouterr().err
     assert "1,008,000,000 poses" in err and "GiB" in err and err.count("\n") == 1
-    with pytest.raises(SystemExit) as exited:  # argparse refuses a count below 1: exit 2
-        main(["bench", "fk", "--configs", "-5"])
-    assert exited.value.code == 2 and "expected a whole number >= 1" in capsys.readouterr().err
+    assert main(["bench", "fk", "--configs", "-5"]) == 2  # the bench's config refuses a count below 1
+    assert "--configs -5: expected a whole number >= 1" in capsys.readouterr().err
 
 
 def test_the_light_commands_start_without_the_planner():
@@ -132,7 +131,7 @@ def test_a_command_still_gets_its_generated_flags(capsys):
 
 
 def test_grasp_counts_that_stop_a_plan_are_named():
-    from dualasm.cli import grasp_warnings
+    from dualasm.cli._tasks import grasp_warnings
 
     assert grasp_warnings("a", 40, 10, 12, 5) == []
     assert "no grasp: no pair of parallel flat faces" in grasp_warnings("a", 0, 0, 0, 0)[0]
@@ -158,7 +157,8 @@ def test_the_plan_summary_names_its_regrasps(tmp_path, capsys):
 
 
 def test_a_flag_given_wins_over_the_task_s_assembly_space():
-    from dualasm.cli import build_parser, plan_config
+    from dualasm.cli import build_parser
+    from dualasm.cli._common import plan_config
     from dualasm.task import load_task
 
     task = load_task("regrasp")  # its [space] asks for icosphere2

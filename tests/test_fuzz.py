@@ -16,7 +16,7 @@ from conftest import MINIMAL_TASK  # tests/ is on sys.path (pytest puts conftest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dualasm._flags import add_config_flags, config_from_args
+from dualasm.cli._flags import add_config_flags, config_from_args
 from dualasm.errors import DualasmError
 from dualasm.plan import check_plan, read_bundle
 from dualasm.planner import PlanConfig

@@ -21,14 +21,10 @@ NICENESS = 10
 
 
 def collision_kernel_cached() -> bool:
-    """Has the collision kernel a compiled version in numba's disk cache (of this source)?
-    ``False`` where that cannot be told."""
-    from .collision._fast import _free_kernel
+    """Has the collision kernel a compiled version in numba's disk cache (of this source)?"""
+    from .collision import kernel_cached
 
-    try:  # numba has no public query for its disk cache
-        return bool(_free_kernel._cache._cache_file._load_index())  # pyright: ignore[reportAttributeAccessIssue]
-    except Exception:  # any failure: not known to be cached
-        return False
+    return kernel_cached()
 
 
 def start(robot: str) -> subprocess.Popen | None:

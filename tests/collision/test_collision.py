@@ -118,7 +118,12 @@ def test_cache_round_trip(nextage, model, tmp_path, monkeypatch):
     again = SphereModel.for_robot(nextage)
     assert len(list(tmp_path.glob("spheres-*.npz"))) == 1
     assert np.array_equal(built.radius, again.radius) and built.disabled == again.disabled
-    assert np.array_equal(built.radius, model.radius)
+    # the shipped model is this fit: the same spheres, each radius within one growth step (the
+    # sampling spacing, at most 5 mm) of it, since trimesh's seeded surface samples (which grow
+    # a sphere that misses one) differ between its releases
+    assert np.array_equal(built.centre, model.centre) and np.array_equal(built.link, model.link)
+    assert built.disabled == model.disabled
+    assert np.abs(built.radius - model.radius).max() <= 0.005 + 1e-9
 
 
 def test_a_checker_given_a_new_scene_checks_as_one_built_for_it(

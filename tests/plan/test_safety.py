@@ -107,12 +107,12 @@ def test_a_write_cut_short_leaves_the_old_bundle_as_it_was(peg_plan, tmp_path, m
 
 
 def test_ctrl_c_is_one_line_and_exit_130(tmp_path, monkeypatch, capsys):
-    import dualasm.planner
+    import dualasm.workflows
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(dualasm.planner, "plan_task", interrupted)
+    monkeypatch.setattr(dualasm.workflows, "plan_product", interrupted)
     assert main(["plan", "peg", "--out", str(tmp_path / "p")]) == 130
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "interrupted" in err and "Traceback" not in err

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dualasm.errors import DualasmError
-from dualasm.sim import probe_task, tilt_until_left
+from dualasm.sim import ProbeConfig, probe_task, tilt_until_left
 from dualasm.task import load_task, with_step_thresholds
 
 
@@ -21,7 +21,7 @@ def test_a_block_on_a_plate_slides_at_the_friction_angle(mu):
 
 
 def test_probe_suggests_a_margin_above_where_each_part_left():
-    results = probe_task(load_task("rings"), azimuths=2, margin_deg=7.0)
+    results = probe_task(load_task("rings"), ProbeConfig(axes=2, margin_deg=7.0))
     assert [r.part for r in results] == ["ring1", "ring2"]
     for r in results:
         assert r.left_at_deg is not None and r.suggested_deg is not None

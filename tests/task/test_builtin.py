@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import trimesh
 
+from dualasm.authoring import ReachMap
 from dualasm.geometry import transform_points
-from dualasm.precedence._reach import ReachMap
 from dualasm.robot import Robot
 from dualasm.task import builtin_tasks, load_task
 

@@ -16,16 +16,17 @@ from collections.abc import Callable
 
 from ..errors import DualasmError
 from ..files import BUILTIN_TASKS
-from ..parts import _mesh, decompose_all, read_part_mesh
+from ..parts import decompose_all, forget_pieces, read_part_mesh
 
-ASSEMBLIES = ("fabrica-beam", "fabrica-car", "fabrica-gamepad", "fabrica-plumbers-block")
+DECOMPOSE_ASSEMBLIES = ("fabrica-beam", "fabrica-car", "fabrica-gamepad", "fabrica-plumbers-block")
 
 
-def check_names(names: list[str]) -> None:
+def check_decompose_names(names: list[str]) -> None:
     for name in names:
-        if name not in ASSEMBLIES:
+        if name not in DECOMPOSE_ASSEMBLIES:
             raise DualasmError(
-                f"bench decompose: unknown assembly {name!r}; expected one of {', '.join(ASSEMBLIES)}"
+                f"bench decompose: unknown assembly {name!r}; expected one of "
+                f"{', '.join(DECOMPOSE_ASSEMBLIES)}"
             )
 
 
@@ -34,7 +35,7 @@ def bench_decompose(
 ) -> list[dict]:
     """Per assembly: how many concave meshes, their pieces, and the seconds of each run (``None``
     for the run without shipped pieces when ``unknown`` is false)."""
-    check_names(names)
+    check_decompose_names(names)
     rows = []
     for name in names:
         meshes = [read_part_mesh(p) for p in sorted((BUILTIN_TASKS / f"{name}_meshes").glob("*.ply"))]
@@ -49,13 +50,13 @@ def bench_decompose(
                         row[label] = None
                         continue
                     progress(f"{name}: {label.removesuffix('_s')} run")
-                    _mesh._pieces_memo.clear()
+                    forget_pieces()
                     start = time.perf_counter()
                     pieces = decompose_all(meshes, shipped=shipped)
                     row[label] = time.perf_counter() - start
                 row["pieces"] = sum(len(p) for p in pieces)
             finally:
-                _mesh._pieces_memo.clear()
+                forget_pieces()
                 if saved is None:
                     os.environ.pop("DUALASM_CACHE", None)
                 else:

@@ -108,8 +108,8 @@ def plate_parts(n: int) -> tuple[dict, list[dict]]:
 
 def synthetic_task(family: str, size: int) -> Task:
     """``hub-K`` or ``plate-N`` as a task, laid out on the table of NEXTAGE (see the module)."""
+    from ..authoring import Headroom, ReachMap, reach_layout
     from ..parts import build
-    from ..precedence import Headroom, ReachMap, reach_layout
     from ..robot import Robot
 
     robot = Robot.load("nextage")
@@ -200,7 +200,7 @@ def scale_task(name: str) -> Task:
     return load_task(name)
 
 
-def check_names(names: list[str]) -> None:
+def check_scale_names(names: list[str]) -> None:
     """Every name a task ``bench scale`` can plan (before any is planned): ``hub-K`` with K from 1
     to the branches there are, ``plate-N`` with N at least 1, else a built-in task or task file."""
     from ..task import resolve_task
@@ -222,12 +222,12 @@ def family_of(name: str) -> str:
 
 #: What ``bench scale`` plans by default: both synthetic families over their sizes, then the
 #: Fabrica built-ins.
-DEFAULT_TASKS = (
+SCALE_DEFAULT_TASKS = (
     *(f"hub-{k}" for k in range(2, len(HUB_BRANCHES) + 1)),
     *(f"plate-{n}" for n in range(2, 11, 2)),
     *FABRICA,
 )
-QUICK_TASKS = ("hub-2", "plate-2")
+SCALE_QUICK_TASKS = ("hub-2", "plate-2")
 
 
 @dataclass(frozen=True)
@@ -290,7 +290,7 @@ def bench_scale(
     return rows
 
 
-def summarise(rows: list[ScaleRow]) -> list[dict]:
+def summarise_scale(rows: list[ScaleRow]) -> list[dict]:
     """Per task: steps, plans solved, median plan time, poses and pairs tried, peak memory."""
     out = []
     for name in dict.fromkeys(r.task for r in rows):
@@ -319,7 +319,7 @@ def write_scale(rows: list[ScaleRow], folder: Path, machine: str) -> list[Path]:
         writer = csv.DictWriter(f, fieldnames=list(asdict(rows[0])))
         writer.writeheader()
         writer.writerows(asdict(r) for r in rows)
-    summary = summarise(rows)
+    summary = summarise_scale(rows)
     lines = [
         "# dualasm bench scale",
         "",

@@ -6,6 +6,7 @@ from ._fast import FastChecker as FastChecker
 from ._fast import gripper_links as gripper_links
 from ._fast import hand_links as hand_links
 from ._fast import interpolate as interpolate
+from ._fast import kernel_cached as kernel_cached
 from ._geometry import link_shapes as link_shapes
 from ._hand import ConvexSet as ConvexSet
 from ._hand import gripper_boxes as gripper_boxes

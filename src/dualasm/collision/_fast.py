@@ -489,3 +489,12 @@ def _free_kernel(Ts, S, P, world, pairs, margin, out):  # pragma: no cover
                     free = False
                     break
         out[b] = free
+
+
+def kernel_cached() -> bool:
+    """Has the collision kernel a compiled version in numba's disk cache (of this source)?
+    ``False`` where that cannot be told."""
+    try:  # numba has no public query for its disk cache
+        return bool(_free_kernel._cache._cache_file._load_index())  # pyright: ignore[reportAttributeAccessIssue]
+    except Exception:  # any failure: not known to be cached
+        return False

@@ -17,8 +17,7 @@ import trimesh
 from ..cache import cache_dir, save_arrays
 from ..geometry import Array, transform_points
 from ..parts import cover_cylinder, cover_with_spheres
-from ..robot import Robot, mount_key
-from ..robot._config import ROBOT_DATA
+from ..robot import ROBOT_DATA, Robot, mount_key
 from ._geometry import link_shapes
 from ._hand import ConvexSet
 

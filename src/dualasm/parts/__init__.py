@@ -6,6 +6,7 @@ from ._mesh import MESH_SUFFIXES as MESH_SUFFIXES
 from ._mesh import Mended as Mended
 from ._mesh import decompose as decompose
 from ._mesh import decompose_all as decompose_all
+from ._mesh import forget_pieces as forget_pieces
 from ._mesh import load_mesh as load_mesh
 from ._mesh import mend as mend
 from ._mesh import save_pieces as save_pieces

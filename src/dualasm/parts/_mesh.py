@@ -44,6 +44,11 @@ SIMPLIFY_VOLUME = 0.005
 _pieces_memo: dict[str, list[trimesh.Trimesh]] = {}
 
 
+def forget_pieces() -> None:
+    """Forget the convex pieces read or made in this process (the disk cache stays)."""
+    _pieces_memo.clear()
+
+
 def load_mesh(path: str | Path, *, scale: float = 1.0) -> trimesh.Trimesh:
     """Read a mesh file as one ``Trimesh`` in metres."""
     path = Path(path)

@@ -15,7 +15,7 @@ from ..collision import SphereModel
 from ..errors import DualasmError
 from ..motion import time_path
 from ..plan import PROCESSES, Plan, PlanCounts, PlanStats, PlanStep, Segment, plan_parts
-from ..precedence import with_free_cones
+from ..precedence import with_free_cones, with_inferred_removals
 from ..robot import Robot
 from ..space import GASpace
 from ..task import Task, check_on_table
@@ -134,6 +134,8 @@ def plan_task(
     doing. ``judge`` is asked about every plan whose motions succeed; a rejection excludes the
     rejected step's choice (its pose and grasp pair), like a failed motion, and the search goes
     on."""
+    if task.pending:
+        task = with_inferred_removals(task)  # the removal directions the file left to the meshes
     config = config or PlanConfig().for_task(task)
     table = robot.config.table
     check_on_table(task, table.center, table.size, robot.config.name)  # bad input: an error, not a plan

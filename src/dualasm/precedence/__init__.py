@@ -17,15 +17,9 @@ from ._product import Product as Product
 from ._product import guess_units as guess_units
 from ._product import mesh_files as mesh_files
 from ._product import read_product as read_product
-from ._reach import Headroom as Headroom
-from ._reach import ReachMap as ReachMap
 from ._reorder import in_order as in_order
+from ._reorder import insert_distance as insert_distance
 from ._reorder import other_orders as other_orders
 from ._reorder import task_product as task_product
 from ._reorder import with_free_cones as with_free_cones
 from ._reorder import with_inferred_removals as with_inferred_removals
-from ._task import InitTask as InitTask
-from ._task import part_names as part_names
-from ._task import reach_layout as reach_layout
-from ._task import task_text as task_text
-from ._task import write_init as write_init

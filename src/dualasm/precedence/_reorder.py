@@ -60,7 +60,7 @@ def with_inferred_removals(task: Task, *, graph: BlockingGraph | None = None) ->
             ) from None
         length = insert_distance(inferred.depth) if "insert_distance" in s.inferred else s.insert_distance
         steps.append(dataclasses.replace(s, removal=inferred.removal, insert_distance=length))
-    return dataclasses.replace(task, steps=tuple(steps))
+    return dataclasses.replace(task, steps=tuple(steps), pending=False)
 
 
 def with_free_cones(task: Task, *, graph: BlockingGraph | None = None) -> Task:

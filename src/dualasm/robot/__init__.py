@@ -3,6 +3,7 @@
 from ._chain import ArmChain as ArmChain
 from ._chain import chain_tcp_jacobian as chain_tcp_jacobian
 from ._config import ARMS as ARMS
+from ._config import ROBOT_DATA as ROBOT_DATA
 from ._config import ArmConfig as ArmConfig
 from ._config import GripperConfig as GripperConfig
 from ._config import RobotConfig as RobotConfig

@@ -10,7 +10,7 @@ from pathlib import Path
 from ..errors import DualasmError, did_you_mean
 from ..files import read_toml
 from ..geometry import Array
-from ..task import Reader
+from ..toml_reader import Reader
 from ._urdf import finger_joint
 
 ARMS = ("left", "right")

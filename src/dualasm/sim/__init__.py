@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from ._probe import probe_task as probe_task
     from ._probe import tilt_until_left as tilt_until_left
     from ._replay import Departure as Departure
+    from ._replay import Frame as Frame
     from ._replay import PhysicsJudge as PhysicsJudge
     from ._replay import Seat as Seat
     from ._replay import VerifyReport as VerifyReport
@@ -24,6 +25,9 @@ if TYPE_CHECKING:
     from ._replay import interpolate_poses as interpolate_poses
     from ._replay import replay as replay
     from ._replay import seat_errors as seat_errors
+    from ._settings import PhysicsConfig as PhysicsConfig
+    from ._settings import ProbeConfig as ProbeConfig
+    from ._settings import ReplayConfig as ReplayConfig
 
 _WHERE = {
     "World": "_model",
@@ -32,6 +36,7 @@ _WHERE = {
     "probe_task": "_probe",
     "tilt_until_left": "_probe",
     "Departure": "_replay",
+    "Frame": "_replay",
     "PhysicsJudge": "_replay",
     "Seat": "_replay",
     "VerifyReport": "_replay",
@@ -39,6 +44,9 @@ _WHERE = {
     "interpolate_poses": "_replay",
     "replay": "_replay",
     "seat_errors": "_replay",
+    "PhysicsConfig": "_settings",
+    "ProbeConfig": "_settings",
+    "ReplayConfig": "_settings",
 }
 
 

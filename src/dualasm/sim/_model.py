@@ -5,28 +5,17 @@ closes on the part."""
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..errors import DualasmError
+from ..extras import mujoco
 from ..geometry import Array, matrix_to_wxyz
 from ..robot import ARMS
 from ..task import Task
 from ._settings import FRICTION, IMPRATIO, TIMESTEP, WELD_SOLREF
-
-
-def mujoco() -> Any:
-    """MuJoCo, or an error saying how to install it."""
-    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on the CPU, no display
-    try:
-        import mujoco
-    except ImportError:
-        raise DualasmError("MuJoCo, a dependency of dualasm, is not installed: pip install mujoco") from None
-    return mujoco
 
 
 @dataclass

@@ -10,20 +10,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..extras import mujoco
 from ..geometry import Array, axis_angle_to_matrix, frames_along, matrix_to_wxyz
 from ..task import Task
-from ._model import add_part_body, mujoco
+from ._model import add_part_body
 from ._replay import seat_errors, seat_overlaps
 from ._settings import (
-    AZIMUTHS,
     FRICTION,
     IMPRATIO,
-    MARGIN_DEG,
     OVERLAP_M,
     RATE_DEG_S,
     TIMESTEP,
     TOLERANCE_DEG,
     TOLERANCE_M,
+    ProbeConfig,
 )
 
 #: Settling before gravity turns [s].
@@ -126,19 +126,13 @@ def tilt_until_left(
 
 
 def probe_task(
-    task: Task,
-    *,
-    friction: float = FRICTION,
-    tolerance_m: float = TOLERANCE_M,
-    tolerance_deg: float = TOLERANCE_DEG,
-    rate_deg_s: float = RATE_DEG_S,
-    azimuths: int = AZIMUTHS,
-    margin_deg: float = MARGIN_DEG,
-    timestep: float = TIMESTEP,
-    progress: Callable[[str], None] | None = None,
+    task: Task, config: ProbeConfig | None = None, progress: Callable[[str], None] | None = None
 ) -> list[ProbeResult]:
-    """Every step's part tilted out of its seat about ``azimuths`` axes across its removal
-    direction (see :func:`tilt_until_left`): the worst angle and the threshold it suggests."""
+    """Every step's part tilted out of its seat about ``config.axes`` axes across its removal
+    direction (see :func:`tilt_until_left`): the worst angle and the threshold it suggests
+    (``config.margin_deg`` above it)."""
+    config = config or ProbeConfig()
+    physics, azimuths, margin_deg = config.physics, config.axes, config.margin_deg
     overlaps = seat_overlaps(task)
     out = []
     for s in task.steps:
@@ -156,11 +150,11 @@ def probe_task(
                 task,
                 s.index,
                 axis,
-                friction=friction,
-                tolerance_m=tolerance_m,
-                tolerance_deg=tolerance_deg,
-                rate_deg_s=rate_deg_s,
-                timestep=timestep,
+                friction=physics.friction,
+                tolerance_m=physics.tolerance_mm / 1e3,
+                tolerance_deg=physics.tolerance_deg,
+                rate_deg_s=config.rate,
+                timestep=physics.timestep,
             )
             if left is not None and (worst is None or left > worst):
                 worst, worst_axis = left, axis

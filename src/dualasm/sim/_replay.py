@@ -17,15 +17,7 @@ from ..precedence import piece_overlaps
 from ..robot import ARMS
 from ..task import Task
 from ._model import build_world
-from ._settings import (
-    ASAP_DISPLACEMENT_M,
-    FRICTION,
-    OVERLAP_M,
-    SETTLE_S,
-    TIMESTEP,
-    TOLERANCE_DEG,
-    TOLERANCE_M,
-)
+from ._settings import ASAP_DISPLACEMENT_M, ReplayConfig
 
 #: The seats are measured every this many physics steps.
 MEASURE_EVERY = 5
@@ -194,19 +186,20 @@ class Frame:
 
 def replay(
     plan: Plan,
+    config: ReplayConfig | None = None,
     *,
-    friction: float = FRICTION,
-    tolerance_m: float = TOLERANCE_M,
-    tolerance_deg: float = TOLERANCE_DEG,
-    settle_s: float = SETTLE_S,
-    timestep: float = TIMESTEP,
-    overlap_m: float = OVERLAP_M,
     frame_every_s: float | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> tuple[VerifyReport, list[Frame]]:
-    """Replay ``plan`` (solved) in MuJoCo and judge every placed part's seat. Returns the
-    report and, when ``frame_every_s`` is given, the parts' simulated poses at that interval.
-    ``progress`` is called with the share of the replay done."""
+    """Replay ``plan`` (solved) in MuJoCo and judge every placed part's seat (``config``: the
+    physics and the tolerances; default: :class:`ReplayConfig`'s). Returns the report and, when
+    ``frame_every_s`` is given, the parts' simulated poses at that interval. ``progress`` is
+    called with the share of the replay done."""
+    config = config or ReplayConfig()
+    physics = config.physics
+    friction, timestep = physics.friction, physics.timestep
+    tolerance_m, tolerance_deg = physics.tolerance_mm / 1e3, physics.tolerance_deg
+    settle_s, overlap_m = config.settle, config.overlap_mm / 1e3
     started = time.perf_counter()
     task, segments = plan.task, plan.segments
     base = task.base.name
@@ -310,15 +303,15 @@ def describe(seat: Seat) -> str:
 
 class PhysicsJudge:
     """A judge for the planner (``plan_task(judge=...)``): the plan replayed (:func:`replay` with
-    ``settings``); a part leaving its seat rejects the choice of the step it left in. ``last``:
+    ``config``); a part leaving its seat rejects the choice of the step it left in. ``last``:
     the report on the last plan judged."""
 
-    def __init__(self, **settings) -> None:
-        self.settings = settings
+    def __init__(self, config: ReplayConfig | None = None) -> None:
+        self.config = config or ReplayConfig()
         self.last: VerifyReport | None = None
 
     def __call__(self, plan: Plan) -> tuple[int, str] | None:
-        self.last, _ = replay(plan, **self.settings)
+        self.last, _ = replay(plan, self.config)
         seat = self.last.first_failure
         if seat is None or seat.left is None:
             return None

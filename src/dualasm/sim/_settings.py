@@ -1,4 +1,9 @@
-"""The physics settings' defaults (imports nothing, so the command line can read them)."""
+"""The physics settings: their defaults, and the configs a user sets (the command line is
+generated from them; this module imports nothing heavy, so building it stays quick)."""
+
+from dataclasses import dataclass, field
+
+from ..config import check_fields, config_error
 
 #: Coulomb friction between parts, and between parts and the table (the paper's printed parts).
 FRICTION = 0.5
@@ -24,3 +29,54 @@ ASAP_DISPLACEMENT_M = 0.002
 #: across the removal direction, and the suggested threshold's margin above the angle at which
 #: the part left [deg].
 RATE_DEG_S, AZIMUTHS, MARGIN_DEG = 5.0, 4, 10.0
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """How parts behave in MuJoCo and when a part has left its seat."""
+
+    friction: float = FRICTION
+    """Coulomb friction between parts and with the table [mu]."""
+    tolerance_mm: float = TOLERANCE_M * 1e3
+    """A part has left its seat when its centre of mass is this far from it, relative to the
+    base [mm] ..."""
+    tolerance_deg: float = TOLERANCE_DEG
+    """... or when its removal axis has tilted this far from the seat's [deg]."""
+    timestep: float = TIMESTEP
+    """Physics step [s]."""
+
+    def __post_init__(self) -> None:
+        check_fields(self, positive=("friction", "tolerance_mm", "tolerance_deg", "timestep"))
+
+
+@dataclass(frozen=True)
+class ReplayConfig:
+    """A plan replayed in physics (``dualasm verify``, ``plan --verify``)."""
+
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig, metadata={"prefix": ""})
+    settle: float = SETTLE_S
+    """Time held still after the last waypoint before the final poses are read [s]."""
+    overlap_mm: float = OVERLAP_M * 1e3
+    """Mates' convex pieces reaching deeper than this into each other at the assembled pose make
+    the seat unverifiable: kept on its seat, not judged [mm]."""
+
+    def __post_init__(self) -> None:
+        check_fields(self, positive=("overlap_mm",), non_negative=("settle",))
+
+
+@dataclass(frozen=True)
+class ProbeConfig:
+    """Each step's part tilted out of its seat (``dualasm probe``)."""
+
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig, metadata={"prefix": ""})
+    rate: float = RATE_DEG_S
+    """How fast gravity turns [deg/s] (slow enough to be quasi-static)."""
+    axes: int = AZIMUTHS
+    """Tilting axes across the removal direction, one run each."""
+    margin_deg: float = MARGIN_DEG
+    """Suggested threshold = the angle at which the part left + this [deg]."""
+
+    def __post_init__(self) -> None:
+        check_fields(self, positive=("rate",))
+        if not 1 <= self.axes <= 36:
+            raise config_error("axes", self.axes, "a whole number from 1 to 36")

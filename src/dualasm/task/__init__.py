@@ -1,5 +1,6 @@
 """Tasks: the TOML task file, its validation, and the built-in tasks."""
 
+from ..toml_reader import Reader as Reader
 from ._checks import check_on_table as check_on_table
 from ._edit import with_step_thresholds as with_step_thresholds
 from ._edit import write_step_thresholds as write_step_thresholds
@@ -12,4 +13,3 @@ from ._model import Step as Step
 from ._model import Task as Task
 from ._model import TaskPart as TaskPart
 from ._model import gravity_rows as gravity_rows
-from ._schema import Reader as Reader

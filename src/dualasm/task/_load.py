@@ -13,9 +13,9 @@ from ..errors import DualasmError, did_you_mean
 from ..files import builtin_task_files, read_toml
 from ..geometry import DIRECTION_SETS, tolerances
 from ..parts import DEFAULT_DENSITY, Part, decompose_all, read_part_mesh, read_pieces
+from ..toml_reader import Reader
 from ._checks import check_no_overlap, check_stable, settle
 from ._model import ARMS, Step, Task, TaskPart
-from ._schema import Reader
 
 TOP_KEYS = {"name", "robot", "description", "holding_arm", "gravity", "space", "parts", "steps"}
 PART_KEYS = {
@@ -65,7 +65,9 @@ def resolve_task(name_or_path: str | Path) -> Path:
 
 
 def load_task(name_or_path: str | Path) -> Task:
-    """Read and validate a task file (or a built-in task by name)."""
+    """Read and validate a task file (or a built-in task by name). Removal directions the file
+    leaves to the meshes are not worked out here (``Task.pending``): the planner works them out,
+    or ``precedence.with_inferred_removals``."""
     path = resolve_task(name_or_path)
     return parse_task(read_toml(path), path)
 
@@ -109,11 +111,8 @@ def parse_task(data: dict, path: Path) -> Task:
         source=path,
         space=space,
         cones=cones,
+        pending=any("removal" in s.inferred for s in steps),
     )
-    if any(s.inferred for s in task.steps):
-        from ..precedence import with_inferred_removals  # the meshes' blocking graph (cached)
-
-        task = with_inferred_removals(task)
     return task
 
 

@@ -108,6 +108,9 @@ class Task:
     free: tuple[tuple[Seated, ...], ...] | None = field(default=None, repr=False)
     """Per step (0-based), the loose parts of the sub-assembly it leaves and their free
     directions, once worked out (``None``: each placed part's removal direction)."""
+    pending: bool = False
+    """Some step's removal direction is left to the meshes and not yet worked out
+    (``precedence.with_inferred_removals`` works it out; the planner does so first)."""
 
     def seated(self, k: int) -> tuple[Seated, ...]:
         """What gravity must keep seated on the sub-assembly of the first ``k`` steps: each loose

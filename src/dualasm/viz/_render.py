@@ -12,10 +12,10 @@ import numpy as np
 
 from ..collision import link_shapes
 from ..errors import DualasmError
+from ..extras import mujoco
 from ..geometry import Array
 from ..plan import Plan
 from ..robot import MOUNT_PREFIX, MOUNT_RGBA, TableConfig
-from ..sim._model import mujoco
 from ._poses import Waypoint, pose_array, waypoints
 
 #: Part colours (RGBA) in the order of the task's parts.

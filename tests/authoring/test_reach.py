@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-
-from dualasm.precedence import ReachMap, reach_layout
 from dualasm.precedence._reach import _top_down
 from dualasm.precedence._task import GAP
+
+from dualasm.authoring import ReachMap, reach_layout
 from dualasm.robot import Robot, solve_ik
 
 
@@ -68,8 +68,8 @@ def test_headroom_keeps_a_fitting_part_clear_of_the_robot_at_home(nextage, model
     is finite (limited) under each arm's hand at home, and unlimited far in front."""
     import trimesh
 
+    from dualasm.authoring import Headroom
     from dualasm.collision import ExactChecker, Obstacle
-    from dualasm.precedence import Headroom
 
     room = Headroom.measure(nextage)
     links = nextage.fk(nextage.home[None])[0]
@@ -91,7 +91,7 @@ def test_headroom_keeps_a_fitting_part_clear_of_the_robot_at_home(nextage, model
 
 
 def test_a_layout_with_headroom_keeps_tall_parts_out_from_under_the_arms(nextage, reach):
-    from dualasm.precedence import Headroom
+    from dualasm.authoring import Headroom
 
     room = Headroom.measure(nextage)
     footprints = [np.array([0.04, 0.04]), np.array([0.03, 0.03])]

@@ -12,8 +12,8 @@ from typing import TypeVar, overload
 
 import numpy as np
 
-from ..errors import DualasmError, did_you_mean
-from ..geometry import Array, pose_from_xyz_rpy
+from .errors import DualasmError, did_you_mean
+from .geometry import Array, pose_from_xyz_rpy
 
 T = TypeVar("T")
 

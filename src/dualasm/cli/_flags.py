@@ -1,20 +1,23 @@
 """Command-line flags generated from the stage configs: one flag per field, its help the field's
 docstring (with its unit) and its default, nested configs as flag groups. A field's flag is its
 name with dashes, after its config's prefix (a nested field's name and a dash, unless the
-field's metadata gives another ``prefix``; a field's own ``flag`` metadata overrides)."""
+field's metadata gives another ``prefix``; a field's own ``flag`` metadata overrides). A flag
+left out keeps the config's default: what the user gave is known (:func:`given_fields`), so a
+task's own settings can stand between the defaults and the flags."""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import re
+import types
 import typing
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
-from .config import ConfigError, field_docs
-from .errors import DualasmError
+from ..config import ConfigError, field_docs
+from ..errors import DualasmError
 
 
 @dataclass(frozen=True)
@@ -74,18 +77,28 @@ def _metavar(f: _Flag, kind: type) -> str:
 
 
 def _add_flag(group, f: _Flag) -> None:
+    hint = f.hint
+    if typing.get_origin(hint) in (typing.Union, types.UnionType) and type(None) in typing.get_args(hint):
+        hint = next(a for a in typing.get_args(hint) if a is not type(None))  # X | None: an X or absent
+        f = dataclasses.replace(f, hint=hint)
     origin, args = typing.get_origin(f.hint), typing.get_args(f.hint)
     text = (f.doc or f.path[-1].replace("_", " ")).rstrip(".")
     if f.hint is bool:
         if f.default:
             group.add_argument(
-                f"--no-{f.flag}", dest=f.dest, action="store_false", help=f"{text} (default: on)"
+                f"--no-{f.flag}",
+                dest=f.dest,
+                action="store_false",
+                default=None,
+                help=f"{text} (default: on)",
             )
         else:
-            group.add_argument(f"--{f.flag}", dest=f.dest, action="store_true", help=f"{text} (default: off)")
+            group.add_argument(
+                f"--{f.flag}", dest=f.dest, action="store_true", default=None, help=f"{text} (default: off)"
+            )
         return
     shown = " ".join(map(str, f.default)) if isinstance(f.default, tuple) else f.default
-    help_text = f"{text} (default: {shown})".replace("%", "%%")
+    help_text = (f"{text} (default: {shown})" if shown is not None else text).replace("%", "%%")
     if origin is tuple:
         many = len(args) == 2 and args[1] is Ellipsis
         kind = args[0]
@@ -94,42 +107,57 @@ def _add_flag(group, f: _Flag) -> None:
             dest=f.dest,
             type=kind,
             nargs="+" if many else len(args),
-            default=f.default,
+            default=None,
             metavar=_metavar(f, kind),
             help=help_text,
         )
     elif origin is typing.Literal:
         group.add_argument(
-            f"--{f.flag}", dest=f.dest, type=type(args[0]), choices=args, default=f.default, help=help_text
+            f"--{f.flag}", dest=f.dest, type=type(args[0]), choices=args, default=None, help=help_text
         )
     else:
         group.add_argument(
             f"--{f.flag}",
             dest=f.dest,
             type=f.hint,
-            default=f.default,
+            default=None,
             metavar=_metavar(f, f.hint),
             help=help_text,
         )
 
 
 def config_from_args(args: argparse.Namespace, cls: type) -> Any:
-    """The config ``cls`` the flags of :func:`add_config_flags` give; a value a config refuses is
-    reported by its flag."""
-    return _build(args, cls, list(_fields(cls)))
+    """The config ``cls`` the flags of :func:`add_config_flags` give (a flag left out: the
+    default); a value a config refuses is reported by its flag."""
+    return _build(args, cls(), list(_fields(cls)))
 
 
-def _build(args: argparse.Namespace, cls: type, items: list) -> Any:
+def given_fields(args: argparse.Namespace, cls: type) -> set[tuple[str, ...]]:
+    """The fields of ``cls`` (paths of field names from the top) whose flags the user gave."""
+
+    def walk(items: list) -> Iterator[tuple[str, ...]]:
+        for item in items:
+            if isinstance(item, _Flag):
+                if getattr(args, item.dest, None) is not None:
+                    yield item.path
+            else:
+                yield from walk(item[2])
+
+    return set(walk(list(_fields(cls))))
+
+
+def _build(args: argparse.Namespace, defaults: Any, items: list) -> Any:
     values, flags = {}, {}
     for item in items:
         if isinstance(item, _Flag):
             value = getattr(args, item.dest)
-            values[item.path[-1]] = tuple(value) if isinstance(value, list) else value
             flags[item.path[-1]] = item
+            if value is not None:
+                values[item.path[-1]] = tuple(value) if isinstance(value, list) else value
         else:
-            values[item[0]] = _build(args, item[1], item[2])
+            values[item[0]] = _build(args, getattr(defaults, item[0]), item[2])
     try:
-        return cls(**values)
+        return dataclasses.replace(defaults, **values)
     except ConfigError as exc:
         f = flags.get(exc.key)
         if f is None:

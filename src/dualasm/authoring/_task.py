@@ -17,11 +17,8 @@ import trimesh
 from ..files import write_text_atomically
 from ..geometry import Array, matrix_to_rpy, rotation_onto
 from ..parts import decompose_all, read_part_mesh, resting_faces, save_pieces
-from ._blocking import BlockingGraph
-from ._order import AssemblyOrder
-from ._product import Product
+from ..precedence import AssemblyOrder, BlockingGraph, Product, insert_distance
 from ._reach import Headroom, ReachMap
-from ._reorder import insert_distance
 
 #: Where the base starts on the table, table frame [m] (the left hand's side).
 BASE_XY = (0.30, 0.18)

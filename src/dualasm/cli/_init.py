@@ -1,0 +1,98 @@
+"""``dualasm init``: a task from CAD meshes in assembled pose."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import DualasmError
+from ._common import check_out_file, messages
+from ._flags import positive, whole
+
+
+def add_parsers(sub, wanted) -> None:
+    p = sub.add_parser(
+        "init",
+        help="a task from CAD: meshes in assembled pose -> removal directions, order, start poses",
+        description="Reads one mesh per part in its assembled pose (a folder or files; STL, OBJ or PLY), "
+        "mends open seams, finds the contacts and the directional blocking graph (each part swept along "
+        "every candidate direction past every other, touching allowed), an order in which every part goes "
+        "on by a straight move, each part's removal direction (the free axis of the meshes' frame, else the "
+        "middle of its free cone) and start poses "
+        "on stable placements on the table (the base's placements tried by planning, --trials); writes "
+        "TASK.toml and its meshes (TASK_meshes/, binary PLY in metres, each recentred on its box), and "
+        "checks that the task loads.",
+    )
+    p.add_argument("meshes", nargs="+", metavar="MESHES", help="a folder of meshes, or mesh files")
+    p.add_argument("--out", required=True, metavar="TASK.toml", help="the task file to write")
+    p.add_argument(
+        "--units", choices=("mm", "cm", "m"), help="the meshes' unit (default: guessed from the size)"
+    )
+    p.add_argument("--name", help="the task's name (default: the file's stem)")
+    p.add_argument("--description", help="one line on what the product is (default: its parts' names)")
+    p.add_argument("--robot", default="nextage", help="built-in robot or robot config (default: nextage)")
+    p.add_argument(
+        "--threshold-deg",
+        type=positive,
+        default=90.0,
+        metavar="DEG",
+        help="gravity threshold of every step [deg] (default: 90)",
+    )
+    p.add_argument(
+        "--directions",
+        default="icosphere2",
+        choices=("icosphere1", "icosphere2", "icosphere3"),
+        help="candidate directions besides ±axes and contact normals (default: icosphere2, 162)",
+    )
+    p.add_argument(
+        "--trials",
+        type=whole(0),
+        default=4,
+        metavar="N",
+        help="plan (seed 0) with up to N start placements of the base, the most promising first, and keep "
+        "the first that plans (default: 4; 0: keep the most promising unplanned)",
+    )
+    p.add_argument(
+        "--base",
+        metavar="PART",
+        help="the part the others go onto (its name, e.g. part3, or its file's stem; default: the part "
+        "with the most contacts, then the largest)",
+    )
+    p.add_argument("--force", action="store_true", help="replace TASK.toml and its meshes")
+    p.set_defaults(func=_cmd_init)
+
+
+def _cmd_init(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from ..workflows import InferOptions
+
+    out = check_out_file(args.out, (".toml",), new=not args.force)
+    meshes = out.with_name(f"{out.stem}_meshes")
+    if meshes.exists() and not args.force:
+        raise DualasmError(f"{meshes}: exists; the meshes of {out.name} go there (--force replaces them)")
+    options = InferOptions(
+        units=args.units,
+        name=args.name,
+        description=args.description,
+        robot=args.robot,
+        threshold_deg=args.threshold_deg,
+        directions=args.directions,
+        trials=args.trials,
+        base=args.base,
+    )
+    inferred = infer(args.meshes, out, options, messages())
+    names, order = inferred.names, inferred.order
+    Console().print(
+        f"wrote {out} and {meshes}/: order {' -> '.join(names[i] for i in order.parts)} "
+        f"(the base: {names[order.base]}); `dualasm show {out}` lists it"
+    )
+    return 0
+
+
+def infer(sources, out: Path, options, console):
+    """:func:`dualasm.workflows.infer_task` with its lines printed and its work shown as a status."""
+    from ..workflows import infer_task
+
+    with console.status("reading the meshes") as status:
+        return infer_task(sources, out, options, say=console.print, doing=status.update)

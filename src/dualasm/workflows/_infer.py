@@ -1,0 +1,182 @@
+"""A task from CAD (``dualasm init``): meshes in assembled pose -> contacts and blocking graph ->
+an order and removal directions -> start poses on stable placements in the arms' reach -> a task
+file, whose base placement is chosen by planning it."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..authoring import Headroom, ReachMap, part_names, task_text, write_init
+from ..errors import DualasmError, did_you_mean
+from ..planner import plan_task, start_rotations
+from ..precedence import (
+    AssemblyOrder,
+    BlockingGraph,
+    Product,
+    assembly_orders,
+    blocking_graph,
+    piece_overlaps,
+    read_product,
+)
+from ..robot import Robot
+from ..space import GASpace
+from ..task import load_task
+
+#: Orders listed in the task file's comments (the best one and the next).
+ORDERS_LISTED = 5
+
+
+@dataclass(frozen=True)
+class InferOptions:
+    units: str | None = None
+    """The meshes' unit, ``mm``, ``cm`` or ``m`` (``None``: guessed from the size)."""
+    name: str | None = None
+    """The task's name (``None``: the task file's stem)."""
+    description: str | None = None
+    robot: str = "nextage"
+    """Built-in robot or robot config file."""
+    threshold_deg: float = 90.0
+    """Gravity threshold of every step [deg]."""
+    directions: str = "icosphere2"
+    """Candidate directions besides the axes and contact normals (``icosphere1`` to ``3``)."""
+    trials: int = 4
+    """Base placements tried by planning (seed 0), the most promising first (0: none)."""
+    base: str | None = None
+    """The part the others go onto (its name or its file's stem; ``None``: inferred)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Inferred:
+    """What :func:`infer_task` wrote and found."""
+
+    task_file: Path
+    meshes: Path
+    """The folder of the task's meshes (``TASK_meshes/`` beside the file)."""
+    names: tuple[str, ...]
+    """The parts' names, in the product's order."""
+    order: AssemblyOrder
+
+
+@dataclass
+class _Draft:
+    """The product and what is known of it, and a way to write its task file."""
+
+    product: Product
+    graph: BlockingGraph
+    orders: list[AssemblyOrder]
+    robot: Robot
+    out: Path
+    options: InferOptions
+    reach: tuple[ReachMap, ReachMap]
+    headroom: Headroom
+    in_reach: bool = True
+
+    @property
+    def meshes(self) -> Path:
+        return self.out.with_name(f"{self.out.stem}_meshes")
+
+    def write(self, rotations=None) -> None:
+        o = self.options
+        text = task_text(
+            self.product,
+            self.graph,
+            self.orders[0],
+            name=o.name or self.out.stem,
+            description=o.description,
+            meshes_folder=self.meshes.name,
+            robot=o.robot,
+            threshold_deg=o.threshold_deg,
+            rotations=rotations,
+            others=self.orders[1:],
+            reach=self.reach,
+            headroom=self.headroom,
+        )
+        write_init(text, self.out, self.meshes)
+        self.in_reach = text.in_reach
+
+
+def infer_task(
+    sources: Sequence[str | Path],
+    out: Path,
+    options: InferOptions | None = None,
+    *,
+    say: Callable[[str], None] | None = None,
+    doing: Callable[[str], None] | None = None,
+) -> Inferred:
+    """The task of the meshes ``sources`` (a folder or files) written to ``out`` and its meshes
+    to ``OUT_meshes/``. ``say(line)`` hears what is worth keeping, ``doing(text)`` what is being
+    done."""
+    options = options or InferOptions()
+    say, doing = say or (lambda _t: None), doing or (lambda _t: None)
+    draft = _draft(sources, out, options, say, doing)
+    draft.write()  # each part on its most upright placement, to rank the placements from
+    _choose_base_placement(draft, say, doing)
+    if not draft.in_reach:
+        say("start poses: the parts do not all fit where the arms reach from above; laid out in rows")
+    _note_overlaps(draft, say)
+    return Inferred(out, draft.meshes, tuple(part_names(draft.product)), draft.orders[0])
+
+
+def _draft(sources, out: Path, options: InferOptions, say, doing) -> _Draft:
+    product = read_product(sources, options.units)
+    base = None if options.base is None else base_index(product, options.base)  # before slow work
+    robot = Robot.load(options.robot)
+    for note in product.notes:
+        say(note)
+    doing(f"blocking graph of {len(product)} parts")
+    graph = blocking_graph(product, sphere=options.directions)
+    orders = assembly_orders(
+        product, graph, base=base, threshold_deg=options.threshold_deg, limit=ORDERS_LISTED
+    )
+    doing("where each arm reaches the table from above (IK)")
+    reach = (ReachMap.measure(robot, "left"), ReachMap.measure(robot, "right"))
+    return _Draft(product, graph, orders, robot, out, options, reach, Headroom.measure(robot))
+
+
+def _choose_base_placement(draft: _Draft, say, doing) -> None:
+    """Plan (seed 0) with the base's most promising start placements in turn; keep the first
+    that plans, else the most promising."""
+    robot, out = draft.robot, draft.out
+    loaded = load_task(out)  # what was written loads and validates
+    doing("start placements: grasps that work at the start and in the assembly")
+    ranked = start_rotations(loaded, robot, GASpace.build(loaded, robot.arm("left").gripper))
+    base = loaded.base.name
+    chosen = {part: r[0][0] for part, r in ranked.items() if r}
+    tried = ranked[base][: draft.options.trials]
+    for k, (R, useful) in enumerate(tried, start=1):
+        draft.write({**chosen, base: R})
+        what = f"base placement {k} of {len(tried)} ({useful} holding grasps)"
+        doing(f"{what}: planning, seed 0")
+        plan = plan_task(load_task(out), robot, seed=0)
+        say(f"{what}: {plan.status} {plan.reason}")
+        if plan.solved:
+            return
+    draft.write(chosen)
+    if tried:
+        say(f"none of {len(tried)} base placements planned; kept the most promising")
+
+
+def _note_overlaps(draft: _Draft, say) -> None:
+    names = part_names(draft.product)
+    touching = [(names[i], names[j]) for i, j in np.argwhere(np.triu(draft.graph.contacts))]
+    worst = piece_overlaps(load_task(draft.out), touching)
+    if worst:
+        o = worst[0]
+        say(
+            f"convex pieces: the deepest overlap with a mate at the assembled pose is {o.part}'s, "
+            f"{o.depth * 1e3:.2f} mm into {o.mate} (a smaller decompose_threshold for that part in the "
+            "task reduces it)"
+        )
+
+
+def base_index(product: Product, base: str) -> int:
+    """The part ``base`` names: its part name (``part3``) or its file's stem (``3``)."""
+    names = part_names(product)
+    for candidates in (names, list(product.names)):
+        if base in candidates:
+            return candidates.index(base)
+    raise DualasmError(f"--base {base}: no such part; {did_you_mean(base, names)}")
