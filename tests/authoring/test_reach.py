@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from dualasm.precedence._reach import _top_down
-from dualasm.precedence._task import GAP
+from dualasm.authoring._reach import _top_down
+from dualasm.authoring._task import GAP
 
 from dualasm.authoring import ReachMap, reach_layout
 from dualasm.robot import Robot, solve_ik
