@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from dualasm.authoring._reach import _top_down
-from dualasm.authoring._task import GAP
 
 from dualasm.authoring import ReachMap, reach_layout
+from dualasm.authoring._reach import _top_down
+from dualasm.authoring._task import GAP
 from dualasm.robot import Robot, solve_ik
 
 

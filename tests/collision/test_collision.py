@@ -168,7 +168,10 @@ def test_the_built_in_robot_ships_its_current_sphere_model(nextage, monkeypatch,
     shipped = SphereModel.for_robot(nextage)
     fitted = SphereModel.for_robot(nextage, use_cache=False)
     assert np.array_equal(shipped.link, fitted.link)
-    assert np.array_equal(shipped.centre, fitted.centre) and np.array_equal(shipped.radius, fitted.radius)
+    assert np.array_equal(shipped.centre, fitted.centre)
+    # each radius within one growth step (the sampling spacing, at most 5 mm) of the fit: trimesh's
+    # seeded surface samples, which grow a sphere that misses one, differ between its releases
+    assert np.abs(shipped.radius - fitted.radius).max() <= 0.005 + 1e-9
     assert shipped.disabled == fitted.disabled
     assert not list(tmp_path.iterdir())  # nothing fitted nor written
 

@@ -32,7 +32,7 @@ def test_regrasp_task_is_planned_with_the_regrasp_first(nextage):
     kinds = [s.kind for s in plan.segments]
     first_step = next(i for i, s in enumerate(plan.segments) if s.step == 1)
     assert "regrasp" in kinds[:first_step] and all(s.step == 0 for s in plan.segments[:first_step])
-    assert plan.stats.counts.regrasps == ["bolt"]
+    assert plan.stats.counts.regrasps == ("bolt",)
 
 
 def test_a_bolt_the_right_way_up_needs_no_regrasp(nextage):

@@ -150,7 +150,7 @@ def test_screening_many_poses_at_once_keeps_what_each_pose_reaches(nextage, mode
     ctx = StepContext(setting, 1, "left")
     poses = setting.allowed_poses(1)[:24]
     hold_idx, add_idx = np.arange(0, 60, 3), np.arange(0, 80, 2)
-    ik = IkCache()
+    ik = IkCache(nextage)
     live = screen_poses(ctx, poses, hold_idx, add_idx, ik, np.random.default_rng(0))
     assert 0 < len(live) < len(poses) and np.all(np.isin(live, poses))
     T_asm = setting.ga.assembly.T_world_asm
@@ -222,8 +222,8 @@ def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):
     assert once.reason.endswith("(a further round would search the same again)")
     assert once.reason.startswith(every.reason.split(" (after")[0])
     c1, c8 = once.stats.counts, every.stats.counts
-    assert c1["attempts"] == 2 and c8["attempts"] == 8
-    assert c8["poses_tried"] == 8 * c1["poses_tried"]  # what the skipped rounds would have redone
+    assert c1.attempts == 2 and c8.attempts == 8
+    assert c8.poses_tried == 8 * c1.poses_tried  # what the skipped rounds would have redone
 
 
 def test_the_other_arm_at_its_pick_up_is_clear_of_the_holding_arm_at_the_pose():

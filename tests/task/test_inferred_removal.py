@@ -8,11 +8,11 @@ import pytest
 import trimesh
 
 from dualasm.errors import DualasmError
-from dualasm.task import load_task
+from dualasm.workflows import open_task
 
 
 def _without(name: str, keys: tuple[str, ...], tmp_path):
-    text = load_task(name).source.read_text()
+    text = open_task(name).source.read_text()
     for key in keys:
         text = re.sub(rf"(?m)^{key} = .*\n", "", text)
     path = tmp_path / f"{name}.toml"
@@ -22,8 +22,8 @@ def _without(name: str, keys: tuple[str, ...], tmp_path):
 
 @pytest.mark.parametrize("name", ["rings", "peg", "blocks", "wheel", "bearing"])
 def test_left_out_removals_are_the_hand_written_ones(name, tmp_path):
-    given = load_task(name)
-    inferred = load_task(_without(name, ("removal", "insert_distance"), tmp_path))
+    given = open_task(name)
+    inferred = open_task(_without(name, ("removal", "insert_distance"), tmp_path))
     for a, b in zip(given.steps, inferred.steps, strict=True):
         assert np.allclose(a.removal, b.removal), (name, a.part)
         assert b.inferred == ("removal", "insert_distance") and not a.inferred
@@ -32,14 +32,14 @@ def test_left_out_removals_are_the_hand_written_ones(name, tmp_path):
 
 def test_a_given_insertion_length_or_removal_wins(tmp_path):
     path = _without("blocks", ("removal",), tmp_path)  # the insertion lengths stay
-    task = load_task(path)
-    assert [s.insert_distance for s in task.steps] == [s.insert_distance for s in load_task("blocks").steps]
+    task = open_task(path)
+    assert [s.insert_distance for s in task.steps] == [s.insert_distance for s in open_task("blocks").steps]
     assert all(s.inferred == ("removal",) for s in task.steps)
     text = path.read_text().replace(
         "insert_distance = 0.03", "removal = [0.0, 0.6, 0.8]\ninsert_distance = 0.03", 1
     )
     path.write_text(text)
-    first = load_task(path).steps[0]
+    first = open_task(path).steps[0]
     assert np.allclose(first.removal, [0.0, 0.6, 0.8]) and first.inferred == ()
 
 
@@ -69,4 +69,4 @@ def test_a_part_that_cannot_go_on_by_a_straight_move_is_an_error_naming_the_step
         )
     )
     with pytest.raises(DualasmError, match=r"steps\[1\]\.removal: not given, and block is not free"):
-        load_task(tmp_path / "capped.toml")
+        open_task(tmp_path / "capped.toml")

@@ -4,6 +4,7 @@ that reach, and the task file written from a product's meshes, blocking graph an
 from ._reach import Headroom as Headroom
 from ._reach import ReachMap as ReachMap
 from ._task import InitTask as InitTask
+from ._task import TaskHeader as TaskHeader
 from ._task import part_names as part_names
 from ._task import reach_layout as reach_layout
 from ._task import task_text as task_text

@@ -139,16 +139,37 @@ def _vec(v) -> str:
     return "[" + ", ".join(f"{round(float(x), 4) + 0.0:.4f}" for x in v) + "]"  # + 0.0: no -0.0
 
 
+@dataclass(frozen=True)
+class TaskHeader:
+    """What a written task file says of itself."""
+
+    name: str
+    meshes_folder: str
+    """The folder of its meshes, relative to the file."""
+    description: str | None = None
+    """One line on the product (``None``: its parts' names)."""
+    robot: str = "nextage"
+    threshold_deg: float = 90.0
+    """The gravity threshold of every step [deg]."""
+
+
+@dataclass(frozen=True)
+class _Starts:
+    """Every part's start pose on the table: rotation (table frame), position, and whether the
+    positions are in the arms' reach (else laid out in rows)."""
+
+    turn: dict[int, Array]
+    where: dict[int, Array]
+    lift: dict[int, float]
+    in_reach: bool
+
+
 def task_text(
     product: Product,
     graph: BlockingGraph,
     order: AssemblyOrder,
+    header: TaskHeader,
     *,
-    name: str,
-    meshes_folder: str,
-    description: str | None = None,
-    robot: str = "nextage",
-    threshold_deg: float = 90.0,
     rotations: dict[str, Array] | None = None,
     others: list[AssemblyOrder] | tuple[AssemblyOrder, ...] = (),
     reach: tuple[ReachMap, ReachMap] | None = None,
@@ -166,8 +187,17 @@ def task_text(
         mesh = m.copy()
         mesh.apply_translation(-centres[i])
         own[names[i]] = mesh
+    starts = _start_poses(order, names, own, rotations or {}, reach, headroom)
+    lines = _header_lines(product, graph, order, header, others, bool(rotations), starts.in_reach)
+    for i in order.parts:
+        lines += _part_lines(names[i], header.meshes_folder, starts.turn[i], starts.where[i], starts.lift[i])
+    for k, step in enumerate(order.steps, start=1):
+        lines += _step_lines(k, names[step.part], step, centres[step.part] - centres[order.base], graph)
+    return InitTask("\n".join(lines) + "\n", own, in_reach=starts.in_reach)
+
+
+def _start_poses(order, names, own, chosen, reach, headroom) -> _Starts:
     parts = order.parts
-    chosen = rotations or {}
     turn = {i: chosen[names[i]] if names[i] in chosen else upright_rotation(own[names[i]]) for i in parts}
     turned = {i: own[names[i]].vertices @ turn[i].T for i in parts}
     footprints = [np.ptp(turned[i], axis=0)[:2] for i in parts]
@@ -175,78 +205,86 @@ def task_text(
     heights = [float(np.ptp(turned[i][:, 2])) for i in parts]
     spots = reach_layout(footprints, reach, heights, headroom) if reach is not None else None
     where = dict(zip(parts, spots or layout(footprints), strict=True))
-    base = order.base
+    return _Starts(turn, where, lift, spots is not None)
+
+
+def _header_lines(
+    product, graph, order, header: TaskHeader, others, ranked: bool, in_reach: bool
+) -> list[str]:
+    """The comments on what was inferred, the task's name, robot, description and threshold."""
+    names, base = part_names(product), order.base
     touching = [f"{names[i]}-{names[j]}" for i, j in np.argwhere(np.triu(graph.contacts))]
-    description = description or f"{len(product)} parts from CAD ({', '.join(names)})"
+    description = header.description or f"{len(product)} parts from CAD ({', '.join(names)})"
     lines = [
         f"# Made by `dualasm init` from {len(product)} meshes in assembled pose "
         f"({', '.join(f.name for f in product.files)}).",
         *(f"# {note}" for note in product.notes),
         f"# Contacts: {', '.join(touching) or 'none'}.",
         f"# Order (a disassembly search over {len(graph.directions)} directions, reversed): "
-        + " -> ".join(names[i] for i in parts)
+        + " -> ".join(names[i] for i in order.parts)
         + f"; the base is {names[base]}{_margin(order)}.",
-        *(
-            [
-                f"# Next orders onto {names[base]}, best first (`dualasm plan --orders K` plans this one,",
-                "# then the next K - 1 until one plans):",
-            ]
-            if others
-            else []
-        ),
-        *(
-            f"#   {k}. {' -> '.join(names[i] for i in o.parts)}{_margin(o)}"
-            for k, o in enumerate(others, start=2)
-        ),
-        *(
-            [
-                "# Start poses: each part on the stable placement leaving it the most grasps that work at",
-                "# the start and in the assembly (for the base: clear of every later insertion too);",
-            ]
-            if rotations
-            else ["# Start poses: each part on its most upright stable placement;"]
-        ),
-        (
-            "# the base on the left, the others in rows on the right, each where its arm reaches it from"
-            if spots
-            else "# the base on the left, the others in rows on the right (they do not all fit where the"
-        ),
-        "# above (measured by IK) and below its arm at home. Explicit values you write here win."
-        if spots
-        else "# arms reach from above: some may be out of reach). Explicit values you write here win.",
-        f"name = {json.dumps(name)}",
-        f"robot = {json.dumps(robot)}",
+    ]
+    if others:
+        lines += [
+            f"# Next orders onto {names[base]}, best first (`dualasm plan --orders K` plans this one,",
+            "# then the next K - 1 until one plans):",
+            *(
+                f"#   {k}. {' -> '.join(names[i] for i in o.parts)}{_margin(o)}"
+                for k, o in enumerate(others, start=2)
+            ),
+        ]
+    if ranked:
+        lines += [
+            "# Start poses: each part on the stable placement leaving it the most grasps that work at",
+            "# the start and in the assembly (for the base: clear of every later insertion too);",
+        ]
+    else:
+        lines.append("# Start poses: each part on its most upright stable placement;")
+    if in_reach:
+        lines += [
+            "# the base on the left, the others in rows on the right, each where its arm reaches it from",
+            "# above (measured by IK) and below its arm at home. Explicit values you write here win.",
+        ]
+    else:
+        lines += [
+            "# the base on the left, the others in rows on the right (they do not all fit where the",
+            "# arms reach from above: some may be out of reach). Explicit values you write here win.",
+        ]
+    return [
+        *lines,
+        f"name = {json.dumps(header.name)}",
+        f"robot = {json.dumps(header.robot)}",
         f"description = {json.dumps(description)}",
         "",
         "[gravity]",
-        f"threshold_deg = {threshold_deg:g}",
+        f"threshold_deg = {header.threshold_deg:g}",
     ]
-    for i in parts:
-        rpy = np.degrees(matrix_to_rpy(turn[i]))
-        xy = where[i]
-        lines += [
-            "",
-            "[[parts]]",
-            f'name = "{names[i]}"',
-            f'mesh = "{meshes_folder}/{names[i]}.ply"',
-            f'pieces = "{meshes_folder}/{names[i]}_pieces.npz"',
-            f"start = {{ xyz = {_vec([xy[0], xy[1], lift[i]])}, rpy_deg = {_vec(np.round(rpy, 2))} }}",
-        ]
-    for k, step in enumerate(order.steps, start=1):
-        offset = centres[step.part] - centres[base]
-        insert = insert_distance(step.depth)
-        lines += [
-            "",
-            f"# step {k}: {names[step.part]} is free of the parts before it along {len(step.free)} of "
-            f"{len(graph.directions)} directions; the removal: the free axis (else direction) farthest from "
-            "every blocked one",
-            "[[steps]]",
-            f'part = "{names[step.part]}"',
-            f"pose = {{ xyz = {_vec(offset)}, rpy_deg = [0.0, 0.0, 0.0] }}",
-            f"removal = {_vec(step.removal)}",
-            f"insert_distance = {insert:.4f}",
-        ]
-    return InitTask("\n".join(lines) + "\n", own, in_reach=spots is not None)
+
+
+def _part_lines(name: str, meshes_folder: str, turn: Array, xy: Array, lift: float) -> list[str]:
+    rpy = np.degrees(matrix_to_rpy(turn))
+    return [
+        "",
+        "[[parts]]",
+        f'name = "{name}"',
+        f'mesh = "{meshes_folder}/{name}.ply"',
+        f'pieces = "{meshes_folder}/{name}_pieces.npz"',
+        f"start = {{ xyz = {_vec([xy[0], xy[1], lift])}, rpy_deg = {_vec(np.round(rpy, 2))} }}",
+    ]
+
+
+def _step_lines(k: int, name: str, step, offset: Array, graph: BlockingGraph) -> list[str]:
+    return [
+        "",
+        f"# step {k}: {name} is free of the parts before it along {len(step.free)} of "
+        f"{len(graph.directions)} directions; the removal: the free axis (else direction) farthest from "
+        "every blocked one",
+        "[[steps]]",
+        f'part = "{name}"',
+        f"pose = {{ xyz = {_vec(offset)}, rpy_deg = [0.0, 0.0, 0.0] }}",
+        f"removal = {_vec(step.removal)}",
+        f"insert_distance = {insert_distance(step.depth):.4f}",
+    ]
 
 
 def write_init(task: InitTask, out: Path, meshes_folder: Path) -> None:

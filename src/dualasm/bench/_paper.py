@@ -61,24 +61,39 @@ class PaperSizes:
         return cls(runs, densities, (3, POSITIONS, 5), 10, ORIENTATION_SETS, POSITIONS)
 
 
-def plan_cell(
-    task: str,
-    seed: int,
-    *,
-    order: int = 2,
-    approaches: int = APPROACHES,
-    positions: int = POSITIONS,
-    orientations: str = ORIENTATIONS,
-    spins: int = 6,
-    reject_first: int = 0,
-    first_pose: int = -1,
-) -> dict:
-    """One plan of a built-in task with the paper's knobs (in a sweep's worker); the first plan
-    of each task in a worker is preceded by an untimed one (kernels loaded, caches warm).
-    ``reject_first``: that many plans are rejected at step 1 before one may hold (their pose and
-    grasp pair excluded, as a failed motion's are); ``first_pose`` >= 0: step 1 only there."""
+@dataclass(frozen=True)
+class Knobs:
+    """The paper's knobs of one cell of a sweep."""
+
+    order: int = 2
+    """Selection order."""
+    approaches: int = APPROACHES
+    """Approach directions per grasp (the grasp density)."""
+    positions: int = POSITIONS
+    orientations: str = ORIENTATIONS
+    spins: int = 6
+    reject_first: int = 0
+    """That many plans are rejected at step 1 before one may hold (their pose and grasp pair
+    excluded, as a failed motion's are)."""
+    first_pose: int = -1
+    """>= 0: step 1 only at this assembly pose."""
+
+
+def plan_cell(task: str, seed: int, **knobs) -> dict:
+    """One plan of a built-in task with the paper's ``knobs`` (the fields of :class:`Knobs`,
+    as a cell of a sweep stores them) in a sweep's worker; the first plan of each task in a
+    worker is preceded by an untimed one (kernels loaded, caches warm)."""
     from ..planner import PlanConfig, plan_task
 
+    k = Knobs(**knobs)
+    order, approaches, positions, orientations, spins = (
+        k.order,
+        k.approaches,
+        k.positions,
+        k.orientations,
+        k.spins,
+    )
+    reject_first, first_pose = k.reject_first, k.first_pose
     loaded, robot = _loaded(task)
     config = PlanConfig().for_task(loaded)
     config = replace(

@@ -60,7 +60,10 @@ def add_parsers(sub, wanted) -> None:
     if wanted("plan"):  # the generated flags import the planner
         add_plan_flags(p)
     p.set_defaults(func=_cmd_plan)
+    _add_check(sub)
 
+
+def _add_check(sub) -> None:
     p = sub.add_parser(
         "check",
         help="re-check a plan bundle with the exact checker",

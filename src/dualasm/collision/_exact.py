@@ -4,7 +4,7 @@ Slow (a loop per configuration); used by tests, benchmarks and bundle checks."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import coal  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
 import numpy as np
@@ -100,13 +100,18 @@ class ExactChecker:
         hand"``/``"right hand"`` for a hand's links, an obstacle or a carried part), or ``None``.
         Pairs in ``allow`` (sets of two names) may touch. A hand never collides with what it carries."""
         request, result = coal.CollisionRequest(), coal.CollisionResult()
-
-        def hit(na, g1, t1, nb, g2, t2) -> bool:
+        for na, g1, t1, nb, g2, t2 in self._candidates(Ts):
             if frozenset((na, nb)) in allow:
-                return False
+                continue
             result.clear()
-            return coal.collide(g1, t1, g2, t2, request, result) > 0
+            if coal.collide(g1, t1, g2, t2, request, result) > 0:
+                return na, nb
+        return None
 
+    def _candidates(self, Ts: Array) -> Iterator[tuple]:
+        """Every pair that may collide, as ``(name, geometry, transform)`` twice: link-link,
+        link-obstacle, carried part-obstacle, carried part-link (not its own hand's) and carried
+        part-carried part (across the hands), in that order."""
         placed = [(link, _transform(Ts[link] @ T), g) for link, T, g in self.shapes]
         by_link: dict[int, list] = {}
         for link, t, g in placed:
@@ -115,24 +120,20 @@ class ExactChecker:
             na, nb = self._names[a], self._names[b]
             for ta, ga in by_link.get(a, []):
                 for tb, gb in by_link.get(b, []):
-                    if hit(na, ga, ta, nb, gb, tb):
-                        return na, nb
+                    yield na, ga, ta, nb, gb, tb
         for link, t, g in placed:
             for name, gw, tw in self.world:
-                if hit(self._names[link], g, t, name, gw, tw):
-                    return self._names[link], name
+                yield self._names[link], g, t, name, gw, tw
         carried = [(side, n, _transform(Ts[flange] @ T), g) for side, n, flange, T, g in self.attached]
         for side, n, t, g in carried:
             for name, gw, tw in self.world:
-                if hit(n, g, t, name, gw, tw):
-                    return n, name
+                yield n, g, t, name, gw, tw
             for link, tl, gl in placed:
-                if link not in self._hands[side] and hit(n, g, t, self._names[link], gl, tl):
-                    return n, self._names[link]
+                if link not in self._hands[side]:
+                    yield n, g, t, self._names[link], gl, tl
             for other, n2, t2, g2 in carried:
-                if other != side and side == ARMS[0] and hit(n, g, t, n2, g2, t2):
-                    return n, n2
-        return None
+                if other != side and side == ARMS[0]:
+                    yield n, g, t, n2, g2, t2
 
 
 def exact_hands_free(

@@ -355,7 +355,7 @@ def _separation(planes, lo, hi, x, y, z):  # pragma: no cover
 
 
 @numba.njit(cache=True, inline="always")
-def _clear_of_link(T, W, GW, g, S, P, lo, hi, margin):  # pragma: no cover
+def _clear_of_link(T, W, GW, g, S, P, lo, hi, margin):  # pragma: no cover  # noqa: PLR0913, PLR0917
     """Do group g's spheres (world centres W, group centres GW) clear every convex piece of
     ``P`` in ``lo..hi`` (a link's) at pose T?"""
     PC = np.empty((1, 3))
@@ -404,7 +404,7 @@ def _separated(P, V, margin):  # pragma: no cover
 
 
 @numba.njit(cache=True)
-def _pieces_apart(Ta, A, a_lo, a_hi, Tb, B, b_lo, b_hi, margin):  # pragma: no cover
+def _pieces_apart(Ta, A, a_lo, a_hi, Tb, B, b_lo, b_hi, margin):  # pragma: no cover  # noqa: PLR0913, PLR0917
     """Are the pieces ``a_lo..a_hi`` of ``A`` (at Ta) clear of the pieces ``b_lo..b_hi`` of ``B``
     (at Tb)? Separating axes over both pieces' face normals, by more than ``margin``; none
     found counts as touching."""
@@ -437,7 +437,7 @@ def _spheres_apart(W, GW, S, ga, gb, margin):  # pragma: no cover
 
 
 @numba.njit(parallel=True, cache=True)
-def _free_kernel(Ts, S, P, world, pairs, margin, out):  # pragma: no cover
+def _free_kernel(Ts, S, P, world, pairs, margin, out):  # pragma: no cover  # noqa: PLR0912
     """``out[b]``: configuration b (link poses ``Ts[b]``, carried parts as extra links) is free of
     self-collision (``pairs``) and of the world's pieces."""
     n, n_spheres, n_groups = Ts.shape[0], S.link.shape[0], S.group_link.shape[0]

@@ -96,7 +96,7 @@ def hands_free(
 
 
 @numba.njit(parallel=True, cache=True)
-def _hands_kernel(
+def _hands_kernel(  # noqa: PLR0912, PLR0913, PLR0917
     poses,
     grasps,
     boxes,

@@ -5,6 +5,8 @@ and each finger pad meets the part first at its contact (not on a bump beside it
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import trimesh
 
@@ -13,6 +15,9 @@ from ..geometry.tolerances import OPEN_MARGIN
 from ..parts import Part
 from ..robot import GripperConfig
 from ._facets import Facets, sample_facets
+
+if TYPE_CHECKING:
+    from ._synthesis import GraspConfig
 
 #: How far [m] outside the surface the pad's rays start, and how much closer than its contact
 #: [m] the pad may meet the part elsewhere.
@@ -68,40 +73,31 @@ def pads_meet_contacts(mesh: trimesh.Trimesh, contacts: Array, push: Array, radi
     return d.min(axis=1) >= PAD_OFFSET - PAD_TOLERANCE
 
 
-def antipodal_contacts(
-    part: Part,
-    gripper: GripperConfig,
-    *,
-    points: int,
-    cone_deg: float,
-    spacing: float,
-    edge_margin: float,
-    min_width: float,
-    max_com_distance: float,
-    seed: int,
-) -> tuple[Array, Array]:
+def antipodal_contacts(part: Part, gripper: GripperConfig, config: GraspConfig) -> tuple[Array, Array]:
     """Contact pairs ``(k, 2, 3)`` on the part's curved faces and their closing axes ``(k, 3)``
     (unit, from the first contact to the second): ``points`` samples, each pushed straight
     through the part to its last surface crossing; kept when that crossing's normal lies within
     ``cone_deg`` of the axis, the width fits the jaws, the grasp centre is near the centre of
     mass and both pads meet the part at their contacts."""
     mesh = part.mesh
-    curved = curved_faces(part, spacing, edge_margin)
+    curved = curved_faces(part, config.spacing, config.edge_margin)
     area = mesh.area_faces * curved
     if area.sum() <= 0:
         return np.zeros((0, 2, 3)), np.zeros((0, 3))
-    p, face = trimesh.sample.sample_surface(mesh, points, face_weight=area, seed=seed)[:2]
+    p, face = trimesh.sample.sample_surface(
+        mesh, config.antipodal_points, face_weight=area, seed=config.seed
+    )[:2]
     n = mesh.face_normals[face]
     q, fq = last_crossings(mesh, p + n * 1e-4, -n)
     ok = fq >= 0
     axis = np.zeros_like(p)
     axis[ok] = (q[ok] - p[ok]) / np.maximum(np.linalg.norm(q[ok] - p[ok], axis=1, keepdims=True), 1e-12)
-    cos_cone = np.cos(np.radians(cone_deg))
+    cos_cone = np.cos(np.radians(config.cone_deg))
     ok &= np.einsum("ij,ij->i", axis, mesh.face_normals[np.maximum(fq, 0)]) >= cos_cone
     width = np.linalg.norm(q - p, axis=1)
     centre = (p + q) / 2
-    ok &= (width >= min_width) & (width <= gripper.stroke - 2 * OPEN_MARGIN)
-    ok &= np.linalg.norm(centre - part.com, axis=1) <= max_com_distance
+    ok &= (width >= config.min_width) & (width <= gripper.stroke - 2 * OPEN_MARGIN)
+    ok &= np.linalg.norm(centre - part.com, axis=1) <= config.max_com_distance
     p, q, axis = p[ok], q[ok], axis[ok]
     radius = min(float(gripper.finger_size[2]) / 2, float(gripper.finger_tip))
     pads = pads_meet_contacts(mesh, p, axis, radius) & pads_meet_contacts(mesh, q, -axis, radius)

@@ -143,17 +143,7 @@ def antipodal_grasps(part: Part, gripper: GripperConfig, config: GraspConfig = G
     ``config.approaches`` about each closing axis, clear of the part itself."""
     from ._antipodal import antipodal_contacts
 
-    contacts, axis = antipodal_contacts(
-        part,
-        gripper,
-        points=config.antipodal_points,
-        cone_deg=config.cone_deg,
-        spacing=config.spacing,
-        edge_margin=config.edge_margin,
-        min_width=config.min_width,
-        max_com_distance=config.max_com_distance,
-        seed=config.seed,
-    )
+    contacts, axis = antipodal_contacts(part, gripper, config)
     k = config.approaches
     width = np.linalg.norm(contacts[:, 1] - contacts[:, 0], axis=1)
     deep = _frames(axis, contacts.mean(axis=1), k)

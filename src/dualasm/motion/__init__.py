@@ -1,6 +1,7 @@
 """Motion planning: RRT-Connect with injected checks, smoothing, straight-line moves, timing."""
 
 from ._checks import ArmCheck as ArmCheck
+from ._linear import LineConfig as LineConfig
 from ._linear import cartesian_line as cartesian_line
 from ._linear import linear_move as linear_move
 from ._ompl import PLANNERS as PLANNERS

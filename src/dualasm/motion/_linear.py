@@ -4,7 +4,7 @@ by IK seeded from the previous one, so the joints move continuously."""
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
@@ -28,6 +28,20 @@ def cartesian_line(T_start: Array, T_goal: Array, step: float = 0.005, rot_step:
     return make_pose(R, p)
 
 
+@dataclass(frozen=True)
+class LineConfig:
+    """A straight Cartesian move of the tool-centre point."""
+
+    step: float = 0.005
+    """Waypoints along the line at most this far apart [m]."""
+    max_joint_jump: float = 0.1
+    """Largest joint change between waypoints [rad] (more: a singularity or a joint limit)."""
+    ik: IkConfig = field(default_factory=lambda: IkConfig(restarts=0, max_iter=50))
+    """IK of each waypoint, seeded by the one before."""
+    precise_end: bool = False
+    """The last waypoint solved to ``FINAL_POS_TOL``/``FINAL_ROT_TOL`` (where a part is seated)."""
+
+
 def linear_move(
     robot: Robot,
     side: str,
@@ -36,19 +50,15 @@ def linear_move(
     *,
     rng: np.random.Generator,
     check: Check | None = None,
-    step: float = 0.005,
-    max_joint_jump: float = 0.1,
-    ik: IkConfig | None = None,
-    precise_end: bool = False,
+    config: LineConfig | None = None,
 ) -> PathResult:
     """Move ``side``'s TCP from its pose at ``q_start`` (planned configuration) straight to
     ``T_goal``. Fails with a reason when a waypoint has no IK solution, when the joints would
-    jump by more than ``max_joint_jump`` [rad] between waypoints, or when ``check`` (given)
-    rejects a waypoint. With ``precise_end`` the last waypoint is solved to
-    ``FINAL_POS_TOL``/``FINAL_ROT_TOL``, tighter than the others (where a part is seated). The
-    path holds the arm's joints only."""
+    jump by more than ``config.max_joint_jump`` [rad] between waypoints, or when ``check``
+    (given) rejects a waypoint. The path holds the arm's joints only."""
+    config = config or LineConfig()
+    step, max_joint_jump, ik, precise_end = config.step, config.max_joint_jump, config.ik, config.precise_end
     chain = ArmChain.from_robot(robot, side)
-    ik = ik or IkConfig(restarts=0, max_iter=50)
     q_start = np.asarray(q_start, dtype=float)
     poses = cartesian_line(robot.tcp(q_start, side)[0], np.asarray(T_goal, dtype=float), step)
     q = q_start.copy()
@@ -66,8 +76,8 @@ def linear_move(
         return _checked(np.array(out), check, chain.dof)
     out = [q_start[chain.columns]]
     for k, T in enumerate(poses[1:], start=1):  # sequential: each waypoint seeds the next
-        config = final if precise_end and k == len(poses) - 1 else ik
-        res = solve_ik(robot, side, T[None], rng=rng, seed=q, config=config, chain=chain)
+        settings = final if precise_end and k == len(poses) - 1 else ik
+        res = solve_ik(robot, side, T[None], rng=rng, seed=q, config=settings, chain=chain)
         if not res.success[0]:
             return _failed(f"no IK at waypoint {k} of {len(poses) - 1}", chain.dof)
         qa = res.q[0, chain.columns]

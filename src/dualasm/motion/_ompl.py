@@ -24,18 +24,8 @@ def ompl_has(planner: str) -> bool:
     return hasattr(og, planner)
 
 
-def ompl_plan(
-    start: Array,
-    goal: Array,
-    *,
-    check: Check,
-    lower: Array,
-    upper: Array,
-    seed: int,
-    config: RrtConfig | None = None,
-    planner: str = "RRTConnect",
-) -> PathResult:
-    """Plan with OMPL's ``planner`` (see :data:`PLANNERS`) in the box ``lower..upper``."""
+def _ompl(planner: str):
+    """OMPL's ``base``, ``geometric`` and ``util``, with ``planner`` among its planners."""
     try:
         from ompl import base as ob
         from ompl import geometric as og
@@ -51,11 +41,14 @@ def ompl_plan(
         raise DualasmError(
             f"planner {planner!r}: the installed OMPL's Python bindings lack it; expected one of {have}"
         )
-    config = config or RrtConfig()
-    t0 = time.perf_counter()
-    ou.setLogLevel(ou.LOG_NONE)
-    ou.RNG.setSeed(int(seed) + 1)  # OMPL reads 0 as "no seed"
-    d = len(start)
+    return ob, og, ou
+
+
+def _space_information(ob, check: Check, lower: Array, upper: Array, config: RrtConfig, counts: dict):
+    """The box ``lower..upper`` with ``check`` as its state validity (one state at a time,
+    counted in ``counts``) and edges checked at least as densely as ours; and the space and the
+    checker, for the caller to keep alive while it plans."""
+    d = len(lower)
     space = ob.RealVectorStateSpace(d)
     bounds = ob.RealVectorBounds(d)
     for i in range(d):
@@ -64,7 +57,6 @@ def ompl_plan(
     space.setBounds(bounds)
     si = ob.SpaceInformation(space)
     buffer = np.empty((1, d))
-    counts = {"checks": 0, "check_s": 0.0}
 
     def valid(state) -> bool:
         ts = time.perf_counter()
@@ -80,6 +72,29 @@ def ompl_plan(
     # per-joint resolution, so it checks at least as densely
     si.setStateValidityCheckingResolution(config.resolution / space.getMaximumExtent())
     si.setup()
+    return si, (space, valid)
+
+
+def ompl_plan(
+    start: Array,
+    goal: Array,
+    *,
+    check: Check,
+    lower: Array,
+    upper: Array,
+    seed: int,
+    config: RrtConfig | None = None,
+    planner: str = "RRTConnect",
+) -> PathResult:
+    """Plan with OMPL's ``planner`` (see :data:`PLANNERS`) in the box ``lower..upper``."""
+    ob, og, ou = _ompl(planner)
+    config = config or RrtConfig()
+    t0 = time.perf_counter()
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(int(seed) + 1)  # OMPL reads 0 as "no seed"
+    d = len(start)
+    counts = {"checks": 0, "check_s": 0.0}
+    si, _alive = _space_information(ob, check, lower, upper, config, counts)
     s, g = si.allocState(), si.allocState()
     for i in range(d):
         s[i], g[i] = float(start[i]), float(goal[i])  # pyright: ignore[reportIndexIssue]

@@ -162,30 +162,23 @@ def rrt_connect(
     the failure codes), ``sample(rng)`` draws a state, and ``project(q)``, when given, moves a
     new state onto the constraint (or returns None) before its edge is checked.
     """
-    t0 = time.perf_counter()
+    clock = _Clock(time.perf_counter())
     causes = tuple(getattr(check, "causes", ("invalid",)))
     planner = _Planner(check, causes, project, config)
     start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     codes = check(np.stack([start, goal]))
     for name, code in (("start", codes[0]), ("goal", codes[1])):
         if code:
-            return PathResult(
-                "failed",
-                f"{name} state invalid: {causes[int(code) - 1]}",
-                np.zeros((0, len(start))),
-                RrtStats(total_s=time.perf_counter() - t0),
-            )
+            reason = f"{name} state invalid: {causes[int(code) - 1]}"
+            return PathResult("failed", reason, np.zeros((0, len(start))), RrtStats(total_s=clock.elapsed()))
     a, b = _Tree(start), _Tree(goal)
-    sample_s, samples = 0.0, 0
     for it in range(1, config.max_iterations + 1):
-        if time.perf_counter() - t0 > config.time_limit:
-            return _result(
-                "failed", f"time limit {config.time_limit} s", None, a, b, planner, it, samples, sample_s, t0
-            )
+        if clock.elapsed() > config.time_limit:
+            return _result("failed", f"time limit {config.time_limit} s", None, (a, b), planner, it, clock)
         ts = time.perf_counter()
         target = b.q[0] if rng.random() < config.goal_bias else sample(rng)
-        sample_s += time.perf_counter() - ts
-        samples += 1
+        clock.sample_s += time.perf_counter() - ts
+        clock.samples += 1
         status, j = planner.extend(a, target)
         if status != "trapped":
             status_b, k = planner.connect(b, a.q[j])
@@ -193,32 +186,35 @@ def rrt_connect(
                 path = np.vstack([a.branch(j)[::-1], b.branch(k)[1:]])
                 if not np.array_equal(path[0], start):  # the trees had swapped
                     path = path[::-1]
-                return _result("solved", "", path, a, b, planner, it, samples, sample_s, t0)
+                return _result("solved", "", path, (a, b), planner, it, clock)
         a, b = b, a
-    return _result(
-        "failed",
-        f"no path in {config.max_iterations} iterations",
-        None,
-        a,
-        b,
-        planner,
-        config.max_iterations,
-        samples,
-        sample_s,
-        t0,
-    )
+    reason = f"no path in {config.max_iterations} iterations"
+    return _result("failed", reason, None, (a, b), planner, config.max_iterations, clock)
 
 
-def _result(status, reason, path, a, b, planner, iterations, samples, sample_s, t0) -> PathResult:
+@dataclass
+class _Clock:
+    """When a query started, and the samples it drew and the time they took."""
+
+    t0: float
+    samples: int = 0
+    sample_s: float = 0.0
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.t0
+
+
+def _result(status, reason, path, trees, planner, iterations: int, clock: _Clock) -> PathResult:
+    a, b = trees
     stats = RrtStats(
         iterations=iterations,
         nodes=a.n + b.n,
-        samples=samples,
+        samples=clock.samples,
         rejected=dict(planner.rejected),
         projections_failed=planner.projections_failed,
         check_s=planner.check_s,
-        sample_s=sample_s,
-        total_s=time.perf_counter() - t0,
+        sample_s=clock.sample_s,
+        total_s=clock.elapsed(),
     )
     if path is None:
         path = np.zeros((0, a.q.shape[1]))

@@ -21,14 +21,15 @@ class Solved(NamedTuple):
 
 
 class IkCache:
-    """Per (arm, key): every grasp of the set solved so far, its success and configuration."""
+    """Per (arm, key): every grasp of the set solved so far, its success and configuration, on
+    ``robot``."""
 
-    def __init__(self) -> None:
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
         self._entries: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def solve_many(
         self,
-        robot: Robot,
         arm: str,
         keys: list[tuple],
         grasps: GraspSet,
@@ -42,7 +43,7 @@ class IkCache:
         """What :meth:`solve` would do for each key of ``keys`` (grasps ``idx``, or ``idx[k]``
         under ``keys[k]``), in one batched call: ``targets(k, g)`` and ``seed(k, g)`` give the
         poses and seeds of grasps ``g`` under ``keys[k]``."""
-        n = len(grasps)
+        n, robot = len(grasps), self.robot
         todo = []
         for k, key in enumerate(keys):
             done, _, _ = self._entries.setdefault(
@@ -69,8 +70,7 @@ class IkCache:
         asked for) counts as failed."""
         entry = self._entries.get((arm, *key))
         if entry is None:
-            dof = next(iter(self._entries.values()))[2].shape[1] if self._entries else 0
-            return Solved(np.zeros(len(idx), dtype=bool), np.zeros((len(idx), dof)))
+            return Solved(np.zeros(len(idx), dtype=bool), np.zeros((len(idx), self.robot.dof)))
         done, ok, q = entry
         return Solved(ok[idx] & done[idx], q[idx])
 

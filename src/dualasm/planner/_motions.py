@@ -14,7 +14,16 @@ import numpy as np
 from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, SphereModel, gripper_links
 from ..geometry import Array
 from ..gravity import HeldGravity
-from ..motion import ArmCheck, PathResult, edge_states, linear_move, ompl_plan, rrt_connect, shortcut
+from ..motion import (
+    ArmCheck,
+    LineConfig,
+    PathResult,
+    edge_states,
+    linear_move,
+    ompl_plan,
+    rrt_connect,
+    shortcut,
+)
 from ..plan import Gravity, Kind, Segment
 from ..robot import Robot
 from ..task import Task
@@ -212,9 +221,7 @@ class Mover:
             T_goal,
             rng=self._stream(),
             check=check,
-            step=self.config.line_step,
-            max_joint_jump=self.config.max_joint_jump,
-            precise_end=precise,
+            config=LineConfig(self.config.line_step, self.config.max_joint_jump, precise_end=precise),
         )
         self._spent(step, "linear", t)
         if not r.solved:

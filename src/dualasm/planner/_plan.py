@@ -24,7 +24,7 @@ from ._context import Setting
 from ._ikcache import IkCache
 from ._motions import Mover
 from ._regrasp import Hop, plan_regrasps
-from ._select import Exclusions, StepChoice, select_all
+from ._select import Exclusions, Memory, StepChoice, select_all
 from ._sequence import build_segments
 from ._start import check_clear_of_robot
 from ._state import Motion, WorldState
@@ -134,20 +134,51 @@ def plan_task(
     doing. ``judge`` is asked about every plan whose motions succeed; a rejection excludes the
     rejected step's choice (its pose and grasp pair), like a failed motion, and the search goes
     on."""
-    if task.pending:
-        task = with_inferred_removals(task)  # the removal directions the file left to the meshes
-    config = config or PlanConfig().for_task(task)
-    table = robot.config.table
-    check_on_table(task, table.center, table.size, robot.config.name)  # bad input: an error, not a plan
-    check_clear_of_robot(task, robot)
     say = progress or (lambda _text: None)
-    if task.cones and task.free is None:
-        say("free cones of the placed parts (blocking graph)")
-        task = with_free_cones(task)
+    task = _ready(task, robot, say)
+    config = config or PlanConfig().for_task(task)
     # independent streams: the choices, the regrasps and the motions
     select_rng, regrasp_rng, motion_rng = np.random.default_rng(seed).spawn(3)
     tally = _Tally()
     deadline = tally.t0 + config.time_limit
+    setting, model = _setting(task, robot, config, tally, say)
+    mover = Mover(task, robot, model, config.sequence, motion_rng, deadline)
+
+    def solved(choices: list[StepChoice], motion: Motion) -> Plan:
+        say("timing the path")
+        timed = _timed(motion, robot, config)
+        return plan_of(task, robot, seed, config, choices, timed, tally.stats())
+
+    def accept(choices: list[StepChoice], motion: Motion) -> tuple[int, str] | None:
+        if judge is None:
+            return None
+        say("judging the plan")
+        return judge(solved(choices, motion))
+
+    search = _Search(setting, mover, config, (select_rng, regrasp_rng), deadline, tally, say)
+    choices, motion, reason = search.run(accept)
+    if motion is None:
+        return plan_of(task, robot, seed, config, choices, [], tally.stats(), reason)
+    tally.motions(mover.seconds)
+    return solved(choices, motion)
+
+
+def _ready(task: Task, robot: Robot, say) -> Task:
+    """``task`` checked against the robot (bad input is an error, not a plan), its removal
+    directions and free cones worked out from the meshes where it leaves them to them."""
+    if task.pending:
+        task = with_inferred_removals(task)  # the removal directions the file left to the meshes
+    table = robot.config.table
+    check_on_table(task, table.center, table.size, robot.config.name)
+    check_clear_of_robot(task, robot)
+    if task.cones and task.free is None:
+        say("free cones of the placed parts (blocking graph)")
+        task = with_free_cones(task)
+    return task
+
+
+def _setting(task: Task, robot: Robot, config: PlanConfig, tally: _Tally, say) -> tuple[Setting, SphereModel]:
+    """The G-A space and the sphere model (timed as ``grasps``), and the scene at the start."""
     say("grasps and assembly poses (G-A space)")
     t = time.perf_counter()
     ga = GASpace.build(task, robot.arm("left").gripper, config.grasps, space_config=config.space)
@@ -164,109 +195,138 @@ def plan_task(
         assembly_poses=len(ga.assembly),
         assembly_poses_per_step=tuple(len(setting.allowed_poses(s.index, limit=False)) for s in task.steps),
     )
-    mover = Mover(task, robot, model, config.sequence, motion_rng, deadline)
-    streams = (select_rng, regrasp_rng)
-
-    def solved(choices: list[StepChoice], motion: Motion) -> Plan:
-        say("timing the path")
-        timed: list[Segment] = []
-        t_end = 0.0
-        for s in motion.segments:
-            ts, qs = time_path(s.q, robot.velocity, config.acceleration, config.max_joint_step)
-            timed.append(s.timed(ts + t_end, qs))
-            t_end = float(timed[-1].times[-1])
-        return plan_of(task, robot, seed, config, choices, timed, tally.stats())
-
-    def accept(choices: list[StepChoice], motion: Motion) -> tuple[int, str] | None:
-        if judge is None:
-            return None
-        say("judging the plan")
-        return judge(solved(choices, motion))
-
-    choices, motion, reason = _search(setting, mover, config, streams, deadline, tally, say, accept)
-    if motion is None:
-        return plan_of(task, robot, seed, config, choices, [], tally.stats(), reason)
-    tally.motions(mover.seconds)
-    return solved(choices, motion)
+    return setting, model
 
 
-def _search(
-    setting: Setting,
-    mover: Mover,
-    config: PlanConfig,
-    streams,
-    deadline: float,
-    tally: _Tally,
-    say,
-    accept: Callable[[list[StepChoice], Motion], tuple[int, str] | None],
-) -> tuple[list[StepChoice], Motion | None, str]:
-    """Rounds of choice and motion. Returns the last round's choices, the motion (``None`` when
-    the plan failed) and the reason it failed. ``streams``: the random streams of the choices
-    and of the regrasps; ``accept``: the judge of a plan whose motions succeed (``None``: it
-    holds; else the step it rejects and why)."""
-    rng, regrasp_rng = streams
-    start = WorldState.at_start(setting.task, setting.robot)
-    hops: list[Hop] = []
-    stuck: list[str] = []
-    tried: set[str] = set()
-    exclude, ik = Exclusions(), IkCache()  # the same targets come back in later rounds
-    searched: dict = {}  # and the same failed pose searches, where nothing they depend on changed
-    choices: list[StepChoice] = []
-    reason = "no attempt"
-    for attempt in range(config.attempts):
+def _timed(motion: Motion, robot: Robot, config: PlanConfig) -> list[Segment]:
+    """The segments of ``motion`` timed one after another (waypoints at most ``max_joint_step``
+    apart)."""
+    timed: list[Segment] = []
+    t_end = 0.0
+    for s in motion.segments:
+        ts, qs = time_path(s.q, robot.velocity, config.acceleration, config.max_joint_step)
+        timed.append(s.timed(ts + t_end, qs))
+        t_end = float(timed[-1].times[-1])
+    return timed
+
+
+#: How a round of the search ends: the choices, the motion (``None``: the plan failed) and why.
+Outcome = tuple[list[StepChoice], Motion | None, str]
+
+
+class _Search:
+    """Rounds of choice and motion, with what earlier rounds learnt: the exclusions, the IK and
+    pose searches already done, the regrasps planned."""
+
+    def __init__(
+        self, setting: Setting, mover: Mover, config: PlanConfig, streams, deadline: float, tally, say
+    ):
+        self.setting, self.mover, self.config = setting, mover, config
+        self.rng, self.regrasp_rng = streams  # the random streams of the choices and of the regrasps
+        self.deadline, self.tally, self.say = deadline, tally, say
+        self.start = WorldState.at_start(setting.task, setting.robot)
+        self.hops: list[Hop] = []
+        self.stuck: list[str] = []
+        self.tried: set[str] = set()
+        # the same IK targets come back in later rounds, and the same failed pose searches where
+        # nothing they depend on changed
+        self.exclude, self.memory = Exclusions(), Memory(IkCache(setting.robot), {})
+        self.choices: list[StepChoice] = []
+        self.reason = "no attempt"
+
+    def run(self, accept: Callable[[list[StepChoice], Motion], tuple[int, str] | None]) -> Outcome:
+        """Rounds until one plans (``accept``: the judge of a plan whose motions succeed;
+        ``None``: it holds, else the step it rejects and why), or the plan fails for good."""
+        for attempt in range(self.config.attempts):
+            done = self._round(attempt, accept)
+            if done is not None:
+                return done
+        return self.choices, None, f"{self.reason} (after {self.config.attempts} rounds)"
+
+    def _round(self, attempt: int, accept) -> Outcome | None:
+        """One round of choice and motion: how the search ends, or ``None`` to choose again
+        (``self.reason`` saying why this round failed)."""
+        config, say, tally = self.config, self.say, self.tally
         tally.count(attempts=tally.counts.attempts + 1)
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
-        choices = select_all(
-            setting, rng=rng, exclude=exclude, deadline=deadline, spent=tally.choice, ik=ik, searched=searched
+        self.choices = choices = select_all(
+            self.setting,
+            rng=self.rng,
+            exclude=self.exclude,
+            deadline=self.deadline,
+            spent=tally.choice,
+            memory=self.memory,
         )
         blocked = choices[-1].blocked if choices else None
-        if blocked is not None and blocked not in tried:
-            tried.add(blocked)  # no grasp of it can be taken where it rests: turn it over first
-            say(f"regrasping {blocked} through its stable placements")
-            t = time.perf_counter()
-            found = plan_regrasps(setting, regrasp_rng, config.sequence.lift, config.regrasp, parts=[blocked])
-            tally.first["regrasp"] += time.perf_counter() - t
-            setting = setting.with_layout(found.layout)
-            hops += found.hops
-            tally.count(regrasps=(*tally.counts.regrasps, *(h.part for h in found.hops)))
-            stuck += found.stuck
-            if found.hops:
-                continue
+        if blocked is not None and blocked not in self.tried and self._regrasp(blocked):
+            return None
         last = choices[-1] if choices else None
         if (
             last is not None
             and last.retry
             and attempt + 1 < config.attempts
-            and time.perf_counter() < deadline
+            and time.perf_counter() < self.deadline
         ):
-            reason = last.reason
-            log.info("round %d: %s; choosing again", attempt + 1, reason)
-            continue  # the pick-ups' IK restarts differ in the next round
+            self.reason = last.reason
+            log.info("round %d: %s; choosing again", attempt + 1, last.reason)
+            return None  # the pick-ups' IK restarts differ in the next round
         if last is None or not last.solved:
-            return choices, None, _unsolved(last, stuck)
-        say(f"planning the motions (round {attempt + 1})")
+            return choices, None, _unsolved(last, self.stuck)
+        return self._move(attempt, accept)
+
+    def _move(self, attempt: int, accept) -> Outcome | None:
+        """The motions of the round's choices, judged; or why they failed and what that rules out."""
+        config, choices = self.config, self.choices
+        self.say(f"planning the motions (round {attempt + 1})")
         motion = build_segments(
-            mover, start, choices, setting.grasps, config.select, gravity=config.gravity, hops=hops
+            self.mover,
+            self.start,
+            choices,
+            self.setting.grasps,
+            config.select,
+            gravity=config.gravity,
+            hops=self.hops,
         )
         if motion.solved:
-            rejected = accept(choices, motion)
-            if rejected is None:
-                return choices, motion, ""
-            step, reason = rejected
-            log.info("round %d: step %d rejected: %s", attempt + 1, step, reason)
-            c = choices[step - 1]
-            assert c.chosen is not None
-            picked = (c.holding_arm, c.step, c.chosen.pose, c.chosen.hold_grasp, c.chosen.add_grasp)
-            exclude = exclude.adding(pairs=[picked])
-            continue
-        reason = motion.reason
+            return self._judged(attempt, motion, accept)
+        self.reason = motion.reason
         if motion.step == 0:
-            return choices, None, reason  # a regrasp's motion: nothing the choices of the steps can change
-        log.info("round %d: step %d's motion failed: %s", attempt + 1, motion.step, reason)
-        exclude = _exclude_after(motion, choices, exclude)
-        if time.perf_counter() > deadline:
-            return choices, None, f"{reason} (time limit of {config.time_limit:g} s reached)"
-    return choices, None, f"{reason} (after {config.attempts} rounds)"
+            return choices, None, motion.reason  # a regrasp's motion: nothing the steps' choices can change
+        log.info("round %d: step %d's motion failed: %s", attempt + 1, motion.step, motion.reason)
+        self.exclude = _exclude_after(motion, choices, self.exclude)
+        if time.perf_counter() > self.deadline:
+            return choices, None, f"{motion.reason} (time limit of {config.time_limit:g} s reached)"
+        return None
+
+    def _regrasp(self, blocked: str) -> bool:
+        """No grasp of ``blocked`` can be taken where it rests: turn it over first. Whether a
+        regrasp was found."""
+        self.tried.add(blocked)
+        self.say(f"regrasping {blocked} through its stable placements")
+        t = time.perf_counter()
+        config = self.config
+        found = plan_regrasps(
+            self.setting, self.regrasp_rng, config.sequence.lift, config.regrasp, parts=[blocked]
+        )
+        self.tally.first["regrasp"] += time.perf_counter() - t
+        self.setting = self.setting.with_layout(found.layout)
+        self.hops += found.hops
+        self.tally.count(regrasps=(*self.tally.counts.regrasps, *(h.part for h in found.hops)))
+        self.stuck += found.stuck
+        return bool(found.hops)
+
+    def _judged(self, attempt: int, motion: Motion, accept) -> Outcome | None:
+        """The plan, unless the judge rejects a step's choice: then that choice is ruled out."""
+        rejected = accept(self.choices, motion)
+        if rejected is None:
+            return self.choices, motion, ""
+        step, self.reason = rejected
+        log.info("round %d: step %d rejected: %s", attempt + 1, step, self.reason)
+        c = self.choices[step - 1]
+        assert c.chosen is not None
+        picked = (c.holding_arm, c.step, c.chosen.pose, c.chosen.hold_grasp, c.chosen.add_grasp)
+        self.exclude = self.exclude.adding(pairs=[picked])
+        return None
 
 
 def _unsolved(last: StepChoice | None, stuck: list[str]) -> str:

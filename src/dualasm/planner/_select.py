@@ -148,6 +148,15 @@ class _Clock:
         )
 
 
+@dataclass
+class Memory:
+    """What the search keeps across its backtracks and rounds: the IK of grasps at poses, and
+    (where given) the pose searches that failed, by what they depended on."""
+
+    ik: IkCache
+    searched: dict[str, StepChoice] | None = None
+
+
 def select_step(
     setting: Setting,
     k: int,
@@ -157,17 +166,18 @@ def select_step(
     hold_grasp: int | None = None,
     exclude: Exclusions | None = None,
     deadline: float = math.inf,
-    ik: IkCache | None = None,
-    searched: dict[str, StepChoice] | None = None,
+    memory: Memory | None = None,
 ) -> StepChoice:
     """Choose pose, grasps and configurations for step ``k`` (1-based) with ``holding_arm``
     holding the base; from step 2 on the holding grasp is given (``hold_grasp``). What
     ``exclude`` names is not tried. Past ``deadline`` (``time.perf_counter()``) the search gives
     up with that reason. Each call draws from its own streams spawned from ``rng`` (so a call's
-    choice does not depend on how many numbers earlier calls drew). ``searched`` keeps the
-    pose searches that failed (kept across rounds, as ``ik`` is): one met again with the same
-    pick-ups and exclusions would fail the same way (its IK is cached, its checks exact), so
-    it fails at once and asks for no further round."""
+    choice does not depend on how many numbers earlier calls drew). ``memory.searched`` keeps
+    the pose searches that failed (kept across rounds, as ``memory.ik`` is): one met again with
+    the same pick-ups and exclusions would fail the same way (its IK is cached, its checks
+    exact), so it fails at once and asks for no further round."""
+    memory = memory or Memory(IkCache(setting.robot))
+    searched = memory.searched
     ctx, clock = StepContext(setting, k, holding_arm), _Clock(k, holding_arm)
     ex_hold, ex_add, bad_pairs = (exclude or Exclusions()).for_step(holding_arm, k)
     poses = setting.allowed_poses(k)
@@ -202,7 +212,7 @@ def select_step(
             seconds=clock._done(),
             retry=False,
         )
-    search = _PoseSearch(ctx, picks, bad_pairs, ik or IkCache(), pose_rng, clock)
+    search = _PoseSearch(ctx, picks, bad_pairs, memory.ik, pose_rng, clock)
     choice = search.run(poses, deadline, counts)
     if searched is not None and choice.retry:
         searched[key] = choice
@@ -305,22 +315,22 @@ def select_all(
     exclude: Exclusions | None = None,
     deadline: float = math.inf,
     spent: Callable[[StepChoice], None] | None = None,
-    ik: IkCache | None = None,
-    searched: dict[str, StepChoice] | None = None,
+    memory: Memory | None = None,
 ) -> list[StepChoice]:
     """Choices for every step: each holding arm in turn (the task's, if it names one); when a
     later step has no choice, back to step 1 with that holding grasp excluded (as is all that
     ``exclude`` names), at most ``config.max_backtracks`` times per arm. Returns the steps'
     choices (all solved), or the choices of the failed attempt that got furthest, ending with
-    its failure. ``spent(choice)`` sees every step choice made, kept or not; ``ik`` and
-    ``searched`` as :func:`select_step` takes them."""
-    exclude, spent, ik = exclude or Exclusions(), spent or (lambda _c: None), ik or IkCache()
+    its failure. ``spent(choice)`` sees every step choice made, kept or not; ``memory`` as
+    :func:`select_step` takes it."""
+    exclude, spent = exclude or Exclusions(), spent or (lambda _c: None)
+    memory = memory or Memory(IkCache(setting.robot))
     task = setting.task
     last: list[StepChoice] = []
     for arm in arms if task.holding_arm is None else (task.holding_arm,):
         excluded = exclude
         for _ in range(setting.config.max_backtracks):
-            chosen = _one_attempt(setting, arm, excluded, rng, deadline, spent, ik, searched)
+            chosen = _one_attempt(setting, arm, excluded, rng, deadline, spent, memory)
             if len(chosen) > len(last):  # report the attempt that got furthest (the first on a tie)
                 last = chosen
             if chosen[-1].solved or time.perf_counter() > deadline:
@@ -345,11 +355,9 @@ def grasps_like(setting: Setting, g: int) -> np.ndarray:
     return np.union1d(np.flatnonzero(near & (turned < c.backtrack_apart_deg)), [g])
 
 
-def _one_attempt(setting, arm, exclude, rng, deadline, spent, ik, searched) -> list[StepChoice]:
+def _one_attempt(setting, arm, exclude, rng, deadline, spent, memory: Memory) -> list[StepChoice]:
     """Step 1, then every later step with step 1's holding grasp, until one fails."""
-    first = select_step(
-        setting, 1, arm, rng=rng, exclude=exclude, deadline=deadline, ik=ik, searched=searched
-    )
+    first = select_step(setting, 1, arm, rng=rng, exclude=exclude, deadline=deadline, memory=memory)
     spent(first)
     chosen = [first]
     while chosen[-1].solved and len(chosen) < len(setting.task.steps):
@@ -362,8 +370,7 @@ def _one_attempt(setting, arm, exclude, rng, deadline, spent, ik, searched) -> l
             hold_grasp=first.chosen.hold_grasp,
             exclude=exclude,
             deadline=deadline,
-            ik=ik,
-            searched=searched,
+            memory=memory,
         )
         spent(c)
         chosen.append(c)

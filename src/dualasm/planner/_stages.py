@@ -175,7 +175,6 @@ def screen_poses(
     T_asm = s.ga.assembly.T_world_asm
     hold_keys = [("hold", ctx.base, int(p)) for p in poses]
     ik.solve_many(
-        s.robot,
         arm,
         hold_keys,
         G1,
@@ -204,7 +203,6 @@ def screen_poses(
         before = [(after, ctx.step.part, int(p)) for p in live] if after else []
         idx = [add_idx[ik.result(adder, b, add_idx).success] for b in before] if after else add_idx
         ik.solve_many(
-            s.robot,
             adder,
             keys,
             G2,

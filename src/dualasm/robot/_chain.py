@@ -63,7 +63,7 @@ class ArmChain:
 
 
 @numba.njit(cache=True)
-def chain_tcp_jacobian(
+def chain_tcp_jacobian(  # noqa: PLR0913, PLR0917
     qa, qfull, origin, axis, kind, full_col, var, T_flange_tcp, T, J, work
 ):  # pragma: no cover
     """TCP pose ``T (4, 4)`` and world-frame geometric Jacobian ``J (6, dof)`` (rows: linear, angular)

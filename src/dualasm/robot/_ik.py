@@ -205,7 +205,7 @@ def _ik_kernel(targets, qa0, qfull, restarts, arm, settings, out, attempts):  # 
 
 
 @numba.njit(cache=True)
-def _ik_one(target, qa0, qfull, restarts, arm, settings, out):  # pragma: no cover
+def _ik_one(target, qa0, qfull, restarts, arm, settings, out):  # pragma: no cover  # noqa: PLR0912, PLR0915
     """Solve one target from its seed ``qa0`` and then its ``restarts``; the solution (or the last
     iterate) goes to ``out``; returns the attempts made. ``arm``: the chain's arrays and joint
     limits (as :func:`solve_ik` packs them); ``settings``: the :class:`IkConfig` numbers."""

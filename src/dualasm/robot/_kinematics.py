@@ -192,7 +192,7 @@ def compose(A, B, out):  # pragma: no cover
 
 
 @numba.njit(parallel=True, fastmath=False, cache=True)
-def _fk_kernel(q, parent, origin, axis, kind, q_index, q_scale, q_offset, out):  # pragma: no cover
+def _fk_kernel(q, parent, origin, axis, kind, q_index, q_scale, q_offset, out):  # pragma: no cover  # noqa: PLR0913, PLR0917
     n, n_links = q.shape[0], parent.shape[0]
     for b in numba.prange(n):
         copy_pose(origin[0], out[b, 0])

@@ -113,8 +113,22 @@ def robot_urdf_with_meshes(config: RobotConfig) -> Any:
 
 def _mount(robot: Any, config: RobotConfig, side: str) -> None:
     """Add one arm's mounted gripper to a yourdfpy ``Robot`` (in place)."""
-    import yourdfpy as y
+    arm = config.arms[side]
+    _strip_replaced(robot, config, side)
+    palm, f1, f2 = (f"{MOUNT_PREFIX}{side}_{n}" for n in ("palm", "finger1", "finger2"))
+    taken = {link.name for link in robot.links} | {j.name for j in robot.joints}
+    clash = sorted(taken & {palm, f1, f2, f"{palm}_joint", finger_joint(side), f"{f2}_joint"})
+    if clash:
+        raise DualasmError(
+            f"{config.source or config.name}: arms.{side}.gripper: the URDF already has {clash}; names "
+            f"starting {MOUNT_PREFIX!r} are dualasm's"
+        )
+    robot.links += _mount_links(arm.gripper, palm, f1, f2)
+    robot.joints += _mount_joints(arm.gripper, arm.flange, arm.T_flange_tcp, side, palm, f1, f2)
 
+
+def _strip_replaced(robot: Any, config: RobotConfig, side: str) -> None:
+    """The links the mount replaces (below the flange) lose their geometry, keeping their joints."""
     arm = config.arms[side]
     where = f"{config.source or config.name}: arms.{side}.gripper"
     links = {link.name: link for link in robot.links}
@@ -133,16 +147,14 @@ def _mount(robot: Any, config: RobotConfig, side: str) -> None:
                 "(only the robot's own hand can be replaced)"
             )
         links[name].collisions, links[name].visuals = [], []
-    g: GripperConfig = arm.gripper
+
+
+def _mount_links(g: GripperConfig, palm: str, f1: str, f2: str) -> list:
+    """The palm (its frame the TCP's) and the two fingers, as boxes of the gripper's sizes."""
+    import yourdfpy as y
+
     fl, ft, fw = g.finger_size
     pd, py, pz = g.palm_size
-    palm, f1, f2 = (f"{MOUNT_PREFIX}{side}_{n}" for n in ("palm", "finger1", "finger2"))
-    taken = set(links) | {j.name for j in robot.joints}
-    clash = sorted(taken & {palm, f1, f2, f"{palm}_joint", finger_joint(side), f"{f2}_joint"})
-    if clash:
-        raise DualasmError(
-            f"{where}: the URDF already has {clash}; names starting {MOUNT_PREFIX!r} are dualasm's"
-        )
     material = y.Material(name=f"{MOUNT_PREFIX}gripper", color=y.Color(rgba=np.array(MOUNT_RGBA)))
 
     def link(name: str, centre: list[float], size: list[float]) -> Any:
@@ -156,18 +168,25 @@ def _mount(robot: Any, config: RobotConfig, side: str) -> None:
             collisions=[y.Collision(name=f"{name}_box", origin=origin.copy(), geometry=copy.deepcopy(box))],
         )
 
-    limit = y.Limit(effort=20.0, velocity=0.1, lower=0.0, upper=g.stroke / 2)
-    robot.links += [
+    return [
         link(palm, [g.finger_tip - fl - pd / 2, 0.0, 0.0], [pd, py, pz]),
         link(f1, [0.0, ft / 2, 0.0], [fl, ft, fw]),
         link(f2, [0.0, -ft / 2, 0.0], [fl, ft, fw]),
     ]
+
+
+def _mount_joints(
+    g: GripperConfig, flange: str, T_flange_tcp, side: str, palm: str, f1: str, f2: str
+) -> list:
+    """The palm fixed on the flange at the TCP; the fingers on prismatic joints opening with the
+    jaws (each by half the width), the second mimicking the first."""
+    import yourdfpy as y
+
+    limit = y.Limit(effort=20.0, velocity=0.1, lower=0.0, upper=g.stroke / 2)
     fingers = np.eye(4)  # both fingers' joints, at the middle of the fingers' length
-    fingers[:3, 3] = [g.finger_tip - fl / 2, 0.0, 0.0]
-    robot.joints += [
-        y.Joint(
-            name=f"{palm}_joint", type="fixed", parent=arm.flange, child=palm, origin=arm.T_flange_tcp.copy()
-        ),
+    fingers[:3, 3] = [g.finger_tip - g.finger_size[0] / 2, 0.0, 0.0]
+    return [
+        y.Joint(name=f"{palm}_joint", type="fixed", parent=flange, child=palm, origin=T_flange_tcp.copy()),
         y.Joint(
             name=finger_joint(side),
             type="prismatic",

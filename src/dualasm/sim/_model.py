@@ -106,6 +106,53 @@ def add_part_body(mj: Any, spec: Any, parent: Any, task: Task, name: str, fricti
     return b
 
 
+def _add_table_and_parts(mj: Any, spec: Any, task: Task, table: Any, friction: float) -> None:
+    """The table top and every part as a free body at its start pose."""
+    world = spec.worldbody
+    world.add_geom(
+        name="table",
+        type=mj.mjtGeom.mjGEOM_BOX,
+        size=[table.size[0] / 2, table.size[1] / 2, table.thickness / 2],
+        pos=[table.center[0], table.center[1], table.height - table.thickness / 2],
+        friction=[friction, 0.005, 0.0001],
+        rgba=[0.55, 0.5, 0.45, 1.0],
+    )
+    h = table.height
+    for p in task.parts:
+        T = task.T_world_start(p.name, h)
+        b = add_part_body(
+            mj, spec, world, task, p.name, friction, pos=T[:3, 3].tolist(), quat=matrix_to_wxyz(T[:3, :3])
+        )
+        b.add_freejoint(name=f"free_{p.name}")
+
+
+def _add_welds(mj: Any, spec: Any, task: Task, unseen: list[tuple[str, str]]) -> list[str]:
+    """A handle per hand welded (when closed) to each part; the ``unseen`` pairs kept from
+    touching, and each such part welded to its seat. Returns those parts."""
+
+    def weld(name: str, body1: str, body2: str) -> None:  # open until the replay closes it
+        spec.add_equality(
+            name=name,
+            type=mj.mjtEq.mjEQ_WELD,
+            objtype=mj.mjtObj.mjOBJ_BODY,
+            name1=body1,
+            name2=body2,
+            active=False,
+            solref=list(WELD_SOLREF),
+        )
+
+    for arm in ARMS:
+        spec.worldbody.add_body(name=f"handle_{arm}", mocap=True)
+        for p in task.parts:
+            weld(f"weld_{arm}_{p.name}", f"handle_{arm}", f"part_{p.name}")
+    for part, mate in unseen:
+        spec.add_exclude(bodyname1=f"part_{part}", bodyname2=f"part_{mate}")
+    seats = sorted({part for part, _ in unseen})
+    for part in seats:
+        weld(f"seat_{part}", f"part_{task.base.name}", f"part_{part}")
+    return seats
+
+
 def build_world(
     task: Task,
     table: Any,
@@ -126,44 +173,9 @@ def build_world(
     spec.option.timestep = timestep
     spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = IMPRATIO  # frictional constraints as stiff as normal ones: no creep
-    world = spec.worldbody
-    world.add_geom(
-        name="table",
-        type=mj.mjtGeom.mjGEOM_BOX,
-        size=[table.size[0] / 2, table.size[1] / 2, table.thickness / 2],
-        pos=[table.center[0], table.center[1], table.height - table.thickness / 2],
-        friction=[friction, 0.005, 0.0001],
-        rgba=[0.55, 0.5, 0.45, 1.0],
-    )
-    h = table.height
-    for p in task.parts:
-        T = task.T_world_start(p.name, h)
-        b = add_part_body(
-            mj, spec, world, task, p.name, friction, pos=T[:3, 3].tolist(), quat=matrix_to_wxyz(T[:3, :3])
-        )
-        b.add_freejoint(name=f"free_{p.name}")
-
-    def weld(name: str, body1: str, body2: str) -> None:  # open until the replay closes it
-        spec.add_equality(
-            name=name,
-            type=mj.mjtEq.mjEQ_WELD,
-            objtype=mj.mjtObj.mjOBJ_BODY,
-            name1=body1,
-            name2=body2,
-            active=False,
-            solref=list(WELD_SOLREF),
-        )
-
-    for arm in ARMS:
-        world.add_body(name=f"handle_{arm}", mocap=True)
-        for p in task.parts:
-            weld(f"weld_{arm}_{p.name}", f"handle_{arm}", f"part_{p.name}")
+    _add_table_and_parts(mj, spec, task, table, friction)
     unseen = list(unseen)
-    for part, mate in unseen:
-        spec.add_exclude(bodyname1=f"part_{part}", bodyname2=f"part_{mate}")
-    seats = sorted({part for part, _ in unseen})
-    for part in seats:
-        weld(f"seat_{part}", f"part_{task.base.name}", f"part_{part}")
+    seats = _add_welds(mj, spec, task, unseen)
     model = spec.compile()
     data = mj.MjData(model)
     mj.mj_forward(model, data)

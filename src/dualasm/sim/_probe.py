@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -57,6 +58,23 @@ def _across(d: Array, k: int) -> list[Array]:
     return [np.cos(a) * e1 + np.sin(a) * e2 for a in np.arange(k) * 2 * np.pi / k]
 
 
+def _seated_model(mj: Any, task: Task, s, friction: float, timestep: float) -> Any:
+    """The parts before step ``s`` fixed at their assembled poses (assembly frame), and its part
+    a free body on its seat."""
+    names = [p.name for p in task.parts]
+    spec = mj.MjSpec()
+    spec.option.timestep = timestep
+    spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = IMPRATIO
+    bodies = []
+    for name in [*names[: names.index(s.part)], s.part]:
+        T = task.T_asm_part(name)
+        pose = {"pos": T[:3, 3].tolist(), "quat": matrix_to_wxyz(T[:3, :3])}
+        bodies.append(add_part_body(mj, spec, spec.worldbody, task, name, friction, **pose))
+    bodies[-1].add_freejoint()  # the step's part
+    return spec.compile()
+
+
 def tilt_until_left(
     task: Task,
     step: int,
@@ -74,38 +92,9 @@ def tilt_until_left(
     between the removal direction and gravity at that moment, ``None`` if it never left."""
     mj = mujoco()
     s = task.steps[step - 1]
-    names = [p.name for p in task.parts]
-    before = names[: names.index(s.part)]
-    spec = mj.MjSpec()
-    spec.option.timestep = timestep
-    spec.option.cone = mj.mjtCone.mjCONE_ELLIPTIC
-    spec.option.impratio = IMPRATIO
-    for name in before:
-        T = task.T_asm_part(name)
-        add_part_body(
-            mj,
-            spec,
-            spec.worldbody,
-            task,
-            name,
-            friction,
-            pos=T[:3, 3].tolist(),
-            quat=matrix_to_wxyz(T[:3, :3]),
-        )
-    T = s.T_asm_part
-    body = add_part_body(
-        mj,
-        spec,
-        spec.worldbody,
-        task,
-        s.part,
-        friction,
-        pos=T[:3, 3].tolist(),
-        quat=matrix_to_wxyz(T[:3, :3]),
-    )
-    body.add_freejoint()
-    model = spec.compile()
+    model = _seated_model(mj, task, s, friction, timestep)
     data = mj.MjData(model)
+    T = s.T_asm_part
     b = model.body(f"part_{s.part}").id
     d = s.removal / np.linalg.norm(s.removal)
     com = np.asarray(task.part(s.part).part.com, dtype=float)[None]

@@ -195,100 +195,132 @@ def replay(
     physics and the tolerances; default: :class:`ReplayConfig`'s). Returns the report and, when
     ``frame_every_s`` is given, the parts' simulated poses at that interval. ``progress`` is
     called with the share of the replay done."""
-    config = config or ReplayConfig()
-    physics = config.physics
-    friction, timestep = physics.friction, physics.timestep
-    tolerance_m, tolerance_deg = physics.tolerance_mm / 1e3, physics.tolerance_deg
-    settle_s, overlap_m = config.settle, config.overlap_mm / 1e3
     started = time.perf_counter()
-    task, segments = plan.task, plan.segments
-    base = task.base.name
-    seats = {s.part: Seat(s.part, s.index) for s in task.steps if s.part != base}
-    overlaps = seat_overlaps(task)
-    for (part, _), depth in overlaps.items():
-        seats[part].overlap_mm = max(seats[part].overlap_mm, float(depth) * 1e3)
-    unseen = [pair for pair, depth in overlaps.items() if depth > overlap_m]
-    for part, _ in unseen:
-        seats[part].status = "unverifiable"
-    world = build_world(task, plan.robot.config.table, friction=friction, timestep=timestep, unseen=unseen)
-    mj, model, data = world.mj, world.model, world.data
-    T_asm = {n: task.T_asm_part(n) for n in seats}
-    axes = {s.part: np.asarray(s.removal, dtype=float) for s in task.steps}
-    coms = {n: np.asarray(task.part(n).part.com, dtype=float) for n in seats}
-
-    t_way, T_way = _tcp_track(plan)
-    end = float(t_way[-1])
-    n_motion = int(np.ceil(end / timestep))
-    n_steps = n_motion + int(np.ceil(settle_s / timestep))
-    times = np.minimum(np.arange(n_steps) * timestep, end)
-    handles = {arm: interpolate_poses(t_way, T_way[arm], times) for arm in ARMS}
-    starts = np.array([s.times[0] for s in segments])
-    seg_of = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
-    frame_step = None if frame_every_s is None else max(1, round(frame_every_s / timestep))
+    run = _Replay(plan, config or ReplayConfig())
+    step = None if frame_every_s is None else max(1, round(frame_every_s / run.physics.timestep))
     frames: list[Frame] = []
-
-    current, tracked = -1, []
-    for k in range(n_steps):
-        if seg_of[k] != current:
-            current = int(seg_of[k])
-            seg = segments[current]
-            hold = plan.gripped(seg)
-            for arm in ARMS:
-                for name in world.body:
-                    world.hold(arm, name, hold[arm].get(name))
-            for name in set(plan.seated(seg)) - set(tracked):
-                if name in world.seat_weld:  # its seat cannot be shown: kept there, not judged
-                    world.fix_to_seat(name, T_asm[name])
-            tracked = plan.seated(seg)
-        for arm in ARMS:
-            world.set_handle(arm, handles[arm][0][k], handles[arm][1][k])
-        mj.mj_step(model, data)
-        if tracked and (k % MEASURE_EVERY == 0 or k == n_steps - 1):
-            poses = world.part_poses()
-            drift, angle = seat_errors(
-                poses[base],
-                np.array([poses[n] for n in tracked]),
-                np.array([T_asm[n] for n in tracked]),
-                np.array([coms[n] for n in tracked]),
-                np.array([axes[n] for n in tracked]),
-            )
-            for n, d, a in zip(tracked, drift, angle, strict=True):
-                s = seats[n]
-                s.worst_mm, s.worst_deg = max(s.worst_mm, float(d) * 1e3), max(s.worst_deg, float(a))
-                if s.left is None and (d > tolerance_m or a > tolerance_deg):
-                    seg = segments[current]
-                    w = int(
-                        np.clip(np.searchsorted(seg.times, times[k], side="right") - 1, 0, len(seg.times) - 1)
-                    )
-                    s.left = Departure(float(data.time), seg.name, seg.step, w, float(d) * 1e3, float(a))
-                    if s.status == "seated":
-                        s.status = "left"
-                if k == n_steps - 1:
-                    s.final_mm, s.final_deg = float(d) * 1e3, float(a)
-        if frame_step is not None and (k % frame_step == 0 or k == n_steps - 1):
-            frames.append(Frame(float(data.time), current, world.part_poses()))
+    last = run.n_steps - 1
+    for k in range(run.n_steps):
+        run.step(k)
+        if step is not None and (k % step == 0 or k == last):
+            frames.append(Frame(float(run.data.time), run.current, run.world.part_poses()))
         if progress is not None and k % 2000 == 0:
-            progress(k / n_steps)
+            progress(k / run.n_steps)
     if progress is not None:
         progress(1.0)
-    failures = [s for s in seats.values() if s.status == "left" and s.left is not None]
-    report = VerifyReport(
-        task=task.name,
-        seed=plan.seed,
-        seats=list(seats.values()),
-        settings={
-            "friction": friction,
-            "tolerance_mm": tolerance_m * 1e3,
-            "tolerance_deg": tolerance_deg,
-            "settle_s": settle_s,
-            "timestep_s": timestep,
-            "overlap_mm": overlap_m * 1e3,
-        },
-        simulated_s=float(data.time),
-        wall_s=time.perf_counter() - started,
-        first_failure=min(failures, key=lambda s: s.left.t if s.left else 0.0) if failures else None,
-    )
-    return report, frames
+    return run.report(time.perf_counter() - started), frames
+
+
+class _Replay:
+    """One replay: the world, the hands' handles at every physics step, the seats judged."""
+
+    def __init__(self, plan: Plan, config: ReplayConfig) -> None:
+        self.plan, self.config, self.physics = plan, config, config.physics
+        task = plan.task
+        self.base = task.base.name
+        self.seats = {s.part: Seat(s.part, s.index) for s in task.steps if s.part != self.base}
+        unseen = self._unverifiable(seat_overlaps(task))
+        self.world = build_world(
+            task,
+            plan.robot.config.table,
+            friction=self.physics.friction,
+            timestep=self.physics.timestep,
+            unseen=unseen,
+        )
+        self.mj, self.model, self.data = self.world.mj, self.world.model, self.world.data
+        self.T_asm = {n: task.T_asm_part(n) for n in self.seats}
+        self.axes = {s.part: np.asarray(s.removal, dtype=float) for s in task.steps}
+        self.coms = {n: np.asarray(task.part(n).part.com, dtype=float) for n in self.seats}
+        self._track()
+        self.current, self.tracked = -1, []
+
+    def _unverifiable(self, overlaps: dict[tuple[str, str], float]) -> list[tuple[str, str]]:
+        """Each seat's deepest overlap recorded; the pairs deeper than allowed (their seats not judged)."""
+        for (part, _), depth in overlaps.items():
+            self.seats[part].overlap_mm = max(self.seats[part].overlap_mm, float(depth) * 1e3)
+        unseen = [pair for pair, depth in overlaps.items() if depth > self.config.overlap_mm / 1e3]
+        for part, _ in unseen:
+            self.seats[part].status = "unverifiable"
+        return unseen
+
+    def _track(self) -> None:
+        """Every physics step's time, the hands' handle poses then, and the segment under way."""
+        timestep, segments = self.physics.timestep, self.plan.segments
+        t_way, T_way = _tcp_track(self.plan)
+        end = float(t_way[-1])
+        self.n_steps = int(np.ceil(end / timestep)) + int(np.ceil(self.config.settle / timestep))
+        self.times = np.minimum(np.arange(self.n_steps) * timestep, end)
+        self.handles = {arm: interpolate_poses(t_way, T_way[arm], self.times) for arm in ARMS}
+        starts = np.array([s.times[0] for s in segments])
+        self.seg_of = np.clip(np.searchsorted(starts, self.times, side="right") - 1, 0, len(segments) - 1)
+
+    def step(self, k: int) -> None:
+        if self.seg_of[k] != self.current:
+            self._enter(int(self.seg_of[k]))
+        for arm in ARMS:
+            self.world.set_handle(arm, self.handles[arm][0][k], self.handles[arm][1][k])
+        self.mj.mj_step(self.model, self.data)
+        if self.tracked and (k % MEASURE_EVERY == 0 or k == self.n_steps - 1):
+            self._measure(k)
+
+    def _enter(self, index: int) -> None:
+        """A new segment: the hands hold what it grips; newly seated parts are tracked (or, where
+        their seat cannot be shown, kept there)."""
+        self.current = index
+        seg, world = self.plan.segments[index], self.world
+        hold = self.plan.gripped(seg)
+        for arm in ARMS:
+            for name in world.body:
+                world.hold(arm, name, hold[arm].get(name))
+        for name in set(self.plan.seated(seg)) - set(self.tracked):
+            if name in world.seat_weld:  # its seat cannot be shown: kept there, not judged
+                world.fix_to_seat(name, self.T_asm[name])
+        self.tracked = self.plan.seated(seg)
+
+    def _measure(self, k: int) -> None:
+        tracked = self.tracked
+        poses = self.world.part_poses()
+        drift, angle = seat_errors(
+            poses[self.base],
+            np.array([poses[n] for n in tracked]),
+            np.array([self.T_asm[n] for n in tracked]),
+            np.array([self.coms[n] for n in tracked]),
+            np.array([self.axes[n] for n in tracked]),
+        )
+        for n, d, a in zip(tracked, drift, angle, strict=True):
+            s = self.seats[n]
+            s.worst_mm, s.worst_deg = max(s.worst_mm, float(d) * 1e3), max(s.worst_deg, float(a))
+            if s.left is None and (d > self.physics.tolerance_mm / 1e3 or a > self.physics.tolerance_deg):
+                s.left = self._departure(k, float(d), float(a))
+                if s.status == "seated":
+                    s.status = "left"
+            if k == self.n_steps - 1:
+                s.final_mm, s.final_deg = float(d) * 1e3, float(a)
+
+    def _departure(self, k: int, drift_m: float, angle_deg: float) -> Departure:
+        seg = self.plan.segments[self.current]
+        w = int(np.clip(np.searchsorted(seg.times, self.times[k], side="right") - 1, 0, len(seg.times) - 1))
+        return Departure(float(self.data.time), seg.name, seg.step, w, drift_m * 1e3, angle_deg)
+
+    def report(self, wall_s: float) -> VerifyReport:
+        p, c = self.physics, self.config
+        failures = [s for s in self.seats.values() if s.status == "left" and s.left is not None]
+        return VerifyReport(
+            task=self.plan.task.name,
+            seed=self.plan.seed,
+            seats=list(self.seats.values()),
+            settings={
+                "friction": p.friction,
+                "tolerance_mm": p.tolerance_mm,
+                "tolerance_deg": p.tolerance_deg,
+                "settle_s": c.settle,
+                "timestep_s": p.timestep,
+                "overlap_mm": c.overlap_mm,
+            },
+            simulated_s=float(self.data.time),
+            wall_s=wall_s,
+            first_failure=min(failures, key=lambda s: s.left.t if s.left else 0.0) if failures else None,
+        )
 
 
 def describe(seat: Seat) -> str:

@@ -19,32 +19,7 @@ def with_step_thresholds(text: str, thresholds: dict[str, tuple[float, str]], wh
     ``thresholds`` set to its value [deg], the line commented with its note; a step without one
     gets the line after its last key. Steps must be ``[[steps]]`` tables."""
     lines = text.splitlines(keepends=True)
-    blocks: list[tuple[int, int]] = []  # [[steps]] tables: (header line, end line)
-    for i, line in enumerate(lines):
-        if _HEADER.match(line):
-            if blocks and blocks[-1][1] == -1:
-                blocks[-1] = (blocks[-1][0], i)
-            if line.split("#")[0].strip() == "[[steps]]":
-                blocks.append((i, -1))
-    if blocks and blocks[-1][1] == -1:
-        blocks[-1] = (blocks[-1][0], len(lines))
-    edits: dict[int, str] = {}
-    inserts: dict[int, str] = {}
-    found = set()
-    for head, end in blocks:
-        keys = {m.group(1): i for i in range(head + 1, end) if (m := _KEY.match(lines[i]))}
-        if "part" not in keys:
-            continue
-        part = tomllib.loads(lines[keys["part"]].split("#")[0]).get("part")
-        if part not in thresholds:
-            continue
-        found.add(part)
-        value, note = thresholds[part]
-        new = f"threshold_deg = {value:.1f}" + (f"  # {note}" if note else "") + "\n"
-        if "threshold_deg" in keys:
-            edits[keys["threshold_deg"]] = new
-        else:
-            inserts[max(keys.values()) + 1] = new
+    edits, inserts, found = _edits(lines, _step_blocks(lines), thresholds)
     missing = sorted(set(thresholds) - found)
     if missing:
         raise DualasmError(
@@ -66,6 +41,42 @@ def with_step_thresholds(text: str, thresholds: dict[str, tuple[float, str]], wh
     if any(steps.get(p) != round(v, 1) for p, (v, _) in thresholds.items()):
         raise DualasmError(f"{where}: its layout defeats an edit line by line; set threshold_deg by hand")
     return result
+
+
+def _step_blocks(lines: list[str]) -> list[tuple[int, int]]:
+    """The ``[[steps]]`` tables: (header line, end line) each."""
+    blocks: list[tuple[int, int]] = []
+    for i, line in enumerate(lines):
+        if _HEADER.match(line):
+            if blocks and blocks[-1][1] == -1:
+                blocks[-1] = (blocks[-1][0], i)
+            if line.split("#")[0].strip() == "[[steps]]":
+                blocks.append((i, -1))
+    if blocks and blocks[-1][1] == -1:
+        blocks[-1] = (blocks[-1][0], len(lines))
+    return blocks
+
+
+def _edits(lines: list[str], blocks, thresholds) -> tuple[dict[int, str], dict[int, str], set[str]]:
+    """The lines to replace and to insert (by line number), and the parts whose steps were found."""
+    edits: dict[int, str] = {}
+    inserts: dict[int, str] = {}
+    found = set()
+    for head, end in blocks:
+        keys = {m.group(1): i for i in range(head + 1, end) if (m := _KEY.match(lines[i]))}
+        if "part" not in keys:
+            continue
+        part = tomllib.loads(lines[keys["part"]].split("#")[0]).get("part")
+        if part not in thresholds:
+            continue
+        found.add(part)
+        value, note = thresholds[part]
+        new = f"threshold_deg = {value:.1f}" + (f"  # {note}" if note else "") + "\n"
+        if "threshold_deg" in keys:
+            edits[keys["threshold_deg"]] = new
+        else:
+            inserts[max(keys.values()) + 1] = new
+    return edits, inserts, found
 
 
 def write_step_thresholds(path: str | Path, thresholds: dict[str, tuple[float, str]]) -> None:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..authoring import Headroom, ReachMap, part_names, task_text, write_init
+from ..authoring import Headroom, ReachMap, TaskHeader, part_names, task_text, write_init
 from ..errors import DualasmError, did_you_mean
 from ..planner import plan_task, start_rotations
 from ..precedence import (
@@ -81,15 +81,14 @@ class _Draft:
 
     def write(self, rotations=None) -> None:
         o = self.options
+        header = TaskHeader(
+            o.name or self.out.stem, self.meshes.name, o.description, o.robot, o.threshold_deg
+        )
         text = task_text(
             self.product,
             self.graph,
             self.orders[0],
-            name=o.name or self.out.stem,
-            description=o.description,
-            meshes_folder=self.meshes.name,
-            robot=o.robot,
-            threshold_deg=o.threshold_deg,
+            header,
             rotations=rotations,
             others=self.orders[1:],
             reach=self.reach,
