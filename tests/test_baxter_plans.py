@@ -40,3 +40,29 @@ def test_the_render_draws_baxter_and_its_mounted_grippers(built_bundle):
         )
     start = next(iter(waypoints(bundle)))  # at home, the arms spread wide
     assert np.abs(scene.render(start).astype(int) - image).mean() > 1
+
+
+def test_the_bundle_urdf_is_the_robot_as_planned(built_bundle):
+    """A tool that reads the bundle's URDF alone (RViz, MoveIt, another checker) sees dualasm's
+    mounted hands, where the plan put them, and not Baxter's own fingers."""
+    import json
+
+    import yourdfpy
+
+    from dualasm.robot import Robot
+
+    plan, folder = built_bundle("rings-baxter")
+    data = json.loads((folder / "plan.json").read_text())
+    urdf = yourdfpy.URDF.load(str(folder / data["robot"]["urdf"]), build_scene_graph=False, load_meshes=False)
+    links = {link.name: link for link in urdf.robot.links}
+    for side in ("left", "right"):
+        assert links[f"dualasm_{side}_palm"].collisions, side
+        for name in plan.robot.config.arms[side].gripper.replaces:  # kept as links, without geometry
+            assert not links[name].collisions and not links[name].visuals, name
+    # the palm's frame is the TCP the plan used
+    joint = next(j for j in urdf.robot.joints if j.child == "dualasm_left_palm")
+    assert np.allclose(joint.origin, plan.robot.arm("left").T_flange_tcp)
+    # the bundle's config still loads the same robot, its mount made from the robot's own URDF
+    again = Robot.load(folder / data["robot"]["config"])
+    assert list(again.joint_names) == list(plan.robot.joint_names)
+    assert (folder / "robot" / "baxter.urdf").is_file()

@@ -17,7 +17,7 @@ from ..errors import DualasmError
 from ..files import read_json
 from ..geometry import Array, matrix_to_rpy
 from ..parts import save_pieces
-from ..robot import Robot, resolve_mesh
+from ..robot import Robot, mount_key, resolve_mesh, robot_urdf_xml
 from ..task import Task, load_task
 from ._json import plan_from_json, plan_json
 from ._model import Plan
@@ -82,18 +82,26 @@ def read_bundle(folder: str | Path) -> Plan:
 
 
 def _robot_files(robot: Robot) -> tuple[str, str]:
-    """The URDF and the robot config as the bundle holds them, relative to the bundle."""
+    """The URDF of the robot as planned and the robot config, relative to the bundle. Where the
+    config mounts dualasm's gripper, that URDF (``NAME.planned.urdf``) has the mount in it, for
+    tools that read the URDF alone; the config names the robot's own file, which it mounts on."""
     if robot.config.source is None:
         raise DualasmError(f"robot {robot.config.name}: no config file to write into the bundle")
-    return f"robot/{Path(robot.config.urdf).name}", f"robot/{Path(robot.config.source).stem}.toml"
+    urdf = Path(robot.config.urdf)
+    planned = f"{urdf.stem}.planned.urdf" if mount_key(robot.config) else urdf.name
+    return f"robot/{planned}", f"robot/{Path(robot.config.source).stem}.toml"
 
 
 def _write_robot(robot: Robot, folder: Path) -> None:
     """Copy the URDF (and the mesh files it names by relative path) and the robot config, its
-    ``urdf`` key pointing at the copy, into ``folder`` (names of :func:`_robot_files`). A mesh
-    named ``package://PKG/REST`` goes to ``PKG/REST`` beside the URDF, where it is looked for."""
+    ``urdf`` key pointing at the copy, into ``folder``, with the URDF as planned where the config
+    mounts a gripper (names of :func:`_robot_files`). A mesh named ``package://PKG/REST`` goes to
+    ``PKG/REST`` beside the URDF, where it is looked for."""
     src = Path(robot.config.urdf)
     shutil.copyfile(src, folder / src.name)
+    planned = Path(_robot_files(robot)[0]).name
+    if planned != src.name:
+        (folder / planned).write_text(robot_urdf_xml(robot.config), encoding="utf-8")
     for name in sorted(set(re.findall(r'filename="([^"]+)"', src.read_text()))):
         if name.startswith("package://"):
             target = folder / name.removeprefix("package://")

@@ -93,7 +93,8 @@ def robot_urdf_xml(config: RobotConfig) -> str:
     level = quiet.level
     quiet.setLevel(logging.ERROR)
     try:
-        return robot_urdf(config).write_xml_string()
+        xml = robot_urdf(config).write_xml_string()  # bytes from yourdfpy
+        return xml.decode() if isinstance(xml, bytes) else xml
     finally:
         quiet.setLevel(level)
 
