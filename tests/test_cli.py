@@ -198,3 +198,20 @@ def test_bench_peers_writes_its_tables(tmp_path, capsys):
     assert len(records) == len(rows) and all(
         float(r["dualasm"]) > 0 and float(r["peer_value"]) > 0 for r in records
     )
+
+
+def test_warnings_come_after_the_output_and_never_before_an_error_line(tmp_path, capsys):
+    """A start pose that has to be settled onto the table is reported (a warning), after what the
+    command prints; when the command ends in an error, its one line is all there is."""
+    from dualasm.task import load_task
+
+    text = load_task("peg").source.read_text().replace("xyz = [0.30, 0.16, 0.0]", "xyz = [0.30, 0.16, 0.02]")
+    task = tmp_path / "peg.toml"
+    task.write_text(text)
+    assert main(["show", str(task)]) == 0
+    captured = capsys.readouterr()
+    assert "task file is valid" in captured.out and "settled onto the table by" in captured.err
+    # the same task, then an error: the bundle may not go into the task's own folder
+    assert main(["plan", str(task), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("dualasm: error:") and "settled" not in err, err

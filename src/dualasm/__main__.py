@@ -1,8 +1,6 @@
 """``python -m dualasm``: the same command line as ``dualasm``."""
 
-import sys
-
-from .cli import main
+from .cli import entry
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

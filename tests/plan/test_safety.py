@@ -243,3 +243,27 @@ def test_a_robot_config_with_an_absurd_table(tmp_path, write_task, capsys):
 def test_seed_must_not_be_negative(tmp_path, capsys):
     assert main(["plan", "peg", "--seed", "-1", "--out", str(tmp_path / "p")]) == 2
     assert "--seed -1: expected an integer >= 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("delay_s", [0.1, 0.4, 0.8])
+def test_a_real_ctrl_c_while_libraries_load_is_one_line_and_exit_130(tmp_path, delay_s):
+    """SIGINT to `dualasm plan` while it imports its libraries (some of which swallow a
+    KeyboardInterrupt as they import): one line, exit 130, no bundle, whenever it comes."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "rings"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dualasm", "plan", "rings", "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(delay_s)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert err.count("\n") == 1 and "interrupted" in err and "Traceback" not in err, err
+    assert not out.exists()

@@ -4,11 +4,23 @@ seed lists, and a console for messages."""
 from __future__ import annotations
 
 import argparse
+import threading
 from pathlib import Path
 from typing import Any
 
 from ..errors import DualasmError
 from ._flags import add_config_flags, config_from_args, given_fields
+
+#: Set by Ctrl-C (the command line's handler).
+INTERRUPT = threading.Event()
+
+
+def stop_if_interrupted() -> None:
+    """Raise ``KeyboardInterrupt`` when Ctrl-C came and was swallowed (some libraries catch
+    every exception as they import): long commands call this where they report progress and
+    before they write what they made."""
+    if INTERRUPT.is_set():
+        raise KeyboardInterrupt
 
 
 def check_out_file(path: str, suffixes: tuple[str, ...] = (), *, new: bool = False) -> Path:

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import argparse
 import logging
+import logging.handlers
 import os
 import signal
 import sys
 from collections.abc import Sequence
 
 from ..errors import DualasmError
+from ._common import INTERRUPT
 
 #: The command groups, each a module with ``add_parsers(sub, wanted)``, in the order of the help.
 GROUPS = ("_tasks", "_plan", "_output", "_init", "_sim", "_bench")
@@ -40,16 +42,21 @@ def build_parser(words: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 class _Interrupts:
-    """Ctrl-C as one line and exit status 130, whenever it comes: while libraries load, while a
-    library that swallows ``KeyboardInterrupt`` works, or after the work is done."""
+    """Ctrl-C as one line and exit status 130, whenever it comes: while libraries load (some
+    swallow ``KeyboardInterrupt`` as they import: the commands then stop at their next progress
+    report, :func:`stop_if_interrupted`), while they work, or after the work is done."""
 
     def __init__(self) -> None:
-        self.seen = False
         self.done = False
+        INTERRUPT.clear()
         signal.signal(signal.SIGINT, self._handle)
 
+    @property
+    def seen(self) -> bool:
+        return INTERRUPT.is_set()
+
     def _handle(self, signum, frame) -> None:
-        self.seen = True
+        INTERRUPT.set()
         if self.done:  # the work is over (what it wrote is whole): leave now, nothing to unwind
             print(INTERRUPTED, file=sys.stderr, flush=True)  # noqa: T201
             os._exit(130)
@@ -58,10 +65,11 @@ class _Interrupts:
 
 def main(argv: Sequence[str] | None = None) -> int:
     interrupts = _Interrupts()
+    held = _held_warnings()
     try:
         status = _run(sys.argv[1:] if argv is None else list(argv))
     except KeyboardInterrupt:
-        interrupts.seen = True
+        INTERRUPT.set()
         status = 130
     except DualasmError as exc:
         print(f"dualasm: error: {exc}", file=sys.stderr)  # noqa: T201
@@ -69,13 +77,51 @@ def main(argv: Sequence[str] | None = None) -> int:
     if interrupts.seen:  # also when a library swallowed it and the work went on
         print(INTERRUPTED, file=sys.stderr)  # noqa: T201
         status = 130
+    _release(held, show=status in (0, 1))  # the warnings after the outcome; never before an error line
     interrupts.done = True
     return status
+
+
+def _held_warnings() -> logging.handlers.MemoryHandler:
+    """Warnings (logged, and Python's ``warnings`` from libraries) held back while the command
+    runs: shown after what it printed, and not at all when it ends in an error or an interrupt,
+    whose one line stays the only one (``-v`` shows everything as it comes)."""
+    out = logging.StreamHandler(sys.stderr)
+    out.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+    held = logging.handlers.MemoryHandler(capacity=10_000, flushLevel=logging.CRITICAL + 1, target=out)
+    held.flushOnClose = False
+    root = logging.getLogger()
+    root.addHandler(held)
+    root.setLevel(logging.WARNING)
+    logging.captureWarnings(True)
+    return held
+
+
+def _release(held: logging.handlers.MemoryHandler, *, show: bool) -> None:
+    if not show:
+        held.buffer.clear()
+    held.flush()
+    logging.getLogger().removeHandler(held)
+    logging.captureWarnings(False)
+
+
+def entry() -> None:
+    """The ``dualasm`` command: :func:`main`, then out at once, with its output flushed. The
+    interpreter's teardown is skipped: a Ctrl-C there would end the process without a word (and
+    the teardown of the libraries loaded takes time)."""
+    status = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
 
 
 def _run(argv: list[str]) -> int:
     parser = build_parser([a for a in argv if not a.startswith("-")])
     args = parser.parse_args(argv)
-    level = [logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)]
-    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    if args.verbose:  # everything as it comes, down to INFO (-v) or DEBUG (-vv)
+        root = logging.getLogger()
+        root.setLevel([logging.INFO, logging.DEBUG][min(args.verbose, 2) - 1])
+        for handler in root.handlers:
+            if isinstance(handler, logging.handlers.MemoryHandler):
+                handler.flushLevel = logging.DEBUG
     return args.func(args)

@@ -7,7 +7,15 @@ import tempfile
 from pathlib import Path
 
 from ..errors import DualasmError
-from ._common import add_plan_flags, add_replay_flags, messages, open_task, plan_config, replay_config
+from ._common import (
+    add_plan_flags,
+    add_replay_flags,
+    messages,
+    open_task,
+    plan_config,
+    replay_config,
+    stop_if_interrupted,
+)
 from ._flags import whole
 
 
@@ -126,12 +134,14 @@ def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
     with console.status(f"planning {task.name} (seed {args.seed})") as status:
 
         def progress(text: str) -> None:
+            stop_if_interrupted()
             status.update(f"planning {task.name} (seed {args.seed}): {text}")
 
         outcome = plan_product(
             task, robot, config, seed=args.seed, orders=args.orders, physics=physics, progress=progress
         )
         _print_orders(console, outcome.tried, args.orders)
+        stop_if_interrupted()
         status.update(f"writing the bundle to {args.out}")
         path = write_bundle(outcome.plan, args.out, force=args.force)
     print_plan_summary(Console(), outcome.plan, path)
