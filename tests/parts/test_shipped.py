@@ -79,8 +79,8 @@ def test_init_on_a_fabrica_folder_decomposes_nothing_on_a_first_run(cache, monke
 def test_bench_decompose_reads_the_shipped_pieces(monkeypatch, capsys):
     no_decomposing(monkeypatch)
     (row,) = bench_decompose(["fabrica-plumbers-block"], unknown=False)
-    assert row["meshes"] == 5 and row["unknown_s"] is None
-    assert row["pieces"] == sum(len(read_pieces(p)) for p in PLUMBERS.glob("*_pieces.npz"))
+    assert row.meshes == 5 and row.unknown_s is None
+    assert row.pieces == sum(len(read_pieces(p)) for p in PLUMBERS.glob("*_pieces.npz"))
     assert main(["bench", "decompose", "--assemblies", "fabrica-plumbers-block", "--known-only"]) == 0
     assert "fabrica-plumbers-block" in " ".join(capsys.readouterr().out.split())
     assert main(["bench", "decompose", "--assemblies", "fabrica-bem"]) == 2

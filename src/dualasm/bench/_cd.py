@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import statistics
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -41,7 +42,22 @@ def configurations(robot: Robot, n: int, rng: np.random.Generator) -> np.ndarray
     return np.clip(q, robot.lower, robot.upper)
 
 
-def bench_cd(robot: Robot, task_name: str, n: int, n_exact: int, runs: int, seed: int) -> dict[str, float]:
+class CdResult(NamedTuple):
+    fast: float
+    """[configurations/s] of the fast checker, the median over the runs."""
+    exact: float
+    """[configurations/s] of coal's exact check."""
+    ratio: float
+    false_negatives: int
+    """Configurations the fast checker calls free and coal does not (must be 0)."""
+    false_positive_rate: float
+    """Of the exactly free configurations, the share the fast checker refuses."""
+    free: float
+    """Share of the configurations coal calls free."""
+    spheres: int
+
+
+def bench_cd(robot: Robot, task_name: str, n: int, n_exact: int, runs: int, seed: int) -> CdResult:
     rng = np.random.default_rng(seed)
     model = SphereModel.for_robot(robot)
     obstacles, attached = scene(robot, task_name, rng)
@@ -60,12 +76,12 @@ def bench_cd(robot: Robot, task_name: str, n: int, n_exact: int, runs: int, seed
     f = fast.collision_free(q[:n_exact])
     fast_rate = n / statistics.median(times)
     exact_rate = n_exact / exact_time
-    return {
-        "fast": fast_rate,
-        "exact": exact_rate,
-        "ratio": fast_rate / exact_rate,
-        "false_negatives": float(np.sum(f & ~e)),
-        "false_positive_rate": float(np.sum(~f & e) / max(1, e.sum())),
-        "free": float(e.mean()),
-        "spheres": float(len(fast.spheres.radius)),
-    }
+    return CdResult(
+        fast_rate,
+        exact_rate,
+        fast_rate / exact_rate,
+        int(np.sum(f & ~e)),
+        float(np.sum(~f & e) / max(1, e.sum())),
+        float(e.mean()),
+        len(fast.spheres.radius),
+    )

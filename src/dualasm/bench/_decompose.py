@@ -13,6 +13,7 @@ import os
 import tempfile
 import time
 from collections.abc import Callable
+from typing import NamedTuple
 
 from ..errors import DualasmError
 from ..files import BUILTIN_TASKS
@@ -30,36 +31,57 @@ def check_decompose_names(names: list[str]) -> None:
             )
 
 
+class DecomposeRow(NamedTuple):
+    assembly: str
+    meshes: int
+    """Its concave meshes."""
+    pieces: int
+    first_s: float
+    """[s] with an empty cache folder (the shipped pieces read) ..."""
+    unknown_s: float | None
+    """... the same without the shipped pieces (``None``: not run) ..."""
+    later_s: float
+    """... and again, reading the cache folder."""
+
+
 def bench_decompose(
     names: list[str], *, unknown: bool = True, progress: Callable[[str], None] = lambda _: None
-) -> list[dict]:
-    """Per assembly: how many concave meshes, their pieces, and the seconds of each run (``None``
-    for the run without shipped pieces when ``unknown`` is false)."""
+) -> list[DecomposeRow]:
+    """Per assembly: how many concave meshes, their pieces, and the seconds of each run."""
     check_decompose_names(names)
     rows = []
     for name in names:
         meshes = [read_part_mesh(p) for p in sorted((BUILTIN_TASKS / f"{name}_meshes").glob("*.ply"))]
         meshes = [m for m in meshes if not m.is_convex]
-        row: dict = {"assembly": name, "meshes": len(meshes)}
-        saved = os.environ.get("DUALASM_CACHE")
-        with tempfile.TemporaryDirectory(prefix="dualasm-bench-") as tmp:
-            os.environ["DUALASM_CACHE"] = tmp
-            try:
-                for label, shipped in (("first_s", True), ("unknown_s", False), ("later_s", True)):
-                    if label == "unknown_s" and not unknown:
-                        row[label] = None
-                        continue
-                    progress(f"{name}: {label.removesuffix('_s')} run")
-                    forget_pieces()
-                    start = time.perf_counter()
-                    pieces = decompose_all(meshes, shipped=shipped)
-                    row[label] = time.perf_counter() - start
-                row["pieces"] = sum(len(p) for p in pieces)
-            finally:
-                forget_pieces()
-                if saved is None:
-                    os.environ.pop("DUALASM_CACHE", None)
-                else:
-                    os.environ["DUALASM_CACHE"] = saved
-        rows.append(row)
+        seconds, pieces = _runs(meshes, name, unknown, progress)
+        rows.append(
+            DecomposeRow(
+                name, len(meshes), pieces, seconds["first"], seconds.get("unknown"), seconds["later"]
+            )
+        )
     return rows
+
+
+def _runs(meshes, name: str, unknown: bool, progress) -> tuple[dict[str, float], int]:
+    """The seconds of each run, each from an empty process memory and a new cache folder; the pieces."""
+    seconds: dict[str, float] = {}
+    pieces: list = []
+    saved = os.environ.get("DUALASM_CACHE")
+    with tempfile.TemporaryDirectory(prefix="dualasm-bench-") as tmp:
+        os.environ["DUALASM_CACHE"] = tmp
+        try:
+            for label, shipped in (("first", True), ("unknown", False), ("later", True)):
+                if label == "unknown" and not unknown:
+                    continue
+                progress(f"{name}: {label} run")
+                forget_pieces()
+                start = time.perf_counter()
+                pieces = decompose_all(meshes, shipped=shipped)
+                seconds[label] = time.perf_counter() - start
+        finally:
+            forget_pieces()
+            if saved is None:
+                os.environ.pop("DUALASM_CACHE", None)
+            else:
+                os.environ["DUALASM_CACHE"] = saved
+    return seconds, sum(len(p) for p in pieces)

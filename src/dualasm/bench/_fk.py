@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import statistics
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -62,7 +63,17 @@ def _median_rate(fn, q: np.ndarray, runs: int) -> float:
     return len(q) / statistics.median(times)
 
 
-def bench_fk(robot: Robot, n: int, runs: int, seed: int) -> dict[str, float]:
+class FkResult(NamedTuple):
+    ours: float
+    """[configurations/s], the median over the runs."""
+    pinocchio: float
+    """[configurations/s] of the per-configuration loop."""
+    ratio: float
+    max_error: float
+    """Largest difference of any link pose's entries between the two."""
+
+
+def bench_fk(robot: Robot, n: int, runs: int, seed: int) -> FkResult:
     """Configurations/s (median over ``runs``) of ours and of the pinocchio loop, and their max deviation."""
     q = robot.sample(n, np.random.default_rng(seed))
     reference = pinocchio_fk(robot)
@@ -70,4 +81,4 @@ def bench_fk(robot: Robot, n: int, runs: int, seed: int) -> dict[str, float]:
     ours_rate = _median_rate(robot.fk, q, runs)
     pin_rate = _median_rate(reference, q, max(1, runs // 2))
     error = float(np.abs(robot.fk(q) - reference(q)).max())
-    return {"ours": ours_rate, "pinocchio": pin_rate, "ratio": ours_rate / pin_rate, "max_error": error}
+    return FkResult(ours_rate, pin_rate, ours_rate / pin_rate, error)

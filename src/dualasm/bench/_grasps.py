@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import statistics
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -26,7 +27,26 @@ def _median(fn, runs: int) -> float:
     return statistics.median(times)
 
 
-def bench_grasps(task_name: str, runs: int, seed: int, n_exact: int) -> dict:
+class GraspsResult(NamedTuple):
+    synthesis_s: dict[str, float]
+    """Per part, the median seconds to synthesise its grasps."""
+    counts: dict[str, int]
+    """Per part, its grasps."""
+    rate: float
+    """Hand poses checked per second near contact, vectorised."""
+    exact_rate: float
+    """... by a per-pose coal loop."""
+    false_negatives: int
+    false_positive_rate: float
+    space_checks: int
+    """Hand poses checked for the task's whole G-A space ..."""
+    space_s: float
+    """... in this many seconds."""
+    poses: int
+    """Assembly poses."""
+
+
+def bench_grasps(task_name: str, runs: int, seed: int, n_exact: int) -> GraspsResult:
     task = load_task(task_name)
     robot = Robot.load(task.robot)
     gripper = robot.arm("left").gripper
@@ -71,14 +91,14 @@ def bench_grasps(task_name: str, runs: int, seed: int, n_exact: int) -> dict:
 
     checked = whole_space()
     space_s = _median(whole_space, runs)
-    return {
-        "synthesis_s": synthesis,
-        "counts": counts,
-        "rate": rate,
-        "exact_rate": exact_rate,
-        "false_negatives": int(np.sum(fast & ~exact)),
-        "false_positive_rate": float(np.sum(~fast & exact) / max(1, exact.sum())),
-        "space_checks": checked,
-        "space_s": space_s,
-        "poses": len(ga.assembly),
-    }
+    return GraspsResult(
+        synthesis,
+        counts,
+        rate,
+        exact_rate,
+        int(np.sum(fast & ~exact)),
+        float(np.sum(~fast & exact) / max(1, exact.sum())),
+        checked,
+        space_s,
+        len(ga.assembly),
+    )

@@ -5,6 +5,7 @@ iteration caps and tolerances."""
 from __future__ import annotations
 
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -68,9 +69,23 @@ def pinocchio_ik(
     return success
 
 
-def bench_ik(robot: Robot, n: int, runs: int, seed: int, n_reference: int) -> dict[str, float]:
+class ArmIk(NamedTuple):
+    """One arm's IK: solves/s and the share solved, ours and the pinocchio loop's."""
+
+    ours: float
+    ours_success: float
+    pinocchio: float
+    pinocchio_success: float
+
+    @property
+    def ratio(self) -> float:
+        return self.ours / self.pinocchio
+
+
+def bench_ik(robot: Robot, n: int, runs: int, seed: int, n_reference: int) -> dict[str, ArmIk]:
+    """Per arm, :class:`ArmIk` on ``n`` reachable targets (the loop on ``n_reference``)."""
     rng = np.random.default_rng(seed)
-    out: dict[str, float] = {}
+    out: dict[str, ArmIk] = {}
     for side in ("left", "right"):
         q = np.tile(robot.home, (n, 1))
         cols = robot.arm_columns[side]
@@ -86,8 +101,7 @@ def bench_ik(robot: Robot, n: int, runs: int, seed: int, n_reference: int) -> di
         t = time.perf_counter()
         ref = pinocchio_ik(robot, side, T[:n_reference], np.random.default_rng(seed))
         ref_time = time.perf_counter() - t
-        out[f"{side}_ours"] = n / float(np.median(times))
-        out[f"{side}_ours_success"] = float(np.median(rates))
-        out[f"{side}_pinocchio"] = n_reference / ref_time
-        out[f"{side}_pinocchio_success"] = float(ref.mean())
+        out[side] = ArmIk(
+            n / float(np.median(times)), float(np.median(rates)), n_reference / ref_time, float(ref.mean())
+        )
     return out

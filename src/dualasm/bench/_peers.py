@@ -41,8 +41,10 @@ class Sizes:
         return cls(1000, 200, 20, 2000, 200, 3) if quick else cls(10_000, 1000, 100, 20_000, 2000, 20)
 
 
-@dataclass(frozen=True)
+@dataclass
 class PeerRow:
+    """One comparison, each repeat's figure of ours and of the peer's."""
+
     stage: str
     unit: str
     peer_name: str
@@ -87,29 +89,29 @@ def bench_peers(
     """Every peer comparison, each repeated ``repeats`` times with seeds ``seed``, ``seed + 1``, …"""
     size = Sizes.of(quick)
     say = progress or (lambda _text: None)
-    rows: dict[str, dict] = {}  # in the order of the table
+    rows: dict[tuple[str, str], PeerRow] = {}  # in the order of the table
 
     def add(stage: str, unit: str, peer_name: str, ours: float, peer: float, note: str, higher=True):
-        new = {"stage": stage, "unit": unit, "peer_name": peer_name, "ours": [], "peer": []}
-        r = rows.setdefault(f"{stage}|{peer_name}", new)
-        r["ours"].append(ours)
-        r["peer"].append(peer)
-        r["note"], r["higher"] = note, higher  # the last repeat's
+        r = rows.setdefault((stage, peer_name), PeerRow(stage, unit, peer_name, [], [], note, higher))
+        r.ours.append(ours)
+        r.peer.append(peer)
+        r.note = note  # the last repeat's
 
     for k in range(repeats):
         s = seed + k
         say(f"forward kinematics (repeat {k + 1} of {repeats})")
         fk = bench_fk(robot, size.fk_configs, 3, s)
-        note = f"max difference {fk['max_error']:.1e}"
-        add("FK, every link's pose", "configurations/s", "pinocchio loop", fk["ours"], fk["pinocchio"], note)
+        note = f"max difference {fk.max_error:.1e}"
+        add("FK, every link's pose", "configurations/s", "pinocchio loop", fk.ours, fk.pinocchio, note)
         say(f"inverse kinematics (repeat {k + 1} of {repeats})")
         ik = bench_ik(robot, size.ik_targets, 3, s, size.ik_reference)
-        note = f"success {ik['left_ours_success']:.0%} vs {ik['left_pinocchio_success']:.0%}"
-        add("IK, left arm", "solves/s", "pinocchio loop (DLS)", ik["left_ours"], ik["left_pinocchio"], note)
+        left = ik["left"]
+        note = f"success {left.ours_success:.0%} vs {left.pinocchio_success:.0%}"
+        add("IK, left arm", "solves/s", "pinocchio loop (DLS)", left.ours, left.pinocchio, note)
         say(f"collision checking (repeat {k + 1} of {repeats})")
         cd = bench_cd(robot, task, size.cd_configs, size.cd_exact, 3, s)
-        note = f"false negatives {cd['false_negatives']:.0f}"
-        add("collision, robot + scene", "configurations/s", "coal, exact", cd["fast"], cd["exact"], note)
+        note = f"false negatives {cd.false_negatives}"
+        add("collision, robot + scene", "configurations/s", "coal, exact", cd.fast, cd.exact, note)
         for gravity in (False, True):
             queries = held_queries(task, size.rrt_queries, s, gravity=gravity)
             ours, solved = _rrt_times(queries, "dualasm", s, 2.0)
@@ -119,10 +121,7 @@ def bench_peers(
                 peer, peer_solved = _rrt_times(queries, planner, s, 2.0)
                 note = f"solved {solved:.0%} vs {peer_solved:.0%}"
                 add(stage, "ms per solved query", f"OMPL {planner}", ours, peer, note, higher=False)
-    return [
-        PeerRow(r["stage"], r["unit"], r["peer_name"], r["ours"], r["peer"], r["note"], r["higher"])
-        for r in rows.values()
-    ]
+    return list(rows.values())
 
 
 def write_peers(rows: list[PeerRow], folder: Path, machine: str) -> tuple[Path, Path]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -16,13 +17,43 @@ from ..task import Task
 from ..threads import fit_to_load
 
 
+class PlanRow(NamedTuple):
+    """One plan of the benchmark."""
+
+    seed: int
+    status: str
+    digest: str
+    reason: str
+    wall_s: float
+    threads: int
+    """The compiled kernels' threads (the cores other processes left free)."""
+    first: dict[str, float]
+    """Seconds per process in step 1 (and the regrasps before it) ..."""
+    later: dict[str, float]
+    """... and in the later steps."""
+    poses_tried: int
+    pairs_tried: int
+    check: str | None = None
+    """``ok`` or how many findings the exact re-check made (``None``: not checked)."""
+
+
+class PlanBenchResult(NamedTuple):
+    task: str
+    rows: list[PlanRow]
+    solved: int
+    median_s: float
+    p90_s: float
+    first_median: dict[str, float]
+    later_median: dict[str, float]
+
+
 def bench_plan(
     task: Task,
     seeds: list[int],
     config: PlanConfig | None = None,
     check: bool = False,
-    progress: Callable[[int, object], None] | None = None,
-) -> dict:
+    progress: Callable[[int, PlanRow], None] | None = None,
+) -> PlanBenchResult:
     """Plan ``task`` once per seed (after one untimed warm-up plan, so compiled kernels are
     loaded); returns per-seed rows and medians."""
     robot = Robot.load(task.robot)
@@ -33,33 +64,34 @@ def bench_plan(
         t = time.perf_counter()
         plan = plan_task(task, robot, seed=seed, config=config)
         wall = time.perf_counter() - t
-        row = {
-            "seed": seed,
-            "status": plan.status,
-            "digest": plan.digest(),
-            "reason": plan.reason,
-            "wall_s": wall,
-            "threads": threads,
-            "first": dict(plan.stats.first_step),
-            "later": dict(plan.stats.later_steps),
-            "poses_tried": plan.stats.counts.poses_tried,
-            "pairs_tried": plan.stats.counts.pairs_tried,
-        }
+        verdict = None
         if check and plan.status == "solved":
             report = check_plan(plan)
-            row["check"] = "ok" if report.ok else f"{len(report.findings)} findings"
+            verdict = "ok" if report.ok else f"{len(report.findings)} findings"
+        row = PlanRow(
+            seed,
+            plan.status,
+            plan.digest(),
+            plan.reason,
+            wall,
+            threads,
+            dict(plan.stats.first_step),
+            dict(plan.stats.later_steps),
+            plan.stats.counts.poses_tried,
+            plan.stats.counts.pairs_tried,
+            verdict,
+        )
         rows.append(row)
         if progress is not None:
             progress(seed, row)
-    walls = np.array([r["wall_s"] for r in rows])
-    solved = [r for r in rows if r["status"] == "solved"]
-    keys = rows[0]["first"].keys()
-    return {
-        "task": task.name,
-        "rows": rows,
-        "solved": len(solved),
-        "median_s": float(np.median(walls)),
-        "p90_s": float(np.percentile(walls, 90)),
-        "first_median": {k: float(np.median([r["first"][k] for r in rows])) for k in keys},
-        "later_median": {k: float(np.median([r["later"][k] for r in rows])) for k in keys},
-    }
+    walls = np.array([r.wall_s for r in rows])
+    keys = rows[0].first.keys()
+    return PlanBenchResult(
+        task.name,
+        rows,
+        sum(r.status == "solved" for r in rows),
+        float(np.median(walls)),
+        float(np.percentile(walls, 90)),
+        {k: float(np.median([r.first[k] for r in rows])) for k in keys},
+        {k: float(np.median([r.later[k] for r in rows])) for k in keys},
+    )

@@ -5,6 +5,8 @@ constraint-aware sampling."""
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..motion import RrtConfig, ompl_plan, rrt_connect
@@ -58,21 +60,41 @@ def rejection_fractions(queries: Queries, n: int, seed: int) -> tuple[float, flo
     return float(1.0 - g.ok(raw).mean()), float(after.mean())
 
 
-def bench_rrt(tasks: list[str], n: int, seed: int, time_limit: float) -> list[dict]:
+class Timings(NamedTuple):
+    """One planner on a set of queries."""
+
+    success: float
+    """Share of the queries solved."""
+    median_s: float
+    """Of the solved ones [s] (NaN when none was)."""
+    p90_s: float
+
+    @classmethod
+    def of(cls, solved: np.ndarray, times: np.ndarray) -> Timings:
+        if not solved.any():
+            return cls(float(solved.mean()), float("nan"), float("nan"))
+        return cls(
+            float(solved.mean()), float(np.median(times[solved])), float(np.percentile(times[solved], 90))
+        )
+
+
+class RrtRow(NamedTuple):
+    label: str
+    queries: int
+    ours: Timings
+    ompl: Timings
+    rejected: tuple[float, float] | None = None
+    """Under gravity: the share of uniform samples breaking it, and of projected ones."""
+
+
+def bench_rrt(tasks: list[str], n: int, seed: int, time_limit: float) -> list[RrtRow]:
+    """Ours and OMPL's RRT-Connect on ``n`` held-part queries per task, with gravity and without."""
     config = RrtConfig(time_limit=time_limit)
     rows = []
     for task in tasks:
         for gravity in (True, False):
             q = held_queries(task, n, seed, gravity=gravity)
-            row = {"label": q.label, "queries": n}
-            for backend in ("ours", "ompl"):
-                solved, times = run_queries(q, backend, config, seed)
-                row[backend] = {
-                    "success": float(solved.mean()),
-                    "median_s": float(np.median(times[solved])) if solved.any() else float("nan"),
-                    "p90_s": float(np.percentile(times[solved], 90)) if solved.any() else float("nan"),
-                }
-            if gravity:
-                row["rejected_raw"], row["rejected_projected"] = rejection_fractions(q, 2000, seed)
-            rows.append(row)
+            ours, ompl = (Timings.of(*run_queries(q, backend, config, seed)) for backend in ("ours", "ompl"))
+            rejected = rejection_fractions(q, 2000, seed) if gravity else None
+            rows.append(RrtRow(q.label, n, ours, ompl, rejected))
     return rows

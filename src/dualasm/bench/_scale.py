@@ -26,6 +26,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from multiprocessing import get_context
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -290,23 +291,41 @@ def bench_scale(
     return rows
 
 
-def summarise_scale(rows: list[ScaleRow]) -> list[dict]:
+class ScaleSummary(NamedTuple):
+    """One task's plans over the seeds."""
+
+    task: str
+    family: str
+    steps: int
+    solved: str
+    """``k/n`` plans solved."""
+    median_s: float
+    p90_s: float
+    poses_tried: float
+    """Medians over the seeds ..."""
+    pairs_tried: float
+    peak_mib: float
+    """The largest peak resident memory [MiB]."""
+
+
+def summarise_scale(rows: list[ScaleRow]) -> list[ScaleSummary]:
     """Per task: steps, plans solved, median plan time, poses and pairs tried, peak memory."""
     out = []
     for name in dict.fromkeys(r.task for r in rows):
         mine = [r for r in rows if r.task == name]
+        times = [r.plan_s for r in mine]
         out.append(
-            {
-                "task": name,
-                "family": mine[0].family,
-                "steps": mine[0].steps,
-                "solved": f"{sum(r.status == 'solved' for r in mine)}/{len(mine)}",
-                "median_s": float(np.median([r.plan_s for r in mine])),
-                "p90_s": float(np.percentile([r.plan_s for r in mine], 90)),
-                "poses_tried": float(np.median([r.poses_tried for r in mine])),
-                "pairs_tried": float(np.median([r.pairs_tried for r in mine])),
-                "peak_mib": max(r.peak_mib for r in mine),
-            }
+            ScaleSummary(
+                name,
+                mine[0].family,
+                mine[0].steps,
+                f"{sum(r.status == 'solved' for r in mine)}/{len(mine)}",
+                float(np.median(times)),
+                float(np.percentile(times, 90)),
+                float(np.median([r.poses_tried for r in mine])),
+                float(np.median([r.pairs_tried for r in mine])),
+                max(r.peak_mib for r in mine),
+            )
         )
     return out
 
@@ -328,8 +347,8 @@ def write_scale(rows: list[ScaleRow], folder: Path, machine: str) -> list[Path]:
         "| task | steps | solved | median [s] | p90 [s] | poses tried | pairs tried | peak [MiB] |",
         "|---|---|---|---|---|---|---|---|",
         *(
-            f"| {s['task']} | {s['steps']} | {s['solved']} | {s['median_s']:.2f} | {s['p90_s']:.2f} | "
-            f"{s['poses_tried']:.0f} | {s['pairs_tried']:.0f} | {s['peak_mib']:.0f} |"
+            f"| {s.task} | {s.steps} | {s.solved} | {s.median_s:.2f} | {s.p90_s:.2f} | "
+            f"{s.poses_tried:.0f} | {s.pairs_tried:.0f} | {s.peak_mib:.0f} |"
             for s in summary
         ),
         "",
@@ -350,7 +369,7 @@ def write_scale(rows: list[ScaleRow], folder: Path, machine: str) -> list[Path]:
     return written
 
 
-def _plot(summary: list[dict], path: Path) -> Path | None:
+def _plot(summary: list[ScaleSummary], path: Path) -> Path | None:
     try:
         import matplotlib
 
@@ -359,10 +378,10 @@ def _plot(summary: list[dict], path: Path) -> Path | None:
     except ImportError:
         return None
     fig, ax = plt.subplots(figsize=(5, 3.5), dpi=120)
-    for family in dict.fromkeys(s["family"] for s in summary):
-        mine = sorted((s for s in summary if s["family"] == family), key=lambda s: s["steps"])
-        x, y = np.array([s["steps"] for s in mine]), np.array([s["median_s"] for s in mine])
-        solved = np.array([not s["solved"].startswith("0/") for s in mine])
+    for family in dict.fromkeys(s.family for s in summary):
+        mine = sorted((s for s in summary if s.family == family), key=lambda s: s.steps)
+        x, y = np.array([s.steps for s in mine]), np.array([s.median_s for s in mine])
+        solved = np.array([not s.solved.startswith("0/") for s in mine])
         line = ax.plot(x, y, linestyle="-" if family in ("hub", "plate") else "none", alpha=0.5)[0]
         ax.plot(x[solved], y[solved], "o", color=line.get_color(), label=family)
         ax.plot(x[~solved], y[~solved], "x", color=line.get_color(), markersize=8)

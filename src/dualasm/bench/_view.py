@@ -7,6 +7,7 @@ from __future__ import annotations
 import threading
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 from ..errors import DualasmError
 from ..plan import Plan
@@ -16,7 +17,22 @@ _COUNT_FRAMES = """() => { window.__frames = 0;
   requestAnimationFrame(tick); }"""
 
 
-def bench_view(plan: Plan, seconds: float, speed: float, browser: str) -> dict:
+class ViewResult(NamedTuple):
+    waypoints: int
+    parts: int
+    served_s: float
+    """[s] to serve the plan ..."""
+    loaded_s: float
+    """... and for the page to show it."""
+    idle_fps: float
+    """Frames the page draws per second while the plan stands still ..."""
+    playing_fps: float
+    """... and while it plays."""
+    updates_per_s: float
+    """Scene updates the server sends per second while it plays."""
+
+
+def bench_view(plan: Plan, seconds: float, speed: float, browser: str) -> ViewResult:
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
@@ -55,12 +71,6 @@ def bench_view(plan: Plan, seconds: float, speed: float, browser: str) -> dict:
     finally:
         stop.set()
         server.stop()
-    return {
-        "waypoints": len(source.frames),
-        "parts": len(plan.task.parts),
-        "served_s": served_s,
-        "loaded_s": loaded_s,
-        "idle_fps": idle,
-        "playing_fps": frames / seconds,
-        "updates_per_s": played / seconds,
-    }
+    return ViewResult(
+        len(source.frames), len(plan.task.parts), served_s, loaded_s, idle, frames / seconds, played / seconds
+    )

@@ -56,10 +56,10 @@ def _fk(config: c.FkBench, args, console) -> None:
     console.print(
         f"fk on {robot.config.name} ({robot.dof} planned joints, {len(robot.links)} links), "
         f"{config.configs} configurations, seed {config.seed}, median of {config.runs} runs:\n"
-        f"  dualasm batched  {r['ours']:>12,.0f} configs/s\n"
-        f"  pinocchio loop   {r['pinocchio']:>12,.0f} configs/s\n"
-        f"  ratio            {r['ratio']:>12.1f} x\n"
-        f"  max |difference| {r['max_error']:.2e}"
+        f"  dualasm batched  {r.ours:>12,.0f} configs/s\n"
+        f"  pinocchio loop   {r.pinocchio:>12,.0f} configs/s\n"
+        f"  ratio            {r.ratio:>12.1f} x\n"
+        f"  max |difference| {r.max_error:.2e}"
     )
 
 
@@ -73,13 +73,11 @@ def _ik(config: c.IkBench, args, console) -> None:
         f"ik on {robot.config.name}, {config.targets} targets per arm (pinocchio loop: "
         f"{config.reference_targets}), seed {config.seed}, median of {config.runs} runs:"
     )
-    for side in ("left", "right"):
-        ratio = r[f"{side}_ours"] / r[f"{side}_pinocchio"]
+    for side, a in r.items():
         console.print(
-            f"  {side:<5} dualasm batched {r[f'{side}_ours']:>9,.0f} solves/s, success "
-            f"{r[f'{side}_ours_success']:.1%}\n"
-            f"        pinocchio loop  {r[f'{side}_pinocchio']:>9,.0f} solves/s, success "
-            f"{r[f'{side}_pinocchio_success']:.1%}   ratio {ratio:.0f} x"
+            f"  {side:<5} dualasm batched {a.ours:>9,.0f} solves/s, success {a.ours_success:.1%}\n"
+            f"        pinocchio loop  {a.pinocchio:>9,.0f} solves/s, success "
+            f"{a.pinocchio_success:.1%}   ratio {a.ratio:.0f} x"
         )
 
 
@@ -90,13 +88,13 @@ def _cd(config: c.CdBench, args, console) -> None:
     robot = Robot.load(config.robot)
     r = bench_cd(robot, config.task, config.configs, config.exact_configs, config.runs, config.seed)
     console.print(
-        f"cd on {robot.config.name} in the {config.task} scene ({r['spheres']:.0f} spheres), "
+        f"cd on {robot.config.name} in the {config.task} scene ({r.spheres} spheres), "
         f"seed {config.seed}:\n"
-        f"  fast checker   {r['fast']:>10,.0f} configs/s (median of {config.runs} runs of {config.configs})\n"
-        f"  coal exact     {r['exact']:>10,.0f} configs/s ({config.exact_configs} configs)\n"
-        f"  ratio          {r['ratio']:>10.0f} x\n"
-        f"  false negatives {r['false_negatives']:.0f} of {config.exact_configs}; false positives "
-        f"{r['false_positive_rate']:.1%} of the exactly free ({r['free']:.1%} free)"
+        f"  fast checker   {r.fast:>10,.0f} configs/s (median of {config.runs} runs of {config.configs})\n"
+        f"  coal exact     {r.exact:>10,.0f} configs/s ({config.exact_configs} configs)\n"
+        f"  ratio          {r.ratio:>10.0f} x\n"
+        f"  false negatives {r.false_negatives} of {config.exact_configs}; false positives "
+        f"{r.false_positive_rate:.1%} of the exactly free ({r.free:.1%} free)"
     )
 
 
@@ -105,15 +103,15 @@ def _grasps(config: c.GraspsBench, args, console) -> None:
 
     r = bench_grasps(config.task, config.runs, config.seed, config.exact_poses)
     console.print(f"grasps of {config.task}, median of {config.runs} runs:")
-    for name, seconds in r["synthesis_s"].items():
-        console.print(f"  synthesis {name:<8} {r['counts'][name]:>5} grasps in {seconds * 1e3:7.1f} ms")
+    for name, seconds in r.synthesis_s.items():
+        console.print(f"  synthesis {name:<8} {r.counts[name]:>5} grasps in {seconds * 1e3:7.1f} ms")
     console.print(
-        f"  hand checks near contact: {r['rate']:>12,.0f} hand poses/s vectorised, "
-        f"{r['exact_rate']:,.0f}/s coal loop ({r['rate'] / r['exact_rate']:.0f} x)\n"
-        f"  false negatives {r['false_negatives']} of {config.exact_poses}; false positives "
-        f"{r['false_positive_rate']:.1%} of the free\n"
-        f"  whole G-A space ({r['poses']} assembly poses): {r['space_checks']:,} hand poses in "
-        f"{r['space_s']:.3f} s"
+        f"  hand checks near contact: {r.rate:>12,.0f} hand poses/s vectorised, "
+        f"{r.exact_rate:,.0f}/s coal loop ({r.rate / r.exact_rate:.0f} x)\n"
+        f"  false negatives {r.false_negatives} of {config.exact_poses}; false positives "
+        f"{r.false_positive_rate:.1%} of the free\n"
+        f"  whole G-A space ({r.poses} assembly poses): {r.space_checks:,} hand poses in "
+        f"{r.space_s:.3f} s"
     )
 
 
@@ -125,17 +123,17 @@ def _rrt(config: c.RrtBench, args, console) -> None:
         f"rrt: {config.queries} queries per setting, time limit {config.time_limit} s, seed {config.seed}"
     )
     for r in rows:
-        ours, ompl = r["ours"], r["ompl"]
+        ours, ompl = r.ours, r.ompl
         console.print(
-            f"  {r['label']:<26} ours {ours['success']:5.0%} median {ours['median_s'] * 1e3:7.1f} ms "
-            f"p90 {ours['p90_s'] * 1e3:7.1f} ms | OMPL {ompl['success']:5.0%} median "
-            f"{ompl['median_s'] * 1e3:7.1f} ms p90 {ompl['p90_s'] * 1e3:7.1f} ms | "
-            f"{ompl['median_s'] / ours['median_s']:.1f} x"
+            f"  {r.label:<26} ours {ours.success:5.0%} median {ours.median_s * 1e3:7.1f} ms "
+            f"p90 {ours.p90_s * 1e3:7.1f} ms | OMPL {ompl.success:5.0%} median "
+            f"{ompl.median_s * 1e3:7.1f} ms p90 {ompl.p90_s * 1e3:7.1f} ms | "
+            f"{ompl.median_s / ours.median_s:.1f} x"
         )
-        if "rejected_raw" in r:
+        if r.rejected is not None:
             console.print(
-                f"  {'':<26} samples breaking gravity: {r['rejected_raw']:.1%} uniform, "
-                f"{r['rejected_projected']:.1%} after projection"
+                f"  {'':<26} samples breaking gravity: {r.rejected[0]:.1%} uniform, "
+                f"{r.rejected[1]:.1%} after projection"
             )
 
 
@@ -150,21 +148,21 @@ def _plan(config: c.PlanBench, args, console) -> None:
     for name in config.tasks.split(","):
 
         def show(seed, row, name=name):
-            extra = f" check {row['check']}" if "check" in row else ""
+            extra = f" check {row.check}" if row.check is not None else ""
             console.print(
-                f"  {name} seed {seed}: {row['status']} in {row['wall_s']:.2f} s on {row['threads']} "
-                f"thread{'s' if row['threads'] > 1 else ''}, plan {row['digest']}"
-                f"{extra} {row['reason']}"
+                f"  {name} seed {seed}: {row.status} in {row.wall_s:.2f} s on {row.threads} "
+                f"thread{'s' if row.threads > 1 else ''}, plan {row.digest}"
+                f"{extra} {row.reason}"
             )
 
         task = open_task(args, name)
         r = bench_plan(task, chosen, plan_config(args, task), config.check, show)
         target = f" (target {PLAN_TARGETS[name]:g} s)" if name in PLAN_TARGETS else ""
         console.print(
-            f"plan {name}: {r['solved']}/{len(chosen)} solved, median {r['median_s']:.2f} s{target}, "
-            f"p90 {r['p90_s']:.2f} s"
+            f"plan {name}: {r.solved}/{len(chosen)} solved, median {r.median_s:.2f} s{target}, "
+            f"p90 {r.p90_s:.2f} s"
         )
-        for label, per in (("step 1", r["first_median"]), ("later steps", r["later_median"])):
+        for label, per in (("step 1", r.first_median), ("later steps", r.later_median)):
             console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))
 
 
@@ -199,16 +197,8 @@ def _scale(config: c.ScaleBench, args, console) -> None:
     head = ("task", "steps", "solved", "median [s]", "p90 [s]", "poses", "pairs", "peak [MiB]")
     table = Table(*head, title=f"seeds {chosen[0]}..{chosen[-1]}, medians")
     for s in summarise_scale(rows):
-        table.add_row(
-            s["task"],
-            str(s["steps"]),
-            s["solved"],
-            f"{s['median_s']:.2f}",
-            f"{s['p90_s']:.2f}",
-            f"{s['poses_tried']:.0f}",
-            f"{s['pairs_tried']:.0f}",
-            f"{s['peak_mib']:.0f}",
-        )
+        figures = (f"{s.median_s:.2f}", f"{s.p90_s:.2f}", f"{s.poses_tried:.0f}", f"{s.pairs_tried:.0f}")
+        table.add_row(s.task, str(s.steps), s.solved, *figures, f"{s.peak_mib:.0f}")
     console.print(table)
     written = write_scale(rows, Path(config.out), machine_report())
     console.print("wrote " + ", ".join(str(p) for p in written))
@@ -236,9 +226,9 @@ def _decompose(config: c.DecomposeBench, args, console) -> None:
         title="convex decomposition: first run, first run without shipped pieces, later run",
     )
     for r in rows:
-        unknown = "-" if r["unknown_s"] is None else f"{r['unknown_s']:.2f}"
-        cells = (str(r["meshes"]), str(r["pieces"]), f"{r['first_s']:.2f}", unknown, f"{r['later_s']:.2f}")
-        table.add_row(r["assembly"], *cells)
+        unknown = "-" if r.unknown_s is None else f"{r.unknown_s:.2f}"
+        cells = (str(r.meshes), str(r.pieces), f"{r.first_s:.2f}", unknown, f"{r.later_s:.2f}")
+        table.add_row(r.assembly, *cells)
     console.print(table)
 
 
@@ -282,30 +272,26 @@ def _verify(config: c.VerifyBench, args, console) -> None:
     for name in config.tasks.split(","):
 
         def line(row, name=name):
-            what = f"{name} seed {row['seed']}{'' if row['gravity'] else ' without gravity'}"
-            if "verdict" not in row:
-                console.print(f"  {what}: {row['status']} {row['reason']}")
+            what = f"{name} seed {row.seed}{'' if row.gravity else ' without gravity'}"
+            if row.verdict is None:
+                console.print(f"  {what}: {row.status} {row.reason}")
                 return
             console.print(
-                f"  {what}: {row['verdict']}, worst drift {row['worst_mm']:.1f} mm {row['left']}; "
-                f"{row['simulated_s']:.0f} s simulated in {row['wall_s']:.2f} s"
+                f"  {what}: {row.verdict}, worst drift {row.worst_mm:.1f} mm {row.left}; "
+                f"{row.simulated_s:.0f} s simulated in {row.wall_s:.2f} s"
             )
 
-        r = bench_verify(
-            open_task(argparse.Namespace(task=name)),
-            seeds(config.seeds),
-            controls=config.controls,
-            progress=line,
-        )
-        kept = [x for x in r["rows"] if x["gravity"]]
-        lost = [x for x in r["rows"] if not x["gravity"] and "verdict" in x]
+        task = open_task(argparse.Namespace(task=name))
+        r = bench_verify(task, seeds(config.seeds), controls=config.controls, progress=line)
+        kept = [x for x in r.rows if x.gravity]
+        lost = [x for x in r.rows if not x.gravity and x.verdict is not None]
         controls = ""
         if config.controls:
-            failed = sum(x["verdict"] == "failed" for x in lost)
+            failed = sum(x.verdict == "failed" for x in lost)
             controls = f"; without gravity {failed}/{len(lost)} replays lose a part"
         console.print(
-            f"verify {name}: {sum(x.get('verdict') == 'passed' for x in kept)}/{len(kept)} plans pass, "
-            f"median {r['median_wall_s']:.2f} s to verify a plan, {r['median_rate']:.1f} simulated s "
+            f"verify {name}: {sum(x.verdict == 'passed' for x in kept)}/{len(kept)} plans pass, "
+            f"median {r.median_wall_s:.2f} s to verify a plan, {r.median_rate:.1f} simulated s "
             f"per wall s{controls}"
         )
 
@@ -329,11 +315,11 @@ def _view(config: c.ViewBench, args, console) -> None:
             raise DualasmError(f"{what} did not plan: {plan.reason}")
     r = bench_view(plan, config.seconds, config.speed, config.browser)
     console.print(
-        f"view {what}: {r['parts']} parts, "
-        f"{r['waypoints']} waypoints; served in {r['served_s']:.2f} s, page loaded in "
-        f"{r['loaded_s']:.2f} s\n  playing at {config.speed:g} x for {config.seconds:g} s: "
-        f"{r['updates_per_s']:.1f} scene updates/s, page {r['playing_fps']:.1f} frames/s "
-        f"(idle {r['idle_fps']:.1f})"
+        f"view {what}: {r.parts} parts, "
+        f"{r.waypoints} waypoints; served in {r.served_s:.2f} s, page loaded in "
+        f"{r.loaded_s:.2f} s\n  playing at {config.speed:g} x for {config.seconds:g} s: "
+        f"{r.updates_per_s:.1f} scene updates/s, page {r.playing_fps:.1f} frames/s "
+        f"(idle {r.idle_fps:.1f})"
     )
 
 

@@ -12,12 +12,11 @@ import sys
 from collections.abc import Sequence
 
 from ..errors import DualasmError
+from . import INTERRUPTED
 from ._common import INTERRUPT
 
 #: The command groups, each a module with ``add_parsers(sub, wanted)``, in the order of the help.
 GROUPS = ("_tasks", "_plan", "_output", "_init", "_sim", "_bench")
-
-INTERRUPTED = "dualasm: interrupted (nothing half-written is left behind)"
 
 
 def build_parser(words: Sequence[str] | None = None) -> argparse.ArgumentParser:
@@ -66,19 +65,33 @@ class _Interrupts:
 def main(argv: Sequence[str] | None = None) -> int:
     interrupts = _Interrupts()
     held = _held_warnings()
+    status = 2  # argparse's exit on a bad flag passes through
     try:
-        status = _run(sys.argv[1:] if argv is None else list(argv))
+        status = _outcome(sys.argv[1:] if argv is None else list(argv))
+    finally:
+        _release(held, show=status in (0, 1))  # the warnings after the outcome; never before an error line
+    interrupts.done = True
+    return status
+
+
+def _outcome(argv: list[str]) -> int:
+    """The command's exit status: its own, 2 after a bad input (one line), 130 after Ctrl-C."""
+    try:
+        status = _run(argv)
     except KeyboardInterrupt:
         INTERRUPT.set()
         status = 130
     except DualasmError as exc:
-        print(f"dualasm: error: {exc}", file=sys.stderr)  # noqa: T201
+        if not INTERRUPT.is_set():
+            print(f"dualasm: error: {exc}", file=sys.stderr)  # noqa: T201
         status = 2
-    if interrupts.seen:  # also when a library swallowed it and the work went on
+    except Exception:
+        if not INTERRUPT.is_set():
+            raise
+        status = 130  # a library broken by the interrupt it swallowed while it loaded
+    if INTERRUPT.is_set():  # also when a library swallowed it and the work went on
         print(INTERRUPTED, file=sys.stderr)  # noqa: T201
         status = 130
-    _release(held, show=status in (0, 1))  # the warnings after the outcome; never before an error line
-    interrupts.done = True
     return status
 
 
