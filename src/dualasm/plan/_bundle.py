@@ -19,7 +19,7 @@ from ..geometry import Array, matrix_to_rpy
 from ..parts import save_pieces
 from ..robot import Robot, mount_key, resolve_mesh, robot_urdf_xml
 from ..task import Task, load_task
-from ._json import plan_from_json, plan_json
+from ._json import plan_from_json, plan_json, robot_config
 from ._model import Plan
 from ._output import check_out_folder, task_inputs, write_atomically
 from ._schema import validate
@@ -62,23 +62,13 @@ def read_bundle(folder: str | Path) -> Plan:
     if not isinstance(data, dict):
         raise DualasmError(f"{path}: found {type(data).__name__}; expected a JSON object (a plan)")
     validate(data, path)
-    for key in ("urdf", "config"):
-        if not (folder / data["robot"][key]).is_file():
-            raise DualasmError(f"{path}: robot.{key}: {data['robot'][key]} is not in the bundle")
+    config = folder / robot_config(data, folder, path)
     task = load_task(folder / "task.toml")
     if task.cones:  # the free cones from the bundle's own meshes, as the planner worked them out
         from ..precedence import with_free_cones
 
         task = with_free_cones(task)
-    robot = Robot.load(folder / data["robot"]["config"])
-    if list(robot.joint_names) != data["robot"]["joints"]:
-        raise DualasmError(
-            f"{path}: robot.joints {data['robot']['joints']} differ from the robot's "
-            f"{list(robot.joint_names)}"
-        )
-    if set(data["parts"]) != {p.name for p in task.parts}:
-        raise DualasmError(f"{path}: parts {sorted(data['parts'])} differ from task.toml's")
-    return plan_from_json(data, task, robot)
+    return plan_from_json(data, task, Robot.load(config), path)
 
 
 def _robot_files(robot: Robot) -> tuple[str, str]:

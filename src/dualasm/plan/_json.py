@@ -5,10 +5,12 @@ first)."""
 from __future__ import annotations
 
 from dataclasses import asdict
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..errors import DualasmError
 from ..robot import ARMS, Robot
 from ..task import Task
 from ._model import Gravity, Kind, Plan, PlanPart, PlanStep, Segment
@@ -41,9 +43,27 @@ def plan_json(plan: Plan, urdf: str = "robot/robot.urdf", config: str = "robot/r
     }
 
 
-def plan_from_json(data: dict, task: Task, robot: Robot) -> Plan:
+def robot_config(data: dict, folder: Path, path: Path) -> str:
+    """The robot config ``data`` names (relative to the bundle ``folder``), once both the robot's
+    files it names are found there (``path``: the ``plan.json``, for the error)."""
+    for key in ("urdf", "config"):
+        if not (folder / data["robot"][key]).is_file():
+            raise DualasmError(f"{path}: robot.{key}: {data['robot'][key]} is not in the bundle")
+    return data["robot"]["config"]
+
+
+def plan_from_json(data: dict, task: Task, robot: Robot, path: Path | None = None) -> Plan:
     """The plan ``data`` states (valid against the schema), for the ``task`` and ``robot`` it
-    was planned with."""
+    was planned with (their joints and parts must be the ones ``data`` names; ``path``: where
+    it was read, for the error)."""
+    where = path or "plan.json"
+    if list(robot.joint_names) != data["robot"]["joints"]:
+        raise DualasmError(
+            f"{where}: robot.joints {data['robot']['joints']} differ from the robot's "
+            f"{list(robot.joint_names)}"
+        )
+    if set(data["parts"]) != {p.name for p in task.parts}:
+        raise DualasmError(f"{where}: parts {sorted(data['parts'])} differ from task.toml's")
     return Plan(
         task=task,
         robot=robot,
