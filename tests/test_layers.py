@@ -14,7 +14,7 @@ LAYERS = (
     "plan planner sim viz export workflows bench cli"
 ).split()
 LEAVES = {"sim", "viz", "export"}
-HELPERS = {"errors", "files", "cache", "toml_reader", "config", "extras", "threads", "warmup"}
+HELPERS = {"errors", "files", "cache", "toml_reader", "config", "extras", "lazy", "threads", "warmup"}
 
 
 def _imports():
