@@ -134,9 +134,16 @@ def _margin(order: AssemblyOrder) -> str:
     return "" if np.isnan(m) else f" (gravity margin {m:.1f} deg)"
 
 
-def _vec(v) -> str:
-    """A TOML array of numbers (4 decimals)."""
-    return "[" + ", ".join(f"{round(float(x), 4) + 0.0:.4f}" for x in v) + "]"  # + 0.0: no -0.0
+def _vec(v, decimals: int = 4) -> str:
+    """A TOML array of numbers (``decimals`` decimals)."""
+    return (
+        "[" + ", ".join(f"{round(float(x), decimals) + 0.0:.{decimals}f}" for x in v) + "]"
+    )  # + 0.0: no -0.0
+
+
+#: Decimals of the assembled poses [m] and removal directions a task file is written with: 0.1 µm,
+#: so parts that touch in the CAD still only touch (at 0.1 mm, touching faces overlapped).
+EXACT = 7
 
 
 @dataclass(frozen=True)
@@ -281,8 +288,8 @@ def _step_lines(k: int, name: str, step, offset: Array, graph: BlockingGraph) ->
         "every blocked one",
         "[[steps]]",
         f'part = "{name}"',
-        f"pose = {{ xyz = {_vec(offset)}, rpy_deg = [0.0, 0.0, 0.0] }}",
-        f"removal = {_vec(step.removal)}",
+        f"pose = {{ xyz = {_vec(offset, EXACT)}, rpy_deg = [0.0, 0.0, 0.0] }}",
+        f"removal = {_vec(step.removal, EXACT)}",
         f"insert_distance = {insert_distance(step.depth):.4f}",
     ]
 
