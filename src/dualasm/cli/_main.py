@@ -9,6 +9,7 @@ import logging.handlers
 import os
 import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from ..errors import DualasmError
@@ -46,20 +47,25 @@ class _Interrupts:
     report, :func:`stop_if_interrupted`), while they work, or after the work is done."""
 
     def __init__(self) -> None:
-        self.done = False
         INTERRUPT.clear()
-        signal.signal(signal.SIGINT, self._handle)
-
-    @property
-    def seen(self) -> bool:
-        return INTERRUPT.is_set()
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():  # signals reach the main thread only
+            self.previous = signal.signal(signal.SIGINT, self._handle)
 
     def _handle(self, signum, frame) -> None:
         INTERRUPT.set()
-        if self.done:  # the work is over (what it wrote is whole): leave now, nothing to unwind
-            print(INTERRUPTED, file=sys.stderr, flush=True)  # noqa: T201
-            os._exit(130)
         raise KeyboardInterrupt
+
+    def restore(self) -> None:
+        """The handler the caller had (for a script or a test that runs :func:`main`)."""
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+
+
+def _leave_at_once(signum, frame) -> None:
+    """Ctrl-C once the work is over (what it wrote is whole): the line, and out."""
+    print(INTERRUPTED, file=sys.stderr, flush=True)  # noqa: T201
+    os._exit(130)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -70,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         status = _outcome(sys.argv[1:] if argv is None else list(argv))
     finally:
         _release(held, show=status in (0, 1))  # the warnings after the outcome; never before an error line
-    interrupts.done = True
+        interrupts.restore()
     return status
 
 
@@ -123,6 +129,7 @@ def entry() -> None:
     interpreter's teardown is skipped: a Ctrl-C there would end the process without a word (and
     the teardown of the libraries loaded takes time)."""
     status = main()
+    signal.signal(signal.SIGINT, _leave_at_once)
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(status)
