@@ -9,17 +9,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import DualasmError
+from ..extras import require
 from ..robot import Robot, robot_urdf, robot_urdf_xml
 
 
 def pinocchio_model(robot: Robot):
     """pinocchio and its model of the robot's URDF as the config describes it (mounted grippers
     included: the URDF as dualasm reads it, written out as XML)."""
-    try:
-        import pinocchio as pin  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
-    except ImportError:
-        raise DualasmError("pinocchio is needed for this benchmark: pip install 'dualasm[bench]'") from None
+    pin = require("pinocchio", "this benchmark")  # compiled, found via a .pth
     return pin, pin.buildModelFromXML(robot_urdf_xml(robot.config))
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from ..errors import DualasmError
+from ..extras import require
 from ..plan import Plan
 
 _COUNT_FRAMES = """() => { window.__frames = 0;
@@ -33,10 +34,7 @@ class ViewResult(NamedTuple):
 
 
 def bench_view(plan: Plan, seconds: float, speed: float, browser: str) -> ViewResult:
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        raise DualasmError("bench view needs playwright: pip install playwright") from None
+    sync_playwright = require("playwright.sync_api", "bench view").sync_playwright
     if not Path(browser).is_file():
         raise DualasmError(f"--browser {browser}: no such file (Debian: apt-get install -y chromium)")
     from ..viz import HEADLESS_CHROMIUM, Source, serve

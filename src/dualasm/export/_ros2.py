@@ -10,6 +10,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..errors import DualasmError
+from ..extras import require
 from ..plan import Plan
 from ..robot import ARMS
 from ._trajectory import trajectories
@@ -30,11 +31,10 @@ def write_ros2_bag(plan: Plan, path: str | Path, storage: Literal["sqlite3", "mc
     """Write the bag folder ``path`` (it must not exist yet); returns the number of messages.
     Message times are seconds from the start of the plan (as nanoseconds from zero); the
     trajectory's points carry ``time_from_start`` from the segment's start."""
-    try:
-        from rosbags.rosbag2 import StoragePlugin, Writer
-        from rosbags.typesys import Stores, get_typestore
-    except ImportError:
-        raise DualasmError("dualasm export needs rosbags: pip install 'dualasm[export]'") from None
+    require("rosbags", "dualasm export")
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
     path = Path(path)
     if path.exists():
         raise DualasmError(f"--out {path}: exists already; expected a new path for the bag folder")

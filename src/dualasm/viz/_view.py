@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DualasmError
+from ..extras import require
 from ..geometry import make_pose
 from ..plan import Plan
 from ..robot import Robot, robot_urdf_with_meshes
@@ -47,11 +47,7 @@ EYE = np.array([1.2, -0.62, 0.5])
 
 
 def _viser() -> Any:
-    try:
-        import viser
-    except ImportError:
-        raise DualasmError("the viewer needs viser: pip install 'dualasm[viz]'") from None
-    return viser
+    return require("viser", "the viewer")
 
 
 def margin_colour(seated: Seated) -> tuple[int, int, int]:
