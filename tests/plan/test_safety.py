@@ -255,12 +255,16 @@ def test_a_real_ctrl_c_while_libraries_load_is_one_line_and_exit_130(tmp_path, d
     import time
 
     out = tmp_path / "rings"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "dualasm", "plan", "rings", "--out", str(out)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    ours = signal.signal(signal.SIGINT, signal.default_int_handler)  # not a background job's SIG_IGN
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "dualasm", "plan", "rings", "--out", str(out)],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+    finally:
+        signal.signal(signal.SIGINT, ours)
     time.sleep(delay_s)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)

@@ -42,24 +42,46 @@ def build_parser(words: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 class _Interrupts:
-    """Ctrl-C as one line and exit status 130, whenever it comes: while libraries load (some
-    swallow ``KeyboardInterrupt`` as they import: the commands then stop at their next progress
-    report, :func:`stop_if_interrupted`), while they work, or after the work is done."""
+    """Ctrl-C as one line and exit status 130, whenever it comes: while libraries load (it is
+    noted, not raised, inside an import, which it would leave half done: the command then stops
+    at its next progress report, :func:`stop_if_interrupted`), while they work, or after the
+    work is done."""
 
     def __init__(self) -> None:
         INTERRUPT.clear()
         self.previous = None
-        if threading.current_thread() is threading.main_thread():  # signals reach the main thread only
-            self.previous = signal.signal(signal.SIGINT, self._handle)
+        self.unraisable = sys.unraisablehook
+        # Signals reach the main thread only; a background job (SIGINT ignored) stays deaf to it.
+        if threading.current_thread() is threading.main_thread():
+            if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+                self.previous = signal.signal(signal.SIGINT, self._handle)
 
     def _handle(self, signum, frame) -> None:
         INTERRUPT.set()
-        raise KeyboardInterrupt
+        # What the interrupt breaks in a library's callbacks and finalisers is reported as
+        # "Exception ignored in ...": the one line stays the only one.
+        sys.unraisablehook = _ignore
+        if not _importing(frame):  # a module stopped halfway stays broken (and may print as it reloads)
+            raise KeyboardInterrupt
 
     def restore(self) -> None:
         """The handler the caller had (for a script or a test that runs :func:`main`)."""
         if self.previous is not None:
             signal.signal(signal.SIGINT, self.previous)
+        sys.unraisablehook = self.unraisable
+
+
+def _ignore(unraisable) -> None:
+    pass
+
+
+def _importing(frame) -> bool:
+    """Whether ``frame`` runs inside an import: Ctrl-C there is left to the next progress report."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib._bootstrap"):
+            return True
+        frame = frame.f_back
+    return False
 
 
 def _leave_at_once(signum, frame) -> None:
