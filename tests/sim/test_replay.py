@@ -103,14 +103,36 @@ def test_the_gravity_constraint_keeps_parts_seated_and_without_it_they_fall(plan
     assert not first.asap_stable
 
 
-def test_a_seat_the_pieces_cannot_show_is_unverifiable_not_failed(nextage):
-    task = load_task("fabrica-beam")  # the base's pieces fill part of its mortises
-    plan = plan_task(task, nextage, seed=0)
+@pytest.fixture(scope="module")
+def beam_plan(nextage):
+    plan = plan_task(load_task("fabrica-beam"), nextage, seed=0)
     assert plan.status == "solved", plan.reason
-    report, frames = replay(plan, frame_every_s=5.0)
+    return plan
+
+
+def test_fitted_pieces_let_every_fabrica_seat_be_judged(beam_plan):
+    """The base's own pieces fill part of its mortises (up to 3 mm into the posts); fitted to
+    the mates, every seat is judged, and kept."""
+    report, frames = replay(beam_plan, frame_every_s=5.0)
+    assert [s.status for s in report.seats] == ["seated"] * 4, report.summary()
+    assert all(s.overlap_mm == 0.0 for s in report.seats)
+    assert len(frames) >= beam_plan.segments[-1].t[-1] / 5.0
+    assert set(frames[-1].parts) == {p.name for p in beam_plan.task.parts}
+
+
+def test_a_seat_the_pieces_cannot_show_is_unverifiable_not_failed(beam_plan, monkeypatch):
+    """Where fitting leaves pieces that overlap a mate (here: not fitted at all), the seat is
+    kept on its seat and reported unverifiable, not judged."""
+    import dualasm.sim._model as model
+    import dualasm.sim._replay as replay_module
+
+    def own(task):
+        return {p.name: list(p.part.pieces) for p in task.parts}
+
+    monkeypatch.setattr(model, "physics_pieces", own)
+    monkeypatch.setattr(replay_module, "physics_pieces", own)
+    report, _ = replay(beam_plan)
     deep = [s for s in report.seats if s.overlap_mm > 0.5]
     assert deep and all(s.status == "unverifiable" for s in deep)
     assert report.passed and report.verdict in ("unverifiable", "passed")
     assert all(s.worst_mm < 5.0 for s in deep)  # kept on their seats, mates of the others
-    assert len(frames) >= plan.segments[-1].t[-1] / 5.0
-    assert set(frames[-1].parts) == {p.name for p in task.parts}

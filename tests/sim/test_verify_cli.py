@@ -46,3 +46,19 @@ def test_probe_writes_thresholds_into_a_task_file_and_refuses_a_builtin(tmp_path
     text = path.read_text()
     assert "threshold_deg = " in text and "dualasm probe: left its seat at" in text
     assert main(["show", str(path)]) == 0  # still a valid task
+
+
+def test_verify_exits_3_when_a_seat_is_not_judged(tmp_path, capsys, monkeypatch):
+    """No part left its seat, but one seat could not be judged: not a pass (exit 3), with the
+    reason for that seat."""
+    import dualasm.sim._replay as replay_module
+
+    bundle = tmp_path / "rings"
+    assert main(["plan", "rings", "--out", str(bundle)]) == 0
+    monkeypatch.setattr(replay_module, "seat_overlaps", lambda task: {("ring2", "base"): 0.002})
+    capsys.readouterr()
+    assert main(["verify", str(bundle)]) == 3
+    out = " ".join(capsys.readouterr().out.split())
+    assert "ring2: unverifiable: the convex pieces of it and a mate still overlap by 2.0 mm" in out
+    assert "unverifiable: 1 of 1 seats kept (1 more unverifiable)" in out
+    assert json.loads((bundle / "verify.json").read_text())["verdict"] == "unverifiable"

@@ -158,6 +158,10 @@ class TaskHeader:
     robot: str = "nextage"
     threshold_deg: float = 90.0
     """The gravity threshold of every step [deg]."""
+    cones: bool = False
+    """Every free direction of each loose part kept from gravity (``[gravity] cones``)."""
+    threshold_note: str = ""
+    """Where the threshold comes from (a comment on its line)."""
 
 
 @dataclass(frozen=True)
@@ -264,7 +268,9 @@ def _header_lines(
         f"description = {json.dumps(description)}",
         "",
         "[gravity]",
-        f"threshold_deg = {header.threshold_deg:g}",
+        f"threshold_deg = {header.threshold_deg:g}"
+        + (f"  # {header.threshold_note}" if header.threshold_note else ""),
+        *(["cones = true  # every free direction of each loose part, from the meshes"] * header.cones),
     ]
 
 

@@ -21,7 +21,8 @@ def add_parsers(sub, wanted) -> None:
         "middle of its free cone) and start poses "
         "on stable placements on the table (the base's placements tried by planning, --trials); writes "
         "TASK.toml and its meshes (TASK_meshes/, binary PLY in metres, each recentred on its box), and "
-        "checks that the task loads.",
+        "checks that the task loads. Exit status 1 when the task it wrote does not plan (gravity "
+        "cannot keep some step's loose parts seated, or no base placement tried planned).",
     )
     p.add_argument("meshes", nargs="+", metavar="MESHES", help="a folder of meshes, or mesh files")
     p.add_argument("--out", required=True, metavar="TASK.toml", help="the task file to write")
@@ -34,9 +35,10 @@ def add_parsers(sub, wanted) -> None:
     p.add_argument(
         "--threshold-deg",
         type=positive,
-        default=90.0,
+        default=None,
         metavar="DEG",
-        help="gravity threshold of every step [deg] (default: 90)",
+        help="gravity threshold of every step [deg], kept from every free direction of each loose part "
+        "(default: where friction 0.5 lets a part slide, 63.4, + 5)",
     )
     p.add_argument(
         "--directions",
@@ -87,6 +89,12 @@ def _cmd_init(args: argparse.Namespace) -> int:
         f"wrote {out} and {meshes}/: order {' -> '.join(names[i] for i in order.parts)} "
         f"(the base: {names[order.base]}); `dualasm show {out}` lists it"
     )
+    if inferred.unseatable:
+        Console().print("[yellow]it cannot plan as it is: gravity cannot keep every loose part seated[/]")
+        return 1
+    if inferred.planned is False:
+        Console().print("[yellow]no base placement tried planned (seed 0): see above, and the file[/]")
+        return 1
     return 0
 
 

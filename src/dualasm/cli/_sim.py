@@ -10,6 +10,9 @@ from ..errors import DualasmError
 from ._common import add_replay_flags, open_task, replay_config
 from ._flags import add_config_flags, config_from_args, positive
 
+#: ``dualasm verify``'s exit status when no part left its seat but some seat was not judged.
+UNJUDGED = 3
+
 
 def add_parsers(sub, wanted) -> None:
     p = sub.add_parser(
@@ -20,9 +23,11 @@ def add_parsers(sub, wanted) -> None:
         "tool-centre point continuously (interpolated at every physics step); a released part is free. "
         "Reports, per placed part, its worst drift from its seat relative to the base (centre of mass [mm], "
         "tilt of its removal axis [deg]), when and where it first left the tolerance, its errors after "
-        "settling, and ASAP's stability score (displacement after settling at most 2 mm). Seats whose "
-        "mates' convex pieces overlap at the assembled pose are kept on their seat and reported as "
-        "unverifiable. Writes DIR/verify.json; exit status 1 when a part leaves its seat.",
+        "settling, and ASAP's stability score (displacement after settling at most 2 mm). The parts' "
+        "convex pieces are fitted to their mates at the assembled pose (split along the mates' surfaces, "
+        "0.05 mm off them); seats whose pieces still overlap a mate are kept on their seat and reported as "
+        "unverifiable. Writes DIR/verify.json; exit status 1 when a part leaves its seat, "
+        f"{UNJUDGED} when none does but some seat was not judged.",
     )
     p.add_argument("bundle", metavar="DIR", help="a folder written by `dualasm plan`")
     p.add_argument("--video", metavar="FILE", help="also write FILE.mp4 or FILE.gif of the simulated replay")
@@ -93,9 +98,10 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     for s in report.seats:
         if s.status == "unverifiable":
             console.print(
-                f"[yellow]{s.part}[/]: unverifiable: the convex pieces of it and a mate overlap by "
-                f"{s.overlap_mm:.1f} mm at the assembled pose (more than --overlap-mm); kept on its seat, "
-                "not judged (finer pieces: a smaller decompose_threshold for its parts in the task)"
+                f"[yellow]{s.part}[/]: unverifiable: the convex pieces of it and a mate still overlap by "
+                f"{s.overlap_mm:.1f} mm at the assembled pose once fitted to each other (more than "
+                "--overlap-mm); kept on its seat, not judged (finer pieces: a smaller decompose_threshold "
+                "for its parts in the task)"
             )
     if report.first_failure is not None:
         console.print(f"[red]{describe(report.first_failure)}[/]")
@@ -108,7 +114,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         console.print(f"wrote {video}: {n} images")
     colour = {"passed": "green", "failed": "red"}.get(report.verdict, "yellow")
     console.print(f"[{colour}]{report.summary()}[/]; {out}")
-    return 0 if report.passed else 1
+    return {"passed": 0, "failed": 1}.get(report.verdict, UNJUDGED)
 
 
 def _seats_table(report, bundle: str, config):

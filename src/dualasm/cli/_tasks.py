@@ -89,11 +89,29 @@ def _cmd_show(args: argparse.Namespace) -> int:
             "gravity: every free direction of each loose placed part, worked out from the meshes "
             "when planning ([gravity] cones); the removal directions set the insertions"
         )
+    unseated = _unseatable(task)
+    for line in unseated:
+        console.print(f"[yellow]gravity: {line}[/]")
     if task.space:
         given = ", ".join(f"{k} {v}" for k, v in task.space.items())
         console.print(f"assembly space: {given} (the task's [space]; a plan flag given wins)")
+    if unseated:
+        console.print("[yellow]task file is valid, but it cannot plan as it is (gravity, above)[/]")
+        return 1
     console.print("[green]task file is valid[/]")
     return 0
+
+
+def _unseatable(task) -> list[str]:
+    """Why gravity cannot keep some step's loose parts seated, one line a step."""
+    from rich.console import Console
+
+    from ..precedence import unseatable, with_free_cones
+
+    if task.cones:
+        with Console(stderr=True).status("free cones of the placed parts (blocking graph, cached)"):
+            return unseatable(with_free_cones(task))
+    return unseatable(task)
 
 
 def _parts_table(task, grasps):

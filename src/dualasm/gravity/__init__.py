@@ -3,4 +3,5 @@
 from ._constraint import GRAVITY as GRAVITY
 from ._constraint import gravity_ok as gravity_ok
 from ._constraint import removal_angles as removal_angles
+from ._constraint import sliding_threshold_deg as sliding_threshold_deg
 from ._held import HeldGravity as HeldGravity

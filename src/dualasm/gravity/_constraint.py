@@ -11,6 +11,14 @@ from ..geometry import Array
 GRAVITY = np.array([0.0, 0.0, -1.0])
 
 
+def sliding_threshold_deg(friction: float, margin_deg: float = 5.0) -> float:
+    """The threshold [deg] that keeps a part seated on a contact with Coulomb ``friction``, for the
+    gravity test over every free direction (cones): a part slides along a free direction once
+    gravity comes within 90 deg - atan(friction) of it (a block on a tilted plate, a pin in a
+    tilted hole alike); ``margin_deg`` above that, rounded to 0.1 deg."""
+    return round(90.0 - float(np.degrees(np.arctan(friction))) + margin_deg, 1)
+
+
 def removal_angles(R_world_asm: Array, removals: Array) -> Array:
     """Angles [deg] ``(n, m)`` between gravity and removal directions ``(m, 3)`` (assembly frame)
     for orientations ``(n, 3, 3)``."""

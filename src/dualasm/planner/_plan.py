@@ -15,7 +15,7 @@ from ..collision import SphereModel
 from ..errors import DualasmError
 from ..motion import time_path
 from ..plan import PROCESSES, Plan, PlanCounts, PlanStats, PlanStep, Segment, plan_parts
-from ..precedence import with_free_cones, with_inferred_removals
+from ..precedence import unseatable, with_free_cones, with_inferred_removals
 from ..robot import Robot
 from ..space import GASpace
 from ..task import Task, check_on_table
@@ -141,6 +141,9 @@ def plan_task(
     select_rng, regrasp_rng, motion_rng = np.random.default_rng(seed).spawn(3)
     tally = _Tally()
     deadline = tally.t0 + config.time_limit
+    unseated = unseatable(task)  # no assembly pose could keep some step's loose parts seated
+    if unseated:
+        return plan_of(task, robot, seed, config, [], [], tally.stats(), unseated[0])
     setting, model = _setting(task, robot, config, tally, say)
     mover = Mover(task, robot, model, config.sequence, motion_rng, deadline)
 

@@ -17,9 +17,13 @@ from ._product import Product as Product
 from ._product import guess_units as guess_units
 from ._product import mesh_files as mesh_files
 from ._product import read_product as read_product
+from ._refit import fitted_pieces as fitted_pieces
 from ._reorder import in_order as in_order
 from ._reorder import insert_distance as insert_distance
 from ._reorder import other_orders as other_orders
 from ._reorder import task_product as task_product
 from ._reorder import with_free_cones as with_free_cones
 from ._reorder import with_inferred_removals as with_inferred_removals
+from ._seating import describe_directions as describe_directions
+from ._seating import seating_margin as seating_margin
+from ._seating import unseatable as unseatable

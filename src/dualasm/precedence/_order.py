@@ -14,8 +14,10 @@ import numpy as np
 
 from ..errors import DualasmError
 from ..geometry import Array, directions
+from ..task import Seated
 from ._blocking import BlockingGraph
 from ._product import Product
+from ._seating import GRAVITY_SPHERE, seating_margin
 
 
 @dataclass(frozen=True)
@@ -77,8 +79,6 @@ def depth_into(product: Product, part: int, before: list[int], d: Array) -> floa
 
 #: Disassembly sequences looked at per product before ranking (a count, not a clock).
 MAX_ORDERS_EXPLORED = 500
-#: Gravity directions tried when ranking orders (an icosphere's vertices).
-GRAVITY_SPHERE = "icosphere3"
 
 
 def default_base(product: Product, graph: BlockingGraph) -> int:
@@ -95,11 +95,13 @@ def assembly_orders(
     base: int | None = None,
     threshold_deg: float = 90.0,
     limit: int = 5,
+    cones: bool = False,
 ) -> list[AssemblyOrder]:
     """Up to ``limit`` orders onto ``base`` (default: :func:`default_base`) in which every part
     can be added to the ones before it along a straight line, best first: the largest gravity
-    margin over every prefix (see :func:`gravity_margin`), then the disassembly search's own
-    order (smallest parts out first). At most :data:`MAX_ORDERS_EXPLORED` are looked at."""
+    margin over every prefix (see :func:`gravity_margin`; with ``cones``, over every free
+    direction of the loose parts), then the disassembly search's own order (smallest parts out
+    first). At most :data:`MAX_ORDERS_EXPLORED` are looked at."""
     n = len(product)
     if base is None:
         base = default_base(product, graph)
@@ -131,17 +133,33 @@ def assembly_orders(
         )
     orders = [_with_removals(product, graph, order) for order in found]
     gravity = directions(GRAVITY_SPHERE)
-    margins = [gravity_margin(o, gravity, threshold_deg) for o in orders]
+    margins = [gravity_margin(o, gravity, threshold_deg, graph if cones else None) for o in orders]
     ranked = sorted(range(len(orders)), key=lambda k: -margins[k])  # stable: search order breaks ties
     return [dataclasses.replace(orders[k], gravity_margin_deg=margins[k]) for k in ranked[:limit]]
 
 
-def gravity_margin(order: AssemblyOrder, gravity: Array, threshold_deg: float) -> float:
+def gravity_margin(
+    order: AssemblyOrder, gravity: Array, threshold_deg: float, cones: BlockingGraph | None = None
+) -> float:
     """How far [deg] the hardest prefix of ``order`` keeps its removal directions past the
     gravity threshold, for the best of the unit ``gravity`` directions ``(g, 3)``: for every
     step, the largest over ``gravity`` of the smallest angle between it and a placed part's
     removal direction, less the threshold; the smallest over steps. Negative: some prefix has
-    no orientation that keeps every placed part seated."""
+    no orientation that keeps every placed part seated. With the blocking graph as ``cones``,
+    every free direction of every loose placed part counts (see :func:`seating_margin`)."""
+    if cones is not None:
+        parts = order.parts
+        return min(
+            seating_margin(
+                [
+                    Seated(str(s.part), cones.directions[free], threshold_deg)
+                    for s in order.steps[:k]
+                    if (free := cones.free(s.part, parts[: k + 1])).any()
+                ],
+                gravity,
+            )
+            for k in range(1, len(order.steps) + 1)
+        )
     removals = np.array([s.removal for s in order.steps])  # (k, 3)
     angle = np.degrees(np.arccos(np.clip(gravity @ removals.T, -1.0, 1.0)))  # (g, k)
     worst_so_far = np.minimum.accumulate(angle, axis=1)  # each prefix's nearest removal

@@ -5,6 +5,7 @@ closes on the part."""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -13,6 +14,7 @@ import numpy as np
 
 from ..extras import mujoco
 from ..geometry import Array, matrix_to_wxyz
+from ..precedence import fitted_pieces
 from ..robot import ARMS
 from ..task import Task
 from ._settings import FRICTION, IMPRATIO, TIMESTEP, WELD_SOLREF
@@ -80,16 +82,24 @@ def weld_data(T_1_2: Array, size: int) -> Array:
     return data
 
 
+@functools.lru_cache(maxsize=8)
+def physics_pieces(task: Task) -> dict[str, list[Any]]:
+    """Each part's convex pieces as the simulation has them: cut back where they reach into a
+    mate at the assembled pose (:func:`dualasm.precedence.fitted_pieces`), so that a seat is
+    judged where the meshes touch, not where the pieces over-fill a hole."""
+    return fitted_pieces(task)
+
+
 def add_part_body(mj: Any, spec: Any, parent: Any, task: Task, name: str, friction: float, **body: Any):
-    """Add ``name``'s body to ``parent``: one mesh geom per convex piece, the part's mass
-    properties given explicitly (the pieces may overlap or cover the mesh only roughly)."""
+    """Add ``name``'s body to ``parent``: one mesh geom per convex piece (:func:`physics_pieces`),
+    the part's mass properties given explicitly (the pieces may cover the mesh only roughly)."""
     part = task.part(name).part
     b = parent.add_body(name=f"part_{name}", **body)
     b.explicitinertial = True
     b.mass, b.ipos = part.mass, np.asarray(part.com).tolist()
     I = np.asarray(part.inertia)  # noqa: E741
     b.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
-    for k, piece in enumerate(part.pieces):
+    for k, piece in enumerate(physics_pieces(task)[name]):
         mesh = spec.add_mesh(
             name=f"{name}_piece{k}",
             uservert=np.asarray(piece.vertices, dtype=float).ravel().tolist(),

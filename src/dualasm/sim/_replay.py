@@ -16,7 +16,7 @@ from ..plan import Plan
 from ..precedence import piece_overlaps
 from ..robot import ARMS
 from ..task import Task
-from ._model import build_world
+from ._model import build_world, physics_pieces
 from ._settings import ASAP_DISPLACEMENT_M, ReplayConfig
 
 #: The seats are measured every this many physics steps.
@@ -163,12 +163,13 @@ def seat_errors(
 
 
 def seat_overlaps(task: Task) -> dict[tuple[str, str], float]:
-    """(placed part, earlier mate) -> the deepest reach [m] of either's convex pieces into the
-    other at the assembled pose, for every pair of parts that reach into each other at all."""
+    """(placed part, earlier mate) -> the deepest reach [m] of either's convex pieces (as the
+    simulation has them, :func:`physics_pieces`) into the other at the assembled pose, for every
+    pair of parts that reach into each other at all."""
     names = [p.name for p in task.parts]
     pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
     out: dict[tuple[str, str], float] = {}
-    for o in piece_overlaps(task, pairs):
+    for o in piece_overlaps(task, pairs, physics_pieces(task)):
         if o.depth > 0:
             key = (o.part, o.mate) if names.index(o.part) > names.index(o.mate) else (o.mate, o.part)
             out[key] = max(out.get(key, 0.0), o.depth)

@@ -4,6 +4,7 @@ file, whose base placement is chosen by planning it."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,6 +13,7 @@ import numpy as np
 
 from ..authoring import Headroom, ReachMap, TaskHeader, part_names, task_text, write_init
 from ..errors import DualasmError, did_you_mean
+from ..gravity import sliding_threshold_deg
 from ..planner import plan_task, start_rotations
 from ..precedence import (
     AssemblyOrder,
@@ -21,6 +23,8 @@ from ..precedence import (
     blocking_graph,
     piece_overlaps,
     read_product,
+    unseatable,
+    with_free_cones,
 )
 from ..robot import Robot
 from ..space import GASpace
@@ -39,8 +43,9 @@ class InferOptions:
     description: str | None = None
     robot: str = "nextage"
     """Built-in robot or robot config file."""
-    threshold_deg: float = 90.0
-    """Gravity threshold of every step [deg]."""
+    threshold_deg: float | None = None
+    """Gravity threshold of every step [deg] (``None``: from the physics' friction, see
+    :func:`dualasm.gravity.sliding_threshold_deg`)."""
     directions: str = "icosphere2"
     """Candidate directions besides the axes and contact normals (``icosphere1`` to ``3``)."""
     trials: int = 4
@@ -59,6 +64,11 @@ class Inferred:
     names: tuple[str, ...]
     """The parts' names, in the product's order."""
     order: AssemblyOrder
+    planned: bool | None
+    """Whether a base placement planned (seed 0; ``None``: none was tried)."""
+    unseatable: tuple[str, ...] = ()
+    """Steps after which no orientation keeps the loose parts seated (see
+    :func:`dualasm.precedence.unseatable`)."""
 
 
 @dataclass
@@ -74,6 +84,8 @@ class _Draft:
     reach: tuple[ReachMap, ReachMap]
     headroom: Headroom
     in_reach: bool = True
+    unplanned: str = ""
+    """A comment on the placements tried when none planned."""
 
     @property
     def meshes(self) -> Path:
@@ -82,7 +94,13 @@ class _Draft:
     def write(self, rotations=None) -> None:
         o = self.options
         header = TaskHeader(
-            o.name or self.out.stem, self.meshes.name, o.description, o.robot, o.threshold_deg
+            o.name or self.out.stem,
+            self.meshes.name,
+            o.description,
+            o.robot,
+            threshold_of(o),
+            cones=True,  # an inferred task never loses a free direction (a pin in a through-hole)
+            threshold_note=threshold_note(o),
         )
         text = task_text(
             self.product,
@@ -94,8 +112,29 @@ class _Draft:
             reach=self.reach,
             headroom=self.headroom,
         )
+        if self.unplanned:
+            text = dataclasses.replace(text, text=f"# {self.unplanned}\n{text.text}")
         write_init(text, self.out, self.meshes)
         self.in_reach = text.in_reach
+
+
+def threshold_of(options: InferOptions) -> float:
+    """The threshold a task from CAD is written with [deg]: the user's, else from friction."""
+    if options.threshold_deg is not None:
+        return options.threshold_deg
+    from ..sim import PhysicsConfig
+
+    return sliding_threshold_deg(PhysicsConfig().friction)
+
+
+def threshold_note(options: InferOptions) -> str:
+    if options.threshold_deg is not None:
+        return "given"
+    from ..sim import PhysicsConfig
+
+    mu = PhysicsConfig().friction
+    slides = 90 - np.degrees(np.arctan(mu))
+    return f"from friction {mu:g}: a part slides {slides:.1f} deg from a free direction; + 5"
 
 
 def infer_task(
@@ -113,11 +152,15 @@ def infer_task(
     say, doing = say or (lambda _t: None), doing or (lambda _t: None)
     draft = _draft(sources, out, options, say, doing)
     draft.write()  # each part on its most upright placement, to rank the placements from
-    _choose_base_placement(draft, say, doing)
+    unseated = tuple(unseatable(with_free_cones(load_task(out), graph=draft.graph)))
+    for line in unseated:
+        say(f"gravity: {line}")
+    planned = None if unseated else _choose_base_placement(draft, say, doing)
     if not draft.in_reach:
         say("start poses: the parts do not all fit where the arms reach from above; laid out in rows")
     _note_overlaps(draft, say)
-    return Inferred(out, draft.meshes, tuple(part_names(draft.product)), draft.orders[0])
+    names = tuple(part_names(draft.product))
+    return Inferred(out, draft.meshes, names, draft.orders[0], planned, unseated)
 
 
 def _draft(sources, out: Path, options: InferOptions, say, doing) -> _Draft:
@@ -129,16 +172,17 @@ def _draft(sources, out: Path, options: InferOptions, say, doing) -> _Draft:
     doing(f"blocking graph of {len(product)} parts")
     graph = blocking_graph(product, sphere=options.directions)
     orders = assembly_orders(
-        product, graph, base=base, threshold_deg=options.threshold_deg, limit=ORDERS_LISTED
+        product, graph, base=base, threshold_deg=threshold_of(options), limit=ORDERS_LISTED, cones=True
     )
     doing("where each arm reaches the table from above (IK)")
     reach = (ReachMap.measure(robot, "left"), ReachMap.measure(robot, "right"))
     return _Draft(product, graph, orders, robot, out, options, reach, Headroom.measure(robot))
 
 
-def _choose_base_placement(draft: _Draft, say, doing) -> None:
+def _choose_base_placement(draft: _Draft, say, doing) -> bool | None:
     """Plan (seed 0) with the base's most promising start placements in turn; keep the first
-    that plans, else the most promising."""
+    that plans, else the most promising (the task file then says so). Whether one planned
+    (``None``: none was tried)."""
     robot, out = draft.robot, draft.out
     loaded = load_task(out)  # what was written loads and validates
     doing("start placements: grasps that work at the start and in the assembly")
@@ -146,6 +190,7 @@ def _choose_base_placement(draft: _Draft, say, doing) -> None:
     base = loaded.base.name
     chosen = {part: r[0][0] for part, r in ranked.items() if r}
     tried = ranked[base][: draft.options.trials]
+    last = ""
     for k, (R, useful) in enumerate(tried, start=1):
         draft.write({**chosen, base: R})
         what = f"base placement {k} of {len(tried)} ({useful} holding grasps)"
@@ -153,10 +198,15 @@ def _choose_base_placement(draft: _Draft, say, doing) -> None:
         plan = plan_task(load_task(out), robot, seed=0)
         say(f"{what}: {plan.status} {plan.reason}")
         if plan.solved:
-            return
+            return True
+        last = plan.reason
+    if not tried:
+        draft.write(chosen)
+        return None
+    draft.unplanned = f"None of {len(tried)} base placements planned (seed 0); the last: {last}"
     draft.write(chosen)
-    if tried:
-        say(f"none of {len(tried)} base placements planned; kept the most promising")
+    say(f"none of {len(tried)} base placements planned; kept the most promising")
+    return False
 
 
 def _note_overlaps(draft: _Draft, say) -> None:
