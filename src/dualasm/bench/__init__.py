@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 from ..lazy import lazy_getattr
 from ._configs import CdBench as CdBench
+from ._configs import DatasetBench as DatasetBench
 from ._configs import DecomposeBench as DecomposeBench
 from ._configs import FkBench as FkBench
 from ._configs import GraspsBench as GraspsBench
@@ -24,6 +25,9 @@ from ._configs import ViewBench as ViewBench
 
 if TYPE_CHECKING:
     from ._cd import bench_cd as bench_cd
+    from ._dataset import DatasetRow as DatasetRow
+    from ._dataset import bench_dataset as bench_dataset
+    from ._dataset import dataset_table as dataset_table
     from ._decompose import DECOMPOSE_ASSEMBLIES as DECOMPOSE_ASSEMBLIES
     from ._decompose import bench_decompose as bench_decompose
     from ._decompose import check_decompose_names as check_decompose_names
@@ -54,6 +58,9 @@ if TYPE_CHECKING:
 #: Public name -> the module that defines it.
 _WHERE = {
     "bench_cd": "_cd",
+    "DatasetRow": "_dataset",
+    "bench_dataset": "_dataset",
+    "dataset_table": "_dataset",
     "DECOMPOSE_ASSEMBLIES": "_decompose",
     "bench_decompose": "_decompose",
     "check_decompose_names": "_decompose",

@@ -257,3 +257,29 @@ class ViewBench:
     def __post_init__(self) -> None:
         _whole(self)
         check_fields(self, positive=("seconds", "speed"))
+
+
+@dataclass(frozen=True)
+class DatasetBench:
+    """Real CAD as it comes: each subfolder of --folder one assembly (one mesh per part, in
+    assembled pose, nothing else), taken through `dualasm init`, `plan` (seed --seed), `check`
+    and `verify`, each command a process of its own, as a user runs them: the parts, init and
+    plan seconds (wall, the command's own), the peak resident memory [MiB] of the worst command,
+    solved, check ok, seats kept / judged / placed, and the first failure (command and its last
+    line); to the terminal and to --out (Markdown). An assembly's commands stop after
+    --timeout [s] each."""
+
+    folder: str = ""
+    """A folder of assemblies (each subfolder one)."""
+    out: str | None = None
+    """A Markdown file for the table (default: none)."""
+    seed: int = 0
+    """Seed of the plans."""
+    timeout: float = 900.0
+    """Seconds a command may take before it is stopped (a failure in the table)."""
+    only: str | None = None
+    """Comma-separated subfolder names (default: every one)."""
+
+    def __post_init__(self) -> None:
+        _whole(self, names=("seed",))
+        check_fields(self, positive=("timeout",))

@@ -323,6 +323,37 @@ def _view(config: c.ViewBench, args, console) -> None:
     )
 
 
+def _dataset(config: c.DatasetBench, args, console) -> None:
+    import tempfile
+
+    from ..bench import bench_dataset, dataset_table
+    from ._common import check_out_file
+
+    out = check_out_file(config.out, (".md",)) if config.out else None
+
+    def line(r) -> None:
+        console.print(
+            f"  {r.name}: {r.parts} parts, init {r.init_s or 0:.0f} s, plan {r.plan_s or 0:.0f} s, "
+            f"{'solved' if r.solved else 'not solved'}, seats {r.kept}/{r.judged}/{r.placed}"
+            + (f"; {r.failure}" if r.failure else "")
+        )
+
+    with tempfile.TemporaryDirectory(prefix="dualasm-dataset-") as work:
+        rows = bench_dataset(
+            config.folder,
+            Path(work),
+            seed=config.seed,
+            timeout=config.timeout,
+            only=config.only,
+            progress=line,
+        )
+    table = dataset_table(rows)
+    console.print(table, markup=False, highlight=False, soft_wrap=True)
+    if out is not None:
+        out.write_text(f"# `dualasm bench dataset --folder {config.folder}`\n\n{table}")
+        console.print(f"wrote {out}")
+
+
 BENCHES: dict[str, Bench] = {
     "fk": Bench("batched forward kinematics vs a per-configuration pinocchio loop", c.FkBench, _fk),
     "ik": Bench("batched IK vs a per-target pinocchio IK loop", c.IkBench, _ik),
@@ -336,6 +367,11 @@ BENCHES: dict[str, Bench] = {
     ),
     "scale": Bench(
         "plan time, poses and pairs tried and peak memory against the number of parts", c.ScaleBench, _scale
+    ),
+    "dataset": Bench(
+        "folders of CAD meshes through init, plan, check and verify: a table of what came through",
+        c.DatasetBench,
+        _dataset,
     ),
     "decompose": Bench(
         "seconds spent decomposing the Fabrica meshes, on a first and a later run",

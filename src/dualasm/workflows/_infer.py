@@ -217,8 +217,8 @@ def _note_overlaps(draft: _Draft, say) -> None:
         o = worst[0]
         say(
             f"convex pieces: the deepest overlap with a mate at the assembled pose is {o.part}'s, "
-            f"{o.depth * 1e3:.2f} mm into {o.mate} (a smaller decompose_threshold for that part in the "
-            "task reduces it)"
+            f"{o.depth * 1e3:.2f} mm into {o.mate} (physics fits the pieces to their mates; a smaller "
+            "decompose_threshold for that part in the task brings them closer for the planner too)"
         )
 
 

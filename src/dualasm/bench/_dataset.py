@@ -1,0 +1,175 @@
+"""``dualasm bench dataset``: folders of CAD meshes taken through init, plan, check and verify,
+each command in a process of its own (its wall time and peak memory its own), as a user runs
+them; one row per assembly."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import DualasmError
+from ..parts import MESH_SUFFIXES
+
+
+@dataclass
+class DatasetRow:
+    """How one assembly went."""
+
+    name: str
+    parts: int
+    init_s: float | None = None
+    plan_s: float | None = None
+    peak_mib: float = 0.0
+    """The largest peak resident memory of its commands [MiB]."""
+    solved: bool = False
+    check_ok: bool = False
+    kept: int = 0
+    judged: int = 0
+    placed: int = 0
+    failure: str = ""
+    """The first command that did not succeed, and its last line."""
+
+
+@dataclass(frozen=True)
+class _Ran:
+    status: int | None
+    """Exit status (``None``: stopped at the timeout)."""
+    wall_s: float
+    peak_mib: float
+    last_line: str
+
+
+def _run(args: list[str], timeout: float, log: Path) -> _Ran:
+    """``python -m dualasm ARGS`` in a process of its own, its output to ``log``: its exit
+    status, wall time, peak resident memory (its own rusage) and the last line it wrote."""
+    started = time.perf_counter()
+    env = {**os.environ, "COLUMNS": "200"}  # one line per message in what it prints
+    with log.open("w") as out:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "dualasm", *args], stdout=out, stderr=subprocess.STDOUT, env=env
+        )
+        status, usage = _wait(proc, timeout)
+    lines = [line.strip() for line in log.read_text(errors="replace").splitlines() if line.strip()]
+    return _Ran(status, time.perf_counter() - started, usage.ru_maxrss / 1024, lines[-1] if lines else "")
+
+
+def _wait(proc: subprocess.Popen, timeout: float):
+    """The exit status of ``proc`` (``None``: killed at ``timeout`` [s]) and its rusage."""
+    deadline = time.perf_counter() + timeout
+    while True:
+        pid, code, usage = os.wait4(proc.pid, os.WNOHANG)
+        if pid:
+            proc.returncode = os.waitstatus_to_exitcode(code)  # reaped here: Popen must not wait again
+            return proc.returncode, usage
+        if time.perf_counter() > deadline:
+            proc.kill()
+            _, code, usage = os.wait4(proc.pid, 0)
+            proc.returncode = os.waitstatus_to_exitcode(code)
+            return None, usage
+        time.sleep(0.05)
+
+
+def _meshes(folder: Path) -> list[Path]:
+    return sorted(f for f in folder.iterdir() if f.suffix.lower() in MESH_SUFFIXES)
+
+
+def assemblies(folder: str | Path, only: str | None = None) -> list[Path]:
+    """The subfolders of ``folder`` that hold meshes, by name (``only``: those named)."""
+    root = Path(folder)
+    if not str(folder):
+        raise DualasmError("--folder: not given; expected a folder of assemblies (each subfolder one)")
+    if not root.is_dir():
+        raise DualasmError(f"--folder {folder}: not a folder; expected a folder of assemblies")
+    found = sorted(p for p in root.iterdir() if p.is_dir() and _meshes(p))
+    if only:
+        wanted = [n.strip() for n in only.split(",") if n.strip()]
+        missing = sorted(set(wanted) - {p.name for p in found})
+        if missing:
+            raise DualasmError(f"--only {only}: no assembly {', '.join(missing)} in {folder}")
+        found = [p for p in found if p.name in wanted]
+    if not found:
+        raise DualasmError(f"--folder {folder}: no subfolder holds meshes (STL, OBJ or PLY)")
+    return found
+
+
+def bench_dataset(
+    folder: str | Path,
+    work: Path,
+    *,
+    seed: int = 0,
+    timeout: float = 900.0,
+    only: str | None = None,
+    progress: Callable[[DatasetRow], None] | None = None,
+) -> list[DatasetRow]:
+    """Each assembly of ``folder`` through init, plan, check and verify, its files in ``work``."""
+    rows = []
+    for source in assemblies(folder, only):
+        row = _one(source, work / source.name, seed, timeout)
+        rows.append(row)
+        if progress is not None:
+            progress(row)
+    return rows
+
+
+def _one(source: Path, work: Path, seed: int, timeout: float) -> DatasetRow:
+    row = DatasetRow(source.name, len(_meshes(source)))
+    work.mkdir(parents=True, exist_ok=True)
+    task, bundle = work / "task.toml", work / "bundle"
+    steps = [
+        ("init", ["init", str(source), "--out", str(task), "--force"]),
+        ("plan", ["plan", str(task), "--out", str(bundle), "--seed", str(seed), "--force"]),
+        ("check", ["check", str(bundle)]),
+        ("verify", ["verify", str(bundle)]),
+    ]
+    for what, args in steps:
+        if what != "init" and not (task.is_file() if what == "plan" else (bundle / "plan.json").is_file()):
+            break
+        ran = _run(args, timeout, work / f"{what}.log")
+        row.peak_mib = max(row.peak_mib, ran.peak_mib)
+        if what in ("init", "plan"):
+            setattr(row, f"{what}_s", ran.wall_s)
+        _record(row, what, ran, bundle)
+        if ran.status != 0 and not row.failure:
+            row.failure = f"{what}: " + (
+                f"stopped after {timeout:g} s" if ran.status is None else ran.last_line
+            )
+    return row
+
+
+def _record(row: DatasetRow, what: str, ran: _Ran, bundle: Path) -> None:
+    """What command ``what`` tells of the assembly."""
+    if what == "plan" and (bundle / "plan.json").is_file():
+        row.solved = json.loads((bundle / "plan.json").read_text()).get("status") == "solved"
+    elif what == "check":
+        row.check_ok = ran.status == 0
+    elif what == "verify" and (bundle / "verify.json").is_file():
+        seats = json.loads((bundle / "verify.json").read_text())["seats"]
+        row.placed = len(seats)
+        row.judged = sum(s["status"] != "unverifiable" for s in seats)
+        row.kept = sum(s["status"] == "seated" for s in seats)
+
+
+def dataset_table(rows: list[DatasetRow]) -> str:
+    """The rows as a Markdown table."""
+
+    def s(x: float | None) -> str:
+        return "-" if x is None else f"{x:.0f}"
+
+    lines = [
+        "| assembly | parts | init [s] | plan [s] | peak [MiB] | solved | check "
+        "| seats kept / judged / placed | first failure |",
+        "|---|---:|---:|---:|---:|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r.name} | {r.parts} | {s(r.init_s)} | {s(r.plan_s)} | {r.peak_mib:.0f} | "
+            f"{'yes' if r.solved else 'no'} | {'ok' if r.check_ok else '-'} | "
+            f"{r.kept} / {r.judged} / {r.placed} | {r.failure.replace('|', '/') or '-'} |"
+        )
+    return "\n".join(lines) + "\n"

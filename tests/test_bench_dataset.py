@@ -1,0 +1,39 @@
+"""`dualasm bench dataset`: a folder of assemblies (here one, a pin through a plate, made in the
+test) through init, plan, check and verify, each a process of its own, as a table."""
+
+from pathlib import Path
+
+import trimesh
+
+from dualasm.cli import main
+
+
+def _box(size, centre) -> trimesh.Trimesh:
+    m = trimesh.creation.box(size)
+    m.apply_translation(centre)
+    return m
+
+
+def test_a_folder_of_assemblies_becomes_a_table(tmp_path: Path, capsys):
+    pin = tmp_path / "data" / "pin"
+    pin.mkdir(parents=True)
+    plate = trimesh.boolean.difference(
+        [_box((0.12, 0.08, 0.02), (0, 0, -0.01)), _box((0.0124, 0.0124, 0.03), (0.03, 0, -0.01))],
+        engine="manifold",
+    )
+    plate.export(pin / "plate.stl")
+    _box((0.012, 0.012, 0.04), (0.03, 0, -0.01)).export(pin / "pin.stl")
+    (tmp_path / "data" / "notes").mkdir()  # no meshes: not an assembly
+    out = tmp_path / "dataset.md"
+    assert main(["bench", "dataset", "--folder", str(tmp_path / "data"), "--out", str(out)]) == 0
+    table = out.read_text()
+    (row,) = [line for line in table.splitlines() if line.startswith("| pin |")]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1] == "2" and cells[5:9] == ["yes", "ok", "1 / 1 / 1", "-"], row
+    assert float(cells[2]) > 0 and float(cells[4]) > 50  # init seconds, peak MiB of a real process
+    assert "notes" not in table
+
+
+def test_no_folder_is_refused(capsys):
+    assert main(["bench", "dataset"]) == 2
+    assert "--folder: not given" in capsys.readouterr().err
