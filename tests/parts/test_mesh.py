@@ -116,13 +116,45 @@ def test_overlapping_closed_pieces_are_united_and_open_ones_dropped():
     assert any("united 2" in s for s in mended.steps) and any("dropped 1 open" in s for s in mended.steps)
 
 
-def test_a_mesh_beyond_mending_is_refused_naming_the_file(tmp_path):
+def test_holes_are_filled_and_said(tmp_path):
+    """CAD exports come open: a box with a side missing, a cylinder without its top cap (a loop
+    of 48 edges) are closed by fans from their rims, with their volumes, and it is said."""
     box = trimesh.creation.box((0.04, 0.03, 0.02))
     open_box = trimesh.Trimesh(box.vertices, box.faces[:-2])  # a whole side missing
+    assert not open_box.is_watertight
     path = tmp_path / "open.stl"
     open_box.export(path)
-    with pytest.raises(DualasmError, match=r"open\.stl: mesh is not watertight"):
-        Part.from_mesh("open", path)
+    part = Part.from_mesh("open", path)
+    assert part.mesh.is_watertight and part.volume == pytest.approx(box.volume, rel=1e-6)
+    cylinder = trimesh.creation.cylinder(0.01, 0.03, sections=48)
+    top = (np.abs(cylinder.face_normals[:, 2]) > 0.99) & (cylinder.triangles_center[:, 2] > 0)
+    mended = mend(trimesh.Trimesh(cylinder.vertices, cylinder.faces[~top]))
+    assert mended.mesh.is_watertight and mended.mesh.volume == pytest.approx(cylinder.volume, rel=1e-6)
+    (step,) = mended.steps
+    assert "filled 1 hole (the largest a loop of 48 edges, within 0.00 mm of a plane)" in step
+
+
+def test_a_mesh_beyond_mending_is_refused_naming_the_file(tmp_path):
+    sheet = trimesh.Trimesh([[0, 0, 0], [0.04, 0, 0], [0.04, 0.03, 0], [0, 0.03, 0]], [[0, 1, 2], [0, 2, 3]])
+    path = tmp_path / "sheet.stl"  # a surface that closes round nothing
+    sheet.export(path)
+    with pytest.raises(DualasmError, match=r"sheet\.stl: mesh is not watertight"):
+        Part.from_mesh("sheet", path)
+
+
+def test_a_closed_file_pinched_by_merging_its_vertices_is_read_as_it_is(tmp_path):
+    """Two boxes sharing an edge, each with its own vertices there: closed as written; merged,
+    that edge has four faces and the surface is no longer a closed manifold."""
+    a = trimesh.creation.box((0.02, 0.02, 0.02))
+    b = trimesh.creation.box((0.02, 0.02, 0.02))
+    b.apply_translation((0.02, 0.02, 0.0))  # touching a along one edge
+    both = trimesh.util.concatenate([a, b])
+    path = tmp_path / "pinched.obj"
+    both.export(path)
+    merged = trimesh.load_mesh(path, process=True)
+    assert not merged.is_watertight
+    part = Part.from_mesh("pinched", path)
+    assert part.mesh.is_watertight and part.volume == pytest.approx(2 * a.volume, rel=1e-6)
 
 
 def test_a_failing_decomposition_worker_is_a_clear_error(cache, monkeypatch):

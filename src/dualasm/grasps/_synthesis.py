@@ -49,6 +49,10 @@ class GraspConfig:
     cone_deg: float = 15.0
     """Antipodal grasps: the line between the contacts within this of both surface normals [deg]
     (inside the friction cone, tan 15 deg = 0.27 against a friction of 0.5)."""
+    max_grasps: int = 800
+    """At most this many grasps per part, spread over its surface and approach directions
+    (farthest-point sampling): a curved mesh's many small facets give thousands, and the pairs
+    of two parts' grasps are what the planner checks (0: no limit)."""
     seed: int = field(default=0, metadata={"flag": "grasp-seed"})
     """Seeds the choice among contact points when a facet has more than ``max_per_facet``."""
 
@@ -64,7 +68,7 @@ class GraspConfig:
                 "antipodal_points",
                 "cone_deg",
             ),
-            non_negative=("edge_margin", "min_width", "antipodal_below"),
+            non_negative=("edge_margin", "min_width", "antipodal_below", "max_grasps"),
         )
         if self.cone_deg >= 90.0:
             raise config_error("cone_deg", self.cone_deg, "degrees in (0, 90)")
@@ -133,9 +137,34 @@ def part_grasps(part: Part, gripper: GripperConfig, config: GraspConfig = GraspC
     """The grasps of ``part``: on its planar facets, and antipodal ones on its curved faces when
     the facets give fewer than ``config.antipodal_below``."""
     facet = parallel_grasps(part, gripper, config)
-    if len(facet) >= config.antipodal_below:
-        return facet
-    return GraspSet.joined(facet, antipodal_grasps(part, gripper, config))
+    if len(facet) < config.antipodal_below:
+        facet = GraspSet.joined(facet, antipodal_grasps(part, gripper, config))
+    if config.max_grasps and len(facet) > config.max_grasps:
+        picked = spread(facet.T_part_tcp, config.max_grasps, part.com)
+        log.info("%s: %d grasps, %d kept spread over the part", part.name, len(facet), len(picked))
+        facet = facet.subset(picked)
+    return facet
+
+
+#: How far [m] a radian of approach direction counts against a metre of position in :func:`spread`.
+TURN_M = 0.01
+
+
+def spread(T_part_tcp: Array, k: int, com: Array) -> np.ndarray:
+    """Indices (sorted) of ``k`` of the grasps ``T_part_tcp`` ``(g, 4, 4)`` spread as far apart
+    as they go: farthest-point sampling on the tool-centre point and the approach and closing
+    axes (a radian counting :data:`TURN_M`), from the grasp nearest the centre of mass. The same
+    grasps give the same choice."""
+    x = np.concatenate(
+        [T_part_tcp[:, :3, 3], TURN_M * T_part_tcp[:, :3, 0], TURN_M * T_part_tcp[:, :3, 1]], axis=1
+    )
+    picked = np.empty(min(k, len(x)), dtype=np.int64)
+    picked[0] = int(np.argmin(np.linalg.norm(T_part_tcp[:, :3, 3] - com, axis=1)))
+    nearest = np.linalg.norm(x - x[picked[0]], axis=1)
+    for i in range(1, len(picked)):
+        picked[i] = int(np.argmax(nearest))
+        nearest = np.minimum(nearest, np.linalg.norm(x - x[picked[i]], axis=1))
+    return np.sort(picked)
 
 
 def antipodal_grasps(part: Part, gripper: GripperConfig, config: GraspConfig = GraspConfig()) -> GraspSet:

@@ -63,16 +63,23 @@ def load_mesh(path: str | Path, *, scale: float = 1.0) -> trimesh.Trimesh:
         raise DualasmError(f"{path}: mesh file not found")
     if not scale > 0:
         raise DualasmError(f"{path}: mesh scale {scale}: expected a positive factor to metres")
-    try:
-        mesh = trimesh.load_mesh(path, process=True)
-    except Exception as exc:  # trimesh raises many types for unreadable files
-        raise DualasmError(f"{path}: could not read mesh ({exc})") from exc
-    if isinstance(mesh, trimesh.Scene):
-        mesh = mesh.to_mesh()
+    mesh = _read(path, process=True)
+    if not mesh.is_watertight:  # merging coincident vertices can pinch a closed surface where
+        raw = _read(path, process=False)  # two sheets of it meet: the file's own vertices kept
+        if raw.is_watertight and raw.volume > 0:
+            mesh = raw
     if len(mesh.faces) == 0:
         raise DualasmError(f"{path}: mesh has no faces")
     mesh.apply_scale(scale)
     return mesh
+
+
+def _read(path: Path, *, process: bool) -> trimesh.Trimesh:
+    try:
+        mesh = trimesh.load_mesh(path, process=process)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise DualasmError(f"{path}: could not read mesh ({exc})") from exc
+    return mesh.to_mesh() if isinstance(mesh, trimesh.Scene) else mesh
 
 
 @dataclass(frozen=True)
@@ -114,10 +121,58 @@ def mend(mesh: trimesh.Trimesh) -> Mended:
             steps.append(f"united {len(closed)} closed pieces")
         elif closed:
             m = closed[0]
+    if not m.is_watertight:
+        filled, note = fill_holes(m)
+        with np.errstate(invalid="ignore", divide="ignore"):  # a filled sheet encloses nothing
+            closed = filled.is_watertight and abs(filled.volume) > 0
+        if closed:
+            m = filled
+            steps.append(note)
     if m.is_watertight and m.volume < 0:
         m.invert()
         steps.append("turned its faces outwards")
     return Mended(m, tuple(steps))
+
+
+def fill_holes(mesh: trimesh.Trimesh) -> tuple[trimesh.Trimesh, str]:
+    """``mesh`` with each hole in its surface (a loop of edges that only one face uses) closed by
+    a fan of triangles from the loop's centroid, oriented as the faces around it; and what was
+    added (holes, their largest loop, the area against the surface's)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    directed = mesh.edges  # (3f, 2), each face's edges in its winding
+    key = np.sort(directed, axis=1)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    boundary = directed[counts[inverse.ravel()] == 1]
+    if not len(boundary):
+        return mesh, "no holes"
+    n = len(mesh.vertices)
+    graph = coo_matrix((np.ones(len(boundary)), (boundary[:, 0], boundary[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    loops, edge_loop = np.unique(label[boundary[:, 0]], return_inverse=True)
+    rims = [mesh.vertices[np.unique(boundary[edge_loop == k])] for k in range(len(loops))]
+    centroids = np.array([r.mean(axis=0) for r in rims])
+    flat = max(_off_plane(r) for r in rims)
+    # each new face runs against its neighbour's winding along the rim
+    faces = np.column_stack([boundary[:, 1], boundary[:, 0], n + edge_loop.ravel()])
+    out = trimesh.Trimesh(
+        np.vstack([mesh.vertices, centroids]), np.vstack([mesh.faces, faces]), process=False
+    )
+    added = float(out.area - mesh.area)
+    note = (
+        f"filled {len(loops)} hole{'s' * (len(loops) > 1)} (the largest a loop of "
+        f"{int(np.bincount(edge_loop.ravel()).max())} edges, within {flat * 1e3:.2f} mm of a plane), "
+        f"adding {added * 1e6:.1f} mm^2 ({added / max(mesh.area, 1e-18):.1%} of its surface)"
+    )
+    return out, note
+
+
+def _off_plane(points: Array) -> float:
+    """How far [m] the farthest of ``points`` lies from their best-fit plane."""
+    centred = points - points.mean(axis=0)
+    normal = np.linalg.svd(centred, full_matrices=False)[2][-1]
+    return float(np.abs(centred @ normal).max())
 
 
 def decompose(
