@@ -149,16 +149,17 @@ def gravity_margin(
     every free direction of every loose placed part counts (see :func:`seating_margin`)."""
     if cones is not None:
         parts = order.parts
+
+        def loose(k: int, present: int) -> list[Seated]:  # the parts of the first k steps still free
+            return [
+                Seated(str(s.part), cones.directions[free], threshold_deg)
+                for s in order.steps[:k]
+                if (free := cones.free(s.part, parts[: present + 1])).any()
+            ]
+
+        # while step k's part goes on, the parts it will lock in are loose still
         return min(
-            seating_margin(
-                [
-                    Seated(str(s.part), cones.directions[free], threshold_deg)
-                    for s in order.steps[:k]
-                    if (free := cones.free(s.part, parts[: k + 1])).any()
-                ],
-                gravity,
-            )
-            for k in range(1, len(order.steps) + 1)
+            seating_margin(loose(k, k) + loose(k - 1, k - 1), gravity) for k in range(1, len(order.steps) + 1)
         )
     removals = np.array([s.removal for s in order.steps])  # (k, 3)
     angle = np.degrees(np.arccos(np.clip(gravity @ removals.T, -1.0, 1.0)))  # (g, k)

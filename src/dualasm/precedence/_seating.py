@@ -43,10 +43,16 @@ def unseatable(task: Task) -> list[str]:
     out = []
     for k in range(1, len(task.steps) + 1):
         seated = task.seated(k)
+        if task.free is not None:  # a part step k locks in is loose until the step's part is in
+            seated = (*seated, *task.seated(k - 1))
         margin = seating_margin(seated, g)
         if margin > 1e-9:  # the gravity filter is strict: an angle at the threshold fails
             continue
-        loose = "; ".join(f"{s.part} is free along {describe_directions(s.directions)}" for s in seated)
+        widest: dict[str, Seated] = {}  # a part's widest cone (before later parts narrow it)
+        for s in seated:
+            if s.part not in widest or len(s.directions) > len(widest[s.part].directions):
+                widest[s.part] = s
+        loose = "; ".join(f"{p} is free along {describe_directions(s.directions)}" for p, s in widest.items())
         thresholds = sorted({s.threshold_deg for s in seated})
         out.append(
             f"step {k} ({task.steps[k - 1].part}): no orientation keeps every loose part's free directions "

@@ -97,7 +97,10 @@ class AssemblySpace:
     def for_step(self, task: Task, k: int, include_added: bool = True) -> np.ndarray:
         """Indices of the poses allowed for step ``k`` (1-based): the parts placed before it, and
         the part it adds (it must stay once released) unless ``include_added`` is False."""
-        removals, thresholds = gravity_rows(task.seated(k if include_added else k - 1))
+        seated = task.seated(k if include_added else k - 1)
+        if include_added and task.free is not None:  # free cones: a part step k locks in is loose
+            seated = (*seated, *task.seated(k - 1))  # until the step's part is in
+        removals, thresholds = gravity_rows(seated)
         return np.flatnonzero(self.feasible(removals, thresholds))
 
     def why_none_seated(self, task: Task, k: int) -> str:
