@@ -86,3 +86,20 @@ def test_with_one_removal_direction_the_plan_drops_the_pin(pin_task, nextage):
     assert plan.status == "solved", plan.reason
     report, _ = replay(plan)
     assert report.verdict == "failed" and report.seats[0].status == "left"
+
+
+def test_the_graph_init_made_gives_the_cones_the_task_itself_gives(pin_task):
+    """`init` works the free cones out from the graph of the meshes as read (file order,
+    product frame), reordered to the task's parts: the same cones as the task's own graph."""
+    from dualasm.precedence import blocking_graph, read_product, task_product
+
+    product = read_product([pin_task.parent / "cad"], None)
+    graph = blocking_graph(product, sphere="icosphere1")
+    task = load_task(pin_task)
+    names = list(product.names)  # the file stems, here the parts' names
+    order = [names.index(p.name) for p in task.parts]
+    ours = with_free_cones(task, graph=graph.reordered(order, [p.name for p in task.parts]))
+    own = with_free_cones(task, graph=blocking_graph(task_product(task), sphere="icosphere1"))
+    for a, b in zip(ours.seated(1), own.seated(1), strict=True):
+        assert a.part == b.part
+        assert {tuple(np.round(d, 6)) for d in a.directions} == {tuple(np.round(d, 6)) for d in b.directions}

@@ -223,6 +223,15 @@ class BlockingGraph:
             return np.ones(len(self.directions), dtype=bool)
         return ~np.any(self.blocks[part, others], axis=0)
 
+    def reordered(self, order: list[int], names: list[str] | tuple[str, ...]) -> BlockingGraph:
+        """The same graph over the parts ``order`` (indices of this one's), called ``names``."""
+        return BlockingGraph(
+            tuple(names),
+            self.directions,
+            self.blocks[np.ix_(order, order)],
+            self.contacts[np.ix_(order, order)],
+        )
+
 
 #: Bumped when the blocking test or its settings change (cached graphs are then recomputed).
 GRAPH_VERSION = 2

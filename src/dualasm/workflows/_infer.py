@@ -91,6 +91,14 @@ class _Draft:
     def meshes(self) -> Path:
         return self.out.with_name(f"{self.out.stem}_meshes")
 
+    def loaded(self):
+        """The task as written, its free cones worked out from the graph already made (the
+        product's frame is the assembly frame moved, the parts in the task's order)."""
+        task = load_task(self.out)
+        names = part_names(self.product)
+        graph = self.graph.reordered([names.index(p.name) for p in task.parts], [p.name for p in task.parts])
+        return with_free_cones(task, graph=graph)
+
     def write(self, rotations=None) -> None:
         o = self.options
         header = TaskHeader(
@@ -152,7 +160,7 @@ def infer_task(
     say, doing = say or (lambda _t: None), doing or (lambda _t: None)
     draft = _draft(sources, out, options, say, doing)
     draft.write()  # each part on its most upright placement, to rank the placements from
-    unseated = tuple(unseatable(with_free_cones(load_task(out), graph=draft.graph)))
+    unseated = tuple(unseatable(draft.loaded()))
     for line in unseated:
         say(f"gravity: {line}")
     planned = None if unseated else _choose_base_placement(draft, say, doing)
@@ -195,7 +203,7 @@ def _choose_base_placement(draft: _Draft, say, doing) -> bool | None:
         draft.write({**chosen, base: R})
         what = f"base placement {k} of {len(tried)} ({useful} holding grasps)"
         doing(f"{what}: planning, seed 0")
-        plan = plan_task(load_task(out), robot, seed=0)
+        plan = plan_task(draft.loaded(), robot, seed=0)
         say(f"{what}: {plan.status} {plan.reason}")
         if plan.solved:
             return True
