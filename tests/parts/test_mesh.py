@@ -144,7 +144,8 @@ def test_a_mesh_beyond_mending_is_refused_naming_the_file(tmp_path):
 
 def test_a_closed_file_pinched_by_merging_its_vertices_is_read_as_it_is(tmp_path):
     """Two boxes sharing an edge, each with its own vertices there: closed as written; merged,
-    that edge has four faces and the surface is no longer a closed manifold."""
+    that edge has four faces and the surface is no longer a closed manifold. Read with its own
+    vertices, the twins moved 2 um apart, it stays closed through an STL file too."""
     a = trimesh.creation.box((0.02, 0.02, 0.02))
     b = trimesh.creation.box((0.02, 0.02, 0.02))
     b.apply_translation((0.02, 0.02, 0.0))  # touching a along one edge
@@ -154,7 +155,11 @@ def test_a_closed_file_pinched_by_merging_its_vertices_is_read_as_it_is(tmp_path
     merged = trimesh.load_mesh(path, process=True)
     assert not merged.is_watertight
     part = Part.from_mesh("pinched", path)
-    assert part.mesh.is_watertight and part.volume == pytest.approx(2 * a.volume, rel=1e-6)
+    assert part.mesh.is_watertight and part.volume == pytest.approx(2 * a.volume, rel=1e-3)
+    again = tmp_path / "again.stl"  # as a bundle writes it: STL keeps no vertex indices
+    part.mesh.export(again)
+    assert Part.from_mesh("again", again).mesh.is_watertight
+    assert np.abs(part.mesh.vertices - both.vertices).max() <= 2.01e-6  # moved 2 um at most
 
 
 def test_a_failing_decomposition_worker_is_a_clear_error(cache, monkeypatch):

@@ -67,11 +67,30 @@ def load_mesh(path: str | Path, *, scale: float = 1.0) -> trimesh.Trimesh:
     if not mesh.is_watertight:  # merging coincident vertices can pinch a closed surface where
         raw = _read(path, process=False)  # two sheets of it meet: the file's own vertices kept
         if raw.is_watertight and raw.volume > 0:
-            mesh = raw
+            mesh = unpinched(raw)
     if len(mesh.faces) == 0:
         raise DualasmError(f"{path}: mesh has no faces")
     mesh.apply_scale(scale)
     return mesh
+
+
+#: How far [m] :func:`unpinched` moves a vertex the file has twice at one place.
+UNPINCH_M = 2e-6
+
+
+def unpinched(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """``mesh`` (closed with its own vertices) with each vertex that has a twin at the same place
+    moved :data:`UNPINCH_M` inwards along its own normal: the two sheets that meet there stay
+    apart through any later merge of coincident vertices (an STL file keeps no vertex indices)."""
+    v = np.asarray(mesh.vertices)
+    _, inverse, counts = np.unique(np.round(v, 9), axis=0, return_inverse=True, return_counts=True)
+    twins = counts[inverse.ravel()] > 1
+    if not twins.any():
+        return mesh
+    moved = v.copy()
+    moved[twins] -= UNPINCH_M * np.asarray(mesh.vertex_normals)[twins]
+    log.info("%d vertices the file has twice moved %g um inwards apart", int(twins.sum()), UNPINCH_M * 1e6)
+    return trimesh.Trimesh(moved, mesh.faces, process=False)
 
 
 def _read(path: Path, *, process: bool) -> trimesh.Trimesh:
