@@ -87,7 +87,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
     if task.cones:
         console.print(
             "gravity: every free direction of each loose placed part, worked out from the meshes "
-            "when planning ([gravity] cones); the removal directions set the insertions"
+            "when planning (\\[gravity] cones); the removal directions set the insertions"
         )
     unseated = _unseatable(task)
     for line in unseated:

@@ -2,6 +2,10 @@
 
 from ._builders import BUILDERS as BUILDERS
 from ._builders import build as build
+from ._interference import MAX_FIT_M as MAX_FIT_M
+from ._interference import Interference as Interference
+from ._interference import check_fit as check_fit
+from ._interference import interference as interference
 from ._mesh import MESH_SUFFIXES as MESH_SUFFIXES
 from ._mesh import Mended as Mended
 from ._mesh import decompose as decompose

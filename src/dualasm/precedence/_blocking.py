@@ -21,6 +21,7 @@ import trimesh
 
 from ..cache import cache_dir, content_key, save_arrays
 from ..geometry import Array, directions
+from ..parts import interference
 from ._product import Product
 
 #: The moving part is inset by this much, so faces in contact slide past each other [m].
@@ -61,18 +62,26 @@ class _Meshes:
     """Every part as coal sees it: exact, and inset (the moving copy)."""
 
     def __init__(self, product: Product):
+        self.meshes = product.meshes
         self.exact = [_bvh(m.vertices, m.faces) for m in product.meshes]
-        self.inset = [_bvh(m.vertices - TOUCH_M * m.vertex_normals, m.faces) for m in product.meshes]
+        self._insets: dict[tuple[int, float], object] = {}
         self.bounds = np.array([m.bounds for m in product.meshes])  # (n, 2, 3)
         self._identity = coal.Transform3s()
 
-    def distance(self, moving: int, offset: Array, still: int) -> float:
-        """Distance [m] from the inset ``moving`` part moved by ``offset`` to ``still`` (0 or less:
-        they interpenetrate)."""
+    def inset(self, part: int, by: float = TOUCH_M):
+        """``part`` with its surface moved ``by`` [m] inwards along its vertex normals (made once)."""
+        key = (part, round(by, 9))
+        if key not in self._insets:
+            m = self.meshes[part]
+            self._insets[key] = _bvh(m.vertices - by * m.vertex_normals, m.faces)
+        return self._insets[key]
+
+    def distance(self, moving: int, offset: Array, still: int, inset: float = TOUCH_M) -> float:
+        """Distance [m] from the ``moving`` part, inset by ``inset`` [m] and moved by ``offset``, to
+        ``still`` (0 or less: they interpenetrate)."""
         req, res = coal.DistanceRequest(), coal.DistanceResult()
-        return float(
-            coal.distance(self.inset[moving], _at(offset), self.exact[still], self._identity, req, res)
-        )
+        moved = self.inset(moving, inset)
+        return float(coal.distance(moved, _at(offset), self.exact[still], self._identity, req, res))
 
     def exact_distance(self, a: int, b: int) -> float:
         req, res = coal.DistanceRequest(), coal.DistanceResult()
@@ -193,11 +202,14 @@ def sweep_blocked(meshes: _Meshes, moving: int, still: int, d: Array) -> bool:
     return _swept_into(meshes, moving, still, d, length)
 
 
-def _swept_into(meshes: _Meshes, moving: int, still: int, d: Array, length: float) -> bool:
-    """Conservative advancement of the inset ``moving`` part along ``d`` for ``length`` [m]."""
+def _swept_into(
+    meshes: _Meshes, moving: int, still: int, d: Array, length: float, inset: float = TOUCH_M
+) -> bool:
+    """Conservative advancement of the ``moving`` part, inset by ``inset`` [m], along ``d`` for
+    ``length`` [m]."""
     s = 0.0
     while s <= length:  # a positive distance between the surfaces: no face crosses another
-        gap = meshes.distance(moving, s * d, still)
+        gap = meshes.distance(moving, s * d, still, inset)
         if gap <= 0.0:
             return True
         s += max(gap, MIN_ADVANCE_M)
@@ -234,7 +246,7 @@ class BlockingGraph:
 
 
 #: Bumped when the blocking test or its settings change (cached graphs are then recomputed).
-GRAPH_VERSION = 2
+GRAPH_VERSION = 3  # 3: pairs that interfere swept past their depth
 
 
 def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: bool = True) -> BlockingGraph:
@@ -255,6 +267,13 @@ def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: b
             path, {"directions": graph.directions, "blocks": graph.blocks, "contacts": graph.contacts}
         )
     return graph
+
+
+def _inset_for(product: Product, i: int, j: int) -> float:
+    """How far [m] part ``i`` is inset to be swept past ``j``: :data:`TOUCH_M`, or that beyond
+    the depth the two interfere to in the CAD (a press fit, tessellation: contact)."""
+    found = interference(product.meshes[i], product.meshes[j])
+    return TOUCH_M if found is None or found.depth <= TOUCH_M / 2 else found.depth + TOUCH_M
 
 
 def _compute(product: Product, sphere: str) -> BlockingGraph:
@@ -278,7 +297,8 @@ def _compute(product: Product, sphere: str) -> BlockingGraph:
             bm, bs = meshes.bounds[i], meshes.bounds[j]
             lengths = _clear_lengths(bm, bs, dirs)
             blocks[i, j] = local
+            inset = _inset_for(product, i, j) if touching[i, j] else TOUCH_M
             for k in np.flatnonzero(~local & _swept_boxes_meet(bm, bs, dirs, lengths)):
-                blocks[i, j, k] = _swept_into(meshes, i, j, dirs[k], float(lengths[k]))
+                blocks[i, j, k] = _swept_into(meshes, i, j, dirs[k], float(lengths[k]), inset)
             blocks[j, i] = blocks[i, j, anti]
     return BlockingGraph(product.names, dirs, blocks, touching)

@@ -13,7 +13,7 @@ import trimesh
 
 from ..errors import DualasmError
 from ..geometry import Array
-from ..parts import MESH_SUFFIXES, load_mesh, mend
+from ..parts import MESH_SUFFIXES, check_fit, load_mesh, mend
 
 log = logging.getLogger(__name__)
 
@@ -107,4 +107,10 @@ def read_product(sources: Sequence[str | Path], units: str | None = None) -> Pro
                 f"{f}: mesh is not watertight and could not be mended; close it and export again"
             )
         meshes.append(mended.mesh)
-    return Product(tuple(f.stem for f in files), tuple(meshes), tuple(files), units, tuple(notes))
+    names = tuple(f.stem for f in files)
+    for (i, j), found in check_fit(names, meshes, "the product, as assembled").items():  # in seconds
+        notes.append(
+            f"interference: {names[i]} and {names[j]} reach {found.depth * 1e3:.2f} mm into each other "
+            f"({found.volume * 1e9:.1f} mm^3; a press fit or tessellation): taken as contact"
+        )
+    return Product(names, tuple(meshes), tuple(files), units, tuple(notes))

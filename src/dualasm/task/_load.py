@@ -12,7 +12,7 @@ import trimesh
 from ..errors import DualasmError, did_you_mean
 from ..files import builtin_task_files, read_toml
 from ..geometry import DIRECTION_SETS, tolerances
-from ..parts import DEFAULT_DENSITY, Part, decompose_all, read_part_mesh, read_pieces
+from ..parts import DEFAULT_DENSITY, Part, check_fit, decompose_all, read_part_mesh, read_pieces
 from ..toml_reader import Reader
 from ._checks import check_no_overlap, check_stable, settle
 from ._model import ARMS, Step, Task, TaskPart
@@ -88,11 +88,14 @@ def parse_task(data: dict, path: Path) -> Task:
     parts = _parse_parts(top, path.parent)
     steps = _parse_steps(top, [p.name for p in parts], threshold)
     by_name = {p.name: p.part for p in parts}
-    check_no_overlap(
-        [by_name[parts[0].name]] + [by_name[s.part] for s in steps],
-        [np.eye(4)] + [s.T_asm_part for s in steps],
-        f"{path}: steps",
-        "at their assembled poses",
+    assembled = [parts[0].name, *(s.part for s in steps)]
+    check_fit(  # touching, tessellation and press fits are fine; a collision is not
+        assembled,
+        [
+            by_name[n].mesh.copy().apply_transform(T)
+            for n, T in zip(assembled, [np.eye(4)] + [s.T_asm_part for s in steps], strict=True)
+        ],
+        f"{path}: steps, at their assembled poses",
     )
     check_no_overlap(
         [p.part for p in parts],
