@@ -44,9 +44,12 @@ def pin_task(tmp_path_factory):
 
 
 def test_init_keeps_every_free_direction_at_a_threshold_from_friction(pin_task):
+    """90 deg for the task; the pin, which no orientation keeps at 90 (free both ways), where
+    friction lets it slide, 90 - atan(0.5), + 5."""
     text = pin_task.read_text()
     assert "cones = true" in text
-    assert "threshold_deg = 68.4" in text  # 90 - atan(0.5) + 5
+    assert "[gravity]\nthreshold_deg = 90\n" in text
+    assert "threshold_deg = 68.4  # free both ways along [0.00, 0.00, 1.00] and [0.00, 0.00, -1.00]" in text
     task = with_free_cones(load_task(pin_task))
     (pin,) = task.seated(1)
     assert pin.part == "pin"
@@ -56,7 +59,7 @@ def test_init_keeps_every_free_direction_at_a_threshold_from_friction(pin_task):
 
 
 def test_at_90_deg_no_orientation_keeps_the_pin_and_the_plan_says_why(pin_task, nextage, capsys):
-    text = pin_task.read_text().replace("threshold_deg = 68.4", "threshold_deg = 90", 1)
+    text = pin_task.read_text().replace("threshold_deg = 68.4", "threshold_deg = 90", 1)  # the pin's step
     at_90 = pin_task.with_name("pin90.toml")
     at_90.write_text(text)
     assert main(["show", str(at_90)]) == 1

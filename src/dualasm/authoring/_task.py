@@ -162,6 +162,8 @@ class TaskHeader:
     """Every free direction of each loose part kept from gravity (``[gravity] cones``)."""
     threshold_note: str = ""
     """Where the threshold comes from (a comment on its line)."""
+    step_thresholds: tuple[tuple[str, float, str], ...] = ()
+    """(part, threshold [deg], why) for the steps written with their own threshold."""
 
 
 @dataclass(frozen=True)
@@ -202,8 +204,12 @@ def task_text(
     lines = _header_lines(product, graph, order, header, others, bool(rotations), starts.in_reach)
     for i in order.parts:
         lines += _part_lines(names[i], header.meshes_folder, starts.turn[i], starts.where[i], starts.lift[i])
+    given = {part: (deg, why) for part, deg, why in header.step_thresholds}
     for k, step in enumerate(order.steps, start=1):
-        lines += _step_lines(k, names[step.part], step, centres[step.part] - centres[order.base], graph)
+        name = names[step.part]
+        lines += _step_lines(k, name, step, centres[step.part] - centres[order.base], graph)
+        if name in given:
+            lines.append(f"threshold_deg = {given[name][0]:g}  # {given[name][1]}")
     return InitTask("\n".join(lines) + "\n", own, in_reach=starts.in_reach)
 
 

@@ -38,7 +38,8 @@ def add_parsers(sub, wanted) -> None:
         default=None,
         metavar="DEG",
         help="gravity threshold of every step [deg], kept from every free direction of each loose part "
-        "(default: where friction 0.5 lets a part slide, 63.4, + 5)",
+        "(default: 90, and for a part free both ways along an axis, which no orientation keeps at 90, "
+        "where friction 0.5 lets it slide, 63.4, + 5)",
     )
     p.add_argument(
         "--directions",

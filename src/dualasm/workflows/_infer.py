@@ -21,8 +21,10 @@ from ..precedence import (
     Product,
     assembly_orders,
     blocking_graph,
+    describe_directions,
     piece_overlaps,
     read_product,
+    seating_margin,
     unseatable,
     with_free_cones,
 )
@@ -44,8 +46,9 @@ class InferOptions:
     robot: str = "nextage"
     """Built-in robot or robot config file."""
     threshold_deg: float | None = None
-    """Gravity threshold of every step [deg] (``None``: from the physics' friction, see
-    :func:`dualasm.gravity.sliding_threshold_deg`)."""
+    """Gravity threshold of every step [deg] (``None``: 90, and for a part no orientation keeps
+    from leaving at 90, such as a pin in a through-hole, where friction lets it slide plus a
+    margin: :func:`dualasm.gravity.sliding_threshold_deg`)."""
     directions: str = "icosphere2"
     """Candidate directions besides the axes and contact normals (``icosphere1`` to ``3``)."""
     trials: int = 4
@@ -86,6 +89,8 @@ class _Draft:
     in_reach: bool = True
     unplanned: str = ""
     """A comment on the placements tried when none planned."""
+    lowered: dict[str, tuple[float, str]] = dataclasses.field(default_factory=dict)
+    """Part -> the threshold its step is written with, and why (where 90 cannot keep it)."""
 
     @property
     def meshes(self) -> Path:
@@ -108,7 +113,8 @@ class _Draft:
             o.robot,
             threshold_of(o),
             cones=True,  # an inferred task never loses a free direction (a pin in a through-hole)
-            threshold_note=threshold_note(o),
+            threshold_note="given" if o.threshold_deg is not None else "",
+            step_thresholds=tuple((part, deg, why) for part, (deg, why) in self.lowered.items()),
         )
         text = task_text(
             self.product,
@@ -127,22 +133,41 @@ class _Draft:
 
 
 def threshold_of(options: InferOptions) -> float:
-    """The threshold a task from CAD is written with [deg]: the user's, else from friction."""
-    if options.threshold_deg is not None:
-        return options.threshold_deg
-    from ..sim import PhysicsConfig
-
-    return sliding_threshold_deg(PhysicsConfig().friction)
+    """The threshold a task from CAD is written with [deg]: the user's, else 90."""
+    return DEFAULT_THRESHOLD_DEG if options.threshold_deg is None else options.threshold_deg
 
 
-def threshold_note(options: InferOptions) -> str:
-    if options.threshold_deg is not None:
-        return "given"
+#: The threshold of a task from CAD unless the user gives one: no free direction of a loose part
+#: below horizontal (a post in a mortise, levered by its own weight, slides out once it points
+#: down past what friction holds on a single face).
+DEFAULT_THRESHOLD_DEG = 90.0
+
+
+def _lower_where_needed(draft: _Draft, say) -> None:
+    """With the default threshold, the parts that no orientation keeps at it on their own (free
+    both ways along an axis) get the threshold where friction lets a part slide, plus a margin:
+    friction on the wall holds them; the physics replay judges it."""
+    if draft.options.threshold_deg is not None:
+        return
     from ..sim import PhysicsConfig
 
     mu = PhysicsConfig().friction
-    slides = 90 - np.degrees(np.arctan(mu))
-    return f"from friction {mu:g}: a part slides {slides:.1f} deg from a free direction; + 5"
+    task = draft.loaded()
+    lowered = {}
+    for k in range(1, len(task.steps) + 1):
+        for s in task.seated(k):
+            if s.part not in lowered and seating_margin([s]) <= 1e-9:
+                lowered[s.part] = (
+                    sliding_threshold_deg(mu),
+                    f"free both ways along {describe_directions(s.directions)}: no orientation keeps it "
+                    f"at {DEFAULT_THRESHOLD_DEG:g}; friction {mu:g} holds it to "
+                    f"{90 - np.degrees(np.arctan(mu)):.1f}, + 5 (verify judges it)",
+                )
+    if lowered:
+        draft.lowered = lowered
+        draft.write()
+        for part, (deg, why) in lowered.items():
+            say(f"gravity: {part}: threshold {deg:g} deg, {why}")
 
 
 def infer_task(
@@ -160,6 +185,7 @@ def infer_task(
     say, doing = say or (lambda _t: None), doing or (lambda _t: None)
     draft = _draft(sources, out, options, say, doing)
     draft.write()  # each part on its most upright placement, to rank the placements from
+    _lower_where_needed(draft, say)
     unseated = tuple(unseatable(draft.loaded()))
     for line in unseated:
         say(f"gravity: {line}")
