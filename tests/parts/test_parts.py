@@ -64,10 +64,9 @@ def test_bad_meshes(tmp_path):
         Part.from_mesh("x", tmp_path / "none.stl")
     with pytest.raises(DualasmError, match="not supported"):
         Part.from_mesh("x", tmp_path / "x.step")
-    box = trimesh.creation.box((0.02, 0.02, 0.02))
-    box.update_faces(np.arange(len(box.faces)) != 0)
-    with pytest.raises(DualasmError, match="not watertight"):
-        Part.from_mesh("x", _export(tmp_path, box, "open.stl"))
+    sheet = trimesh.Trimesh([[0, 0, 0], [0.02, 0, 0], [0.02, 0.02, 0], [0, 0.02, 0]], [[0, 1, 2], [0, 2, 3]])
+    with pytest.raises(DualasmError, match="not watertight"):  # a sheet closes round nothing
+        Part.from_mesh("x", _export(tmp_path, sheet, "open.stl"))
 
 
 def test_unknown_builder_and_parameter():

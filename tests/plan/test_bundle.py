@@ -166,7 +166,8 @@ def test_cli_failed_plan_still_writes_its_bundle(tmp_path, capsys):
     assert main(["plan", "rings", "--threshold-deg", "180", "--out", str(out)]) == 1
     assert "failed rings seed 0" in capsys.readouterr().out
     data = json.loads((out / "plan.json").read_text())
-    assert data["status"] == "failed" and "gravity thresholds" in data["reason"] and data["segments"] == []
+    assert data["status"] == "failed" and data["segments"] == []
+    assert "no orientation keeps every loose part's free directions more than 180 deg" in data["reason"]
     assert main(["check", str(out)]) == 1
 
 

@@ -49,7 +49,7 @@ def test_init_keeps_every_free_direction_at_a_threshold_from_friction(pin_task):
     text = pin_task.read_text()
     assert "cones = true" in text
     assert "[gravity]\nthreshold_deg = 90\n" in text
-    assert "threshold_deg = 68.4  # free both ways along [0.00, 0.00, 1.00] and [0.00, 0.00, -1.00]" in text
+    assert "threshold_deg = 68.4  # free along [0.00, 0.00, 1.00] and [0.00, 0.00, -1.00]" in text
     task = with_free_cones(load_task(pin_task))
     (pin,) = task.seated(1)
     assert pin.part == "pin"

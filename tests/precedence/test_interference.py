@@ -23,8 +23,8 @@ def _box(size, centre) -> trimesh.Trimesh:
 
 def _write(folder, meshes: dict) -> None:
     folder.mkdir(parents=True)
-    for name, m in meshes.items():
-        m = m.copy()
+    for name, mesh in meshes.items():
+        m = mesh.copy()
         m.apply_scale(1000.0)  # millimetres
         m.export(folder / f"{name}.stl")
 
@@ -39,7 +39,7 @@ def _plate_with_hole(hole: float):
 def test_the_depth_of_a_press_fit_is_measured():
     found = interference(_plate_with_hole(0.012), _box((0.0124, 0.0124, 0.04), (0.03, 0, 0.006)))
     assert found is not None and found.kind == "press fit"
-    assert found.depth == pytest.approx(0.0002 * np.sqrt(2), abs=1e-5)  # the peg's edges, in the hole's corners
+    assert found.depth == pytest.approx(0.0002 * np.sqrt(2), abs=1e-5)  # the peg's edges in the corners
     assert found.volume == pytest.approx(4 * 0.0122 * 0.0002 * 0.014, rel=0.1)  # the walls' shell
     assert interference(_box((0.01, 0.01, 0.01), (0, 0, 0)), _box((0.01, 0.01, 0.01), (0.01, 0, 0))) is None
 
@@ -70,8 +70,9 @@ def test_a_real_collision_is_refused_at_once_naming_the_pair(tmp_path, capsys):
     err = " ".join(capsys.readouterr().err.split())
     assert "parts 'a' and 'b' collide: one reaches 5.00 mm into the other" in err
     assert not (tmp_path / "t.toml").exists()
+    a, b = _box((0.04, 0.04, 0.02), (0, 0, 0)), _box((0.02, 0.02, 0.02), (0, 0, 0.015))
     with pytest.raises(Exception, match="collide"):
-        check_fit(["a", "b"], [_box((0.04, 0.04, 0.02), (0, 0, 0)), _box((0.02, 0.02, 0.02), (0, 0, 0.015))], "x")
+        check_fit(["a", "b"], [a, b], "x")
 
 
 def test_a_block_slides_out_of_an_open_channel_along_its_flush_faces():

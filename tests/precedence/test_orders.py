@@ -85,8 +85,10 @@ def test_init_takes_the_base_it_is_given(tmp_path, capsys, write_product):
     write_product(tmp_path / "cad", 1000.0)
     out = tmp_path / "onto_peg.toml"
     args = ["init", str(tmp_path / "cad"), "--out", str(out), "--directions", "icosphere1", "--trials", "0"]
-    assert main([*args, "--base", "peg"]) == 0
-    task = load_task(out)
+    # onto the peg, the plate leaves it downwards and the block upwards: gravity cannot keep both
+    assert main([*args, "--base", "peg"]) == 1
+    assert "it cannot plan as it is" in capsys.readouterr().out
+    task = load_task(out)  # written all the same, for the user to edit
     assert task.parts[0].name == "peg"
     assert "the base is peg" in out.read_text()
     assert main([*args, "--base", "pge", "--force"]) == 2

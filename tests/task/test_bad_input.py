@@ -100,9 +100,8 @@ def test_the_minimal_task_is_valid(write_task):
 
 
 def test_non_watertight_mesh(write_task, tmp_path):
-    box = trimesh.creation.box((0.03, 0.03, 0.03))
-    box.update_faces(np.arange(len(box.faces)) > 1)
-    box.export(tmp_path / "open.stl")
+    sheet = trimesh.Trimesh([[0, 0, 0], [0.03, 0, 0], [0.03, 0.03, 0], [0, 0.03, 0]], [[0, 1, 2], [0, 2, 3]])
+    sheet.export(tmp_path / "open.stl")  # a hole would be filled; a sheet closes nothing
     path = write_task(('builder = "block"', 'mesh = "open.stl"'))
     with pytest.raises(DualasmError, match=r"parts\[1\]\.mesh.*not watertight.*close its holes"):
         load_task(path)

@@ -145,8 +145,8 @@ DEFAULT_THRESHOLD_DEG = 90.0
 
 def _lower_where_needed(draft: _Draft, say) -> None:
     """With the default threshold, the parts that no orientation keeps at it on their own (free
-    both ways along an axis) get the threshold where friction lets a part slide, plus a margin:
-    friction on the wall holds them; the physics replay judges it."""
+    both ways along an axis, or sideways over a face they rest on) get the threshold where
+    friction lets a part slide, plus a margin: friction holds them; the physics replay judges it."""
     if draft.options.threshold_deg is not None:
         return
     from ..sim import PhysicsConfig
@@ -159,7 +159,7 @@ def _lower_where_needed(draft: _Draft, say) -> None:
             if s.part not in lowered and seating_margin([s]) <= 1e-9:
                 lowered[s.part] = (
                     sliding_threshold_deg(mu),
-                    f"free both ways along {describe_directions(s.directions)}: no orientation keeps it "
+                    f"free along {describe_directions(s.directions)}: no orientation keeps it "
                     f"at {DEFAULT_THRESHOLD_DEG:g}; friction {mu:g} holds it to "
                     f"{90 - np.degrees(np.arctan(mu)):.1f}, + 5 (verify judges it)",
                 )
