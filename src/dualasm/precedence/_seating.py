@@ -67,8 +67,9 @@ def describe_directions(d: Array, most: int = 3) -> str:
     """A few words on unit directions ``(m, 3)``: each one when there are few, else how many and
     their mean."""
     fmt = lambda v: "[" + ", ".join(f"{x + 0.0:.2f}" for x in v) + "]"  # noqa: E731  (+ 0.0: no -0.00)
-    if len(d) <= most:
-        return " and ".join(fmt(v) for v in d)
+    shown = list(dict.fromkeys(fmt(v) for v in d))  # each once, as printed
+    if len(shown) <= most:
+        return " and ".join(shown)
     mean = d.mean(axis=0)
     norm = np.linalg.norm(mean)
     around = f" around {fmt(mean / norm)}" if norm > 1e-6 else " on every side"

@@ -30,7 +30,7 @@ from ..precedence import (
 )
 from ..robot import Robot
 from ..space import GASpace
-from ..task import load_task
+from ..task import Seated, load_task
 
 #: Orders listed in the task file's comments (the best one and the next).
 ORDERS_LISTED = 5
@@ -144,30 +144,57 @@ DEFAULT_THRESHOLD_DEG = 90.0
 
 
 def _lower_where_needed(draft: _Draft, say) -> None:
-    """With the default threshold, the parts that no orientation keeps at it on their own (free
-    both ways along an axis, or sideways over a face they rest on) get the threshold where
-    friction lets a part slide, plus a margin: friction holds them; the physics replay judges it."""
+    """With the default threshold, a part that no orientation keeps at it (free both ways along
+    an axis; or sideways over a face it rests on), and each of two loose parts free in opposed
+    directions where together no orientation keeps them (wheels sliding off an axle's two ends),
+    gets the threshold where friction lets a part slide, plus a margin: friction holds them;
+    the physics replay judges it. The other parts keep 90."""
     if draft.options.threshold_deg is not None:
         return
     from ..sim import PhysicsConfig
 
     mu = PhysicsConfig().friction
+    low = sliding_threshold_deg(mu)
+    held = f"friction {mu:g} holds it to {90 - np.degrees(np.arctan(mu)):.1f}, + 5 (verify judges it)"
     task = draft.loaded()
-    lowered = {}
+    lowered: dict[str, tuple[float, str]] = {}
+
+    def at(seated) -> list[Seated]:
+        return [Seated(s.part, s.directions, low if s.part in lowered else s.threshold_deg) for s in seated]
+
     for k in range(1, len(task.steps) + 1):
         for s in task.seated(k):
             if s.part not in lowered and seating_margin([s]) <= 1e-9:
-                lowered[s.part] = (
-                    sliding_threshold_deg(mu),
-                    f"free along {describe_directions(s.directions)}: no orientation keeps it "
-                    f"at {DEFAULT_THRESHOLD_DEG:g}; friction {mu:g} holds it to "
-                    f"{90 - np.degrees(np.arctan(mu)):.1f}, + 5 (verify judges it)",
+                why = f"free along {describe_directions(s.directions)}: no orientation keeps it at 90"
+                lowered[s.part] = (low, f"{why}; {held}")
+    for k in range(1, len(task.steps) + 1):
+        seated = [*task.seated(k), *task.seated(k - 1)]
+        while seating_margin(at(seated)) <= 1e-9:
+            pair = [p for p in _most_opposed(seated, lowered) if p not in lowered]
+            if not pair:
+                break  # lowering cannot help: left to unseatable() to say
+            for p in pair:
+                lowered[p] = (
+                    low,
+                    f"free opposite to another loose part of step {k}: no orientation keeps both "
+                    f"at 90; {held}",
                 )
     if lowered:
-        draft.lowered = lowered
-        draft.write()
         for part, (deg, why) in lowered.items():
             say(f"gravity: {part}: threshold {deg:g} deg, {why}")
+        draft.lowered = lowered
+        draft.write()
+
+
+def _most_opposed(seated: list[Seated], lowered) -> tuple[str, str]:
+    """The parts of the two most opposed free directions of ``seated``, one of them at least
+    not ``lowered`` yet."""
+    rows = np.vstack([s.directions for s in seated])
+    owners = [s.part for s in seated for _ in s.directions]
+    fresh = np.array([o not in lowered for o in owners])
+    cos = np.where(fresh[:, None] | fresh[None, :], rows @ rows.T, np.inf)
+    i, j = np.unravel_index(np.argmin(cos), cos.shape)
+    return owners[int(i)], owners[int(j)]
 
 
 def infer_task(
