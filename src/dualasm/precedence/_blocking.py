@@ -206,14 +206,22 @@ def _swept_into(
     meshes: _Meshes, moving: int, still: int, d: Array, length: float, inset: float = TOUCH_M
 ) -> bool:
     """Conservative advancement of the ``moving`` part, inset by ``inset`` [m], along ``d`` for
-    ``length`` [m]."""
+    ``length`` [m]: whether it runs into ``still``."""
+    return bool(np.isfinite(_travel(meshes, moving, still, d, length, inset)))
+
+
+def _travel(
+    meshes: _Meshes, moving: int, still: int, d: Array, length: float, inset: float = TOUCH_M
+) -> float:
+    """How far [m] the ``moving`` part, inset by ``inset`` [m], goes along ``d`` before it runs
+    into ``still`` (conservative advancement, within ``length``; ``inf``: it does not)."""
     s = 0.0
     while s <= length:  # a positive distance between the surfaces: no face crosses another
         gap = meshes.distance(moving, s * d, still, inset)
         if gap <= 0.0:
-            return True
+            return s
         s += max(gap, MIN_ADVANCE_M)
-    return False
+    return float("inf")
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,6 +235,9 @@ class BlockingGraph:
     """``(n, n, d) bool``: ``blocks[i, j, k]``: part ``i`` moving along ``directions[k]`` runs into ``j``."""
     contacts: np.ndarray
     """``(n, n) bool``: parts in contact."""
+    travel: np.ndarray | None = None
+    """``(n, n, d)``: how far [m] part ``i`` moves along ``directions[k]`` before it runs into
+    ``j`` (``inf``: never; 0: at once)."""
 
     def free(self, part: int, present: list[int] | np.ndarray) -> np.ndarray:
         """``(d,) bool``: directions along which ``part`` leaves the parts ``present``."""
@@ -235,6 +246,15 @@ class BlockingGraph:
             return np.ones(len(self.directions), dtype=bool)
         return ~np.any(self.blocks[part, others], axis=0)
 
+    def loose(self, part: int, present: list[int] | np.ndarray, slack: float) -> np.ndarray:
+        """``(d,) bool``: directions along which ``part`` moves more than ``slack`` [m] before it
+        touches a part ``present`` (free to leave, or to drop into a gap: either way not held);
+        without travel distances, :meth:`free`."""
+        others = [j for j in present if j != part]
+        if self.travel is None or not others:
+            return self.free(part, present)
+        return ~np.any(self.travel[part, others] <= slack, axis=0)
+
     def reordered(self, order: list[int], names: list[str] | tuple[str, ...]) -> BlockingGraph:
         """The same graph over the parts ``order`` (indices of this one's), called ``names``."""
         return BlockingGraph(
@@ -242,11 +262,17 @@ class BlockingGraph:
             self.directions,
             self.blocks[np.ix_(order, order)],
             self.contacts[np.ix_(order, order)],
+            None if self.travel is None else self.travel[np.ix_(order, order)],
         )
 
 
+#: A placed part that can move farther than this [m] along a direction (short of the replay's
+#: 5 mm tolerance) is loose along it: free to leave, or to drop into a gap before it meets a part
+#: (a pin flush with the bottom of a through-hole whose head is far above it).
+SEAT_SLACK_M = 3e-3
+
 #: Bumped when the blocking test or its settings change (cached graphs are then recomputed).
-GRAPH_VERSION = 3  # 3: pairs that interfere swept past their depth
+GRAPH_VERSION = 4  # 3: pairs that interfere swept past their depth; 4: travel distances
 
 
 def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: bool = True) -> BlockingGraph:
@@ -260,11 +286,19 @@ def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: b
     path = cache_dir() / f"blocking-{key}.npz"
     if use_cache and path.is_file():
         with np.load(path, allow_pickle=False) as data:
-            return BlockingGraph(product.names, data["directions"], data["blocks"], data["contacts"])
+            return BlockingGraph(
+                product.names, data["directions"], data["blocks"], data["contacts"], data["travel"]
+            )
     graph = _compute(product, sphere)
     if use_cache:
         save_arrays(
-            path, {"directions": graph.directions, "blocks": graph.blocks, "contacts": graph.contacts}
+            path,
+            {
+                "directions": graph.directions,
+                "blocks": graph.blocks,
+                "contacts": graph.contacts,
+                "travel": np.asarray(graph.travel),  # made by _compute, never None
+            },
         )
     return graph
 
@@ -286,7 +320,7 @@ def _compute(product: Product, sphere: str) -> BlockingGraph:
         normals.append(contact_normals(product, i, np.any(near, axis=0)) if near else np.zeros((0, 3)))
     dirs = candidate_directions(np.vstack([*normals, np.zeros((0, 3))]), sphere)
     anti = antipodes(dirs)
-    blocks = np.zeros((n, n, len(dirs)), dtype=bool)
+    travel = np.full((n, n, len(dirs)), np.inf)
     for i in range(n):
         for j in range(i + 1, n):
             local = np.zeros(len(dirs), dtype=bool)
@@ -296,9 +330,9 @@ def _compute(product: Product, sphere: str) -> BlockingGraph:
                 local = locally_blocked(own, dirs) | locally_blocked(theirs, -dirs)
             bm, bs = meshes.bounds[i], meshes.bounds[j]
             lengths = _clear_lengths(bm, bs, dirs)
-            blocks[i, j] = local
+            travel[i, j, local] = 0.0
             inset = _inset_for(product, i, j) if touching[i, j] else TOUCH_M
             for k in np.flatnonzero(~local & _swept_boxes_meet(bm, bs, dirs, lengths)):
-                blocks[i, j, k] = _swept_into(meshes, i, j, dirs[k], float(lengths[k]), inset)
-            blocks[j, i] = blocks[i, j, anti]
-    return BlockingGraph(product.names, dirs, blocks, touching)
+                travel[i, j, k] = _travel(meshes, i, j, dirs[k], float(lengths[k]), inset)
+            travel[j, i] = travel[i, j, anti]
+    return BlockingGraph(product.names, dirs, np.isfinite(travel), touching, travel)

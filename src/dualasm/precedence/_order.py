@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import DualasmError
 from ..geometry import Array, directions
 from ..task import Seated
-from ._blocking import BlockingGraph
+from ._blocking import SEAT_SLACK_M, BlockingGraph
 from ._product import Product
 from ._seating import GRAVITY_SPHERE, seating_margin
 
@@ -154,7 +154,7 @@ def gravity_margin(
             return [
                 Seated(str(s.part), cones.directions[free], threshold_deg)
                 for s in order.steps[:k]
-                if (free := cones.free(s.part, parts[: present + 1])).any()
+                if (free := cones.loose(s.part, parts[: present + 1], SEAT_SLACK_M)).any()
             ]
 
         # while step k's part goes on, the parts it will lock in are loose still

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import DualasmError
 from ..task import Seated, Step, Task
-from ._blocking import BlockingGraph, blocking_graph
+from ._blocking import SEAT_SLACK_M, BlockingGraph, blocking_graph
 from ._order import AssemblyOrder, assembly_orders
 from ._product import Product
 
@@ -65,9 +65,10 @@ def with_inferred_removals(task: Task, *, graph: BlockingGraph | None = None) ->
 
 def with_free_cones(task: Task, *, graph: BlockingGraph | None = None) -> Task:
     """``task`` with the free cones of its placed parts worked out (``Task.free``): after each
-    step, every placed part's directions free of the rest of the sub-assembly, from the blocking
-    graph of its meshes at their assembled poses (cached); a part with none is locked in and
-    drops out. The task's own removal directions still set the insertions."""
+    step, every placed part's directions along which it moves more than :data:`SEAT_SLACK_M`
+    before it meets the rest of the sub-assembly, from the blocking graph of its meshes at their
+    assembled poses (cached); a part with none is held and drops out. The task's own removal
+    directions still set the insertions."""
     product = task_product(task)
     graph = graph or blocking_graph(product)
     order = [0, *(product.index(s.part) for s in task.steps)]
@@ -76,7 +77,7 @@ def with_free_cones(task: Task, *, graph: BlockingGraph | None = None) -> Task:
         present = order[: k + 1]
         seated = []
         for s in task.steps[:k]:
-            mask = graph.free(product.index(s.part), present)
+            mask = graph.loose(product.index(s.part), present, SEAT_SLACK_M)
             if mask.any():
                 seated.append(Seated(s.part, graph.directions[mask], s.threshold_deg))
         free.append(tuple(seated))
