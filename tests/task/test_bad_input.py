@@ -21,7 +21,7 @@ BAD = {
     ),
     "assembled overlap": (
         ("xyz = [0.0, 0.0, 0.012]", "xyz = [0.0, 0.0, 0.0]"),
-        r"steps.*'plate' and 'block' overlap",
+        r"steps.*'plate' and 'block' collide: one reaches 12.00 mm into the other",
     ),
     "unstable start": (
         ("rpy_deg = [0, 0, 0]", "rpy_deg = [30, 0, 0]"),
