@@ -136,10 +136,20 @@ def _one(source: Path, work: Path, seed: int, timeout: float) -> DatasetRow:
             setattr(row, f"{what}_s", ran.wall_s)
         _record(row, what, ran, bundle)
         if ran.status != 0 and not row.failure:
-            row.failure = f"{what}: " + (
-                f"stopped after {timeout:g} s" if ran.status is None else ran.last_line
-            )
+            row.failure = f"{what}: " + _why(ran, timeout, task if what == "init" else None)
     return row
+
+
+def _why(ran: _Ran, timeout: float, task: Path | None) -> str:
+    """Why a command did not succeed: a timeout, the task file's first line when `init` wrote
+    one that does not plan, else the command's last line."""
+    if ran.status is None:
+        return f"stopped after {timeout:g} s"
+    if task is not None and task.is_file():
+        first = task.read_text().splitlines()[0]
+        if first.startswith("# None of"):
+            return first.removeprefix("# ")
+    return ran.last_line
 
 
 def _record(row: DatasetRow, what: str, ran: _Ran, bundle: Path) -> None:
