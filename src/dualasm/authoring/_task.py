@@ -306,15 +306,19 @@ def _step_lines(k: int, name: str, step, offset: Array, graph: BlockingGraph) ->
     ]
 
 
-def write_init(task: InitTask, out: Path, meshes_folder: Path) -> None:
+def write_init(task: InitTask, out: Path, meshes_folder: Path, *, decompose: bool = True) -> None:
     """Write the meshes (binary PLY, metres) and their convex pieces (decomposed from the meshes
-    as written, once per shape), then the task file."""
+    as written, once per shape; with ``decompose`` false, each mesh's convex hull, for checks
+    that need no collision geometry), then the task file."""
     meshes_folder.mkdir(parents=True, exist_ok=True)
     for name, mesh in task.meshes.items():
         mesh.export(meshes_folder / f"{name}.ply", encoding="binary")
     written = {name: read_part_mesh(meshes_folder / f"{name}.ply") for name in task.meshes}
     concave = [name for name, m in written.items() if not m.is_convex]
-    pieces = dict(zip(concave, decompose_all([written[n] for n in concave]), strict=True))
+    if decompose:
+        pieces = dict(zip(concave, decompose_all([written[n] for n in concave]), strict=True))
+    else:
+        pieces = {name: [written[name].convex_hull] for name in concave}
     for name, mesh in written.items():
         save_pieces(meshes_folder / f"{name}_pieces.npz", pieces.get(name, [mesh]))
     write_text_atomically(out, task.text)

@@ -22,10 +22,18 @@ def add_parsers(sub, wanted) -> None:
         "on stable placements on the table (the base's placements tried by planning, --trials); writes "
         "TASK.toml and its meshes (TASK_meshes/, binary PLY in metres, each recentred on its box), and "
         "checks that the task loads. Exit status 1 when the task it wrote does not plan (gravity "
-        "cannot keep some step's loose parts seated, or no base placement tried planned).",
+        "cannot keep some step's loose parts seated, or no base placement tried planned). With --check, "
+        "only the checks that need the meshes alone, in seconds, and nothing written.",
     )
     p.add_argument("meshes", nargs="+", metavar="MESHES", help="a folder of meshes, or mesh files")
-    p.add_argument("--out", required=True, metavar="TASK.toml", help="the task file to write")
+    p.add_argument("--out", metavar="TASK.toml", help="the task file to write (required unless --check)")
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="report what init would refuse or flag (units, mending, interference, an order, a stable "
+        "base, gravity) without decomposing, measuring reach or planning; writes nothing. Exit status 0: "
+        "init would go on to plan; 1: it would write a task that cannot plan; 2: it would refuse",
+    )
     p.add_argument(
         "--units", choices=("mm", "cm", "m"), help="the meshes' unit (default: guessed from the size)"
     )
@@ -68,22 +76,15 @@ def add_parsers(sub, wanted) -> None:
 def _cmd_init(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from ..workflows import InferOptions
-
+    if args.check:
+        return _check(args)
+    if args.out is None:
+        raise DualasmError("init: --out TASK.toml is required (or --check, which writes nothing)")
     out = check_out_file(args.out, (".toml",), new=not args.force)
     meshes = out.with_name(f"{out.stem}_meshes")
     if meshes.exists() and not args.force:
         raise DualasmError(f"{meshes}: exists; the meshes of {out.name} go there (--force replaces them)")
-    options = InferOptions(
-        units=args.units,
-        name=args.name,
-        description=args.description,
-        robot=args.robot,
-        threshold_deg=args.threshold_deg,
-        directions=args.directions,
-        trials=args.trials,
-        base=args.base,
-    )
+    options = _options(args)
     inferred = infer(args.meshes, out, options, messages())
     names, order = inferred.names, inferred.order
     Console().print(
@@ -97,6 +98,48 @@ def _cmd_init(args: argparse.Namespace) -> int:
         Console().print("[yellow]no base placement tried planned (seed 0): see above, and the file[/]")
         return 1
     return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    """``init --check``: what init would refuse or flag, nothing written."""
+    import time
+
+    from rich.console import Console
+
+    from ..workflows import check_product
+
+    if args.out is not None:
+        raise DualasmError("init --check writes nothing: drop --out (or drop --check to write the task)")
+    began = time.perf_counter()
+    console = messages()
+    with console.status("reading the meshes") as status:
+        checked = check_product(args.meshes, _options(args), say=console.print, doing=status.update)
+    names, order = checked.names, checked.order
+    took = f"checked in {time.perf_counter() - began:.1f} s"
+    sequence = " -> ".join(names[i] for i in order.parts)
+    if checked.unseatable:
+        Console().print(
+            f"[yellow]init would write the task (order {sequence}), but it cannot plan: gravity cannot "
+            f"keep every loose part seated (above)[/]; {took}"
+        )
+        return 1
+    Console().print(f"init would go on to plan: order {sequence} (the base: {names[order.base]}); {took}")
+    return 0
+
+
+def _options(args: argparse.Namespace):
+    from ..workflows import InferOptions
+
+    return InferOptions(
+        units=args.units,
+        name=args.name,
+        description=args.description,
+        robot=args.robot,
+        threshold_deg=args.threshold_deg,
+        directions=args.directions,
+        trials=args.trials,
+        base=args.base,
+    )
 
 
 def infer(sources, out: Path, options, console):

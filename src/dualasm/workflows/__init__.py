@@ -2,8 +2,10 @@
 product (other orders retried, the physics judge applied), verify a plan in physics, infer a task
 from meshes in assembled pose. The command line calls these; so can a script."""
 
+from ._infer import Checked as Checked
 from ._infer import InferOptions as InferOptions
 from ._infer import Inferred as Inferred
+from ._infer import check_product as check_product
 from ._infer import infer_task as infer_task
 from ._plan import OrderTried as OrderTried
 from ._plan import PlanOutcome as PlanOutcome

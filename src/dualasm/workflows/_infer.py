@@ -4,8 +4,12 @@ file, whose base placement is chosen by planning it."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-from collections.abc import Callable, Sequence
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,6 +78,18 @@ class Inferred:
     :func:`dualasm.precedence.unseatable`)."""
 
 
+@dataclass(frozen=True, eq=False)
+class Checked:
+    """What :func:`check_product` found: what ``init`` would write, without its slow work."""
+
+    names: tuple[str, ...]
+    order: AssemblyOrder
+    unseatable: tuple[str, ...]
+    """As :attr:`Inferred.unseatable`: ``init`` would write the task and exit 1."""
+    lowered: tuple[tuple[str, float], ...]
+    """Parts whose step ``init`` would write with a lower threshold, and that threshold [deg]."""
+
+
 @dataclass
 class _Draft:
     """The product and what is known of it, and a way to write its task file."""
@@ -84,8 +100,11 @@ class _Draft:
     robot: Robot
     out: Path
     options: InferOptions
-    reach: tuple[ReachMap, ReachMap]
-    headroom: Headroom
+    reach: tuple[ReachMap, ReachMap] | None
+    """Where each arm reaches the table (``None``: parts laid out in rows)."""
+    headroom: Headroom | None
+    decompose: bool = True
+    """Whether the parts' convex pieces are decomposed (else each mesh's hull stands in)."""
     in_reach: bool = True
     unplanned: str = ""
     """A comment on the placements tried when none planned."""
@@ -128,7 +147,7 @@ class _Draft:
         )
         if self.unplanned:
             text = dataclasses.replace(text, text=f"# {self.unplanned}\n{text.text}")
-        write_init(text, self.out, self.meshes)
+        write_init(text, self.out, self.meshes, decompose=self.decompose)
         self.in_reach = text.in_reach
 
 
@@ -210,21 +229,88 @@ def infer_task(
     done."""
     options = options or InferOptions()
     say, doing = say or (lambda _t: None), doing or (lambda _t: None)
-    draft = _draft(sources, out, options, say, doing)
-    draft.write()  # each part on its most upright placement, to rank the placements from
+    with _staged(out) as stage:  # nothing is left behind when a check refuses, or on Ctrl-C
+        draft = _draft(sources, stage / out.name, options, say, doing)
+        draft.write()  # each part on its most upright placement, to rank the placements from
+        unseated = _gravity(draft, say)
+        planned = None if unseated else _choose_base_placement(draft, say, doing)
+        if not draft.in_reach:
+            say("start poses: the parts do not all fit where the arms reach from above; laid out in rows")
+        _note_overlaps(draft, say)
+        _move_into_place(draft, out)
+    names = tuple(part_names(draft.product))
+    return Inferred(out, out.with_name(draft.meshes.name), names, draft.orders[0], planned, unseated)
+
+
+def check_product(
+    sources: Sequence[str | Path],
+    options: InferOptions | None = None,
+    *,
+    say: Callable[[str], None] | None = None,
+    doing: Callable[[str], None] | None = None,
+) -> Checked:
+    """What :func:`infer_task` would refuse (it raises the same error) or flag, in seconds: every
+    check that needs only the meshes (units, mending, interference, the blocking graph, an order,
+    a stable base, gravity), without the convex decomposition, the reach of the arms or any
+    planning. Writes nothing."""
+    options = options or InferOptions()
+    say, doing = say or (lambda _t: None), doing or (lambda _t: None)
+    with tempfile.TemporaryDirectory(prefix="dualasm-check-") as folder:
+        staged = Path(folder) / "task.toml"
+        with _named(staged, "the task init would write"):
+            draft = _draft(sources, staged, options, say, doing, decompose=False)
+            draft.write()  # and loaded: every check the task loader makes
+            unseated = _gravity(draft, say)
+    names = tuple(part_names(draft.product))
+    lowered = tuple((part, deg) for part, (deg, _why) in draft.lowered.items())
+    return Checked(names, draft.orders[0], unseated, lowered)
+
+
+def _gravity(draft: _Draft, say) -> tuple[str, ...]:
+    """Lower the thresholds where they must be (see :func:`_lower_where_needed`); the steps that
+    gravity cannot keep seated even so, each said."""
     _lower_where_needed(draft, say)
     unseated = tuple(unseatable(draft.loaded()))
     for line in unseated:
         say(f"gravity: {line}")
-    planned = None if unseated else _choose_base_placement(draft, say, doing)
-    if not draft.in_reach:
-        say("start poses: the parts do not all fit where the arms reach from above; laid out in rows")
-    _note_overlaps(draft, say)
-    names = tuple(part_names(draft.product))
-    return Inferred(out, draft.meshes, names, draft.orders[0], planned, unseated)
+    return unseated
 
 
-def _draft(sources, out: Path, options: InferOptions, say, doing) -> _Draft:
+@contextlib.contextmanager
+def _staged(out: Path) -> Iterator[Path]:
+    """A new folder beside ``out`` to write the task and its meshes in, removed at the end."""
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.stem}.init-", dir=out.parent))
+    try:
+        with _named(stage / out.name, f"{out} (not written)"):
+            yield stage
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _named(staged: Path, name: str) -> Iterator[None]:
+    """A refusal of the staged task file named as the file the user knows, ``name``."""
+    try:
+        yield
+    except DualasmError as exc:
+        if str(staged) not in str(exc):
+            raise
+        raise DualasmError(str(exc).replace(str(staged), name)) from exc
+
+
+def _move_into_place(draft: _Draft, out: Path) -> None:
+    """The staged task file and meshes folder moved to ``out`` and beside it (replacing what is
+    there: the command asked for ``--force`` then)."""
+    meshes = out.with_name(draft.meshes.name)
+    if meshes.is_dir():
+        shutil.rmtree(meshes)
+    draft.meshes.rename(meshes)
+    os.replace(draft.out, out)
+
+
+def _draft(sources, out: Path, options: InferOptions, say, doing, *, decompose: bool = True) -> _Draft:
+    """The product read and its order found; the arms' reach measured when the parts are
+    ``decompose``d too (a task to plan)."""
     product = read_product(sources, options.units)
     base = None if options.base is None else base_index(product, options.base)  # before slow work
     robot = Robot.load(options.robot)
@@ -235,6 +321,8 @@ def _draft(sources, out: Path, options: InferOptions, say, doing) -> _Draft:
     orders = assembly_orders(
         product, graph, base=base, threshold_deg=threshold_of(options), limit=ORDERS_LISTED, cones=True
     )
+    if not decompose:
+        return _Draft(product, graph, orders, robot, out, options, None, None, decompose=False)
     doing("where each arm reaches the table from above (IK)")
     reach = (ReachMap.measure(robot, "left"), ReachMap.measure(robot, "right"))
     return _Draft(product, graph, orders, robot, out, options, reach, Headroom.measure(robot))
