@@ -210,3 +210,14 @@ def test_turned_and_mirrored_copies_are_decomposed_once(cache, monkeypatch):
     moved = v.copy()
     moved[0] += 2e-4
     assert same_shape(v, v @ R.T) is not None and same_shape(v, moved) is None
+
+
+def test_the_decomposition_reports_each_new_shape_done_and_nothing_for_a_cached_one(cache):
+    a, b = l_shape(), l_shape()
+    b.apply_scale([1.0, 1.0, 1.5])  # another shape
+    heard = []
+    pieces = _mesh.decompose_all([a, b], progress=lambda done, total: heard.append((done, total)))
+    assert heard == [(0, 2), (1, 2), (2, 2)] and all(len(p) >= 2 for p in pieces)
+    heard.clear()
+    _mesh.decompose_all([b], progress=lambda done, total: heard.append((done, total)))
+    assert heard == []  # nothing new to decompose

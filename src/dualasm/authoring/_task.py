@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -306,17 +307,35 @@ def _step_lines(k: int, name: str, step, offset: Array, graph: BlockingGraph) ->
     ]
 
 
-def write_init(task: InitTask, out: Path, meshes_folder: Path, *, decompose: bool = True) -> None:
+def write_init(
+    task: InitTask,
+    out: Path,
+    meshes_folder: Path,
+    *,
+    decompose: bool = True,
+    doing: Callable[[str], None] | None = None,
+) -> None:
     """Write the meshes (binary PLY, metres) and their convex pieces (decomposed from the meshes
     as written, once per shape; with ``decompose`` false, each mesh's convex hull, for checks
-    that need no collision geometry), then the task file."""
+    that need no collision geometry), then the task file. ``doing(text)`` hears how the
+    decomposition goes."""
     meshes_folder.mkdir(parents=True, exist_ok=True)
     for name, mesh in task.meshes.items():
         mesh.export(meshes_folder / f"{name}.ply", encoding="binary")
     written = {name: read_part_mesh(meshes_folder / f"{name}.ply") for name in task.meshes}
     concave = [name for name, m in written.items() if not m.is_convex]
     if decompose:
-        pieces = dict(zip(concave, decompose_all([written[n] for n in concave]), strict=True))
+        meshes = [written[n] for n in concave]
+        faces = sum(len(m.faces) for m in meshes)
+
+        def progress(done: int, total: int) -> None:
+            if doing is not None:
+                doing(
+                    f"convex pieces (CoACD, once per shape: cached after): {done} of {total} new shapes "
+                    f"decomposed ({faces:,} faces in all)"
+                )
+
+        pieces = dict(zip(concave, decompose_all(meshes, progress=progress), strict=True))
     else:
         pieces = {name: [written[name].convex_hull] for name in concave}
     for name, mesh in written.items():

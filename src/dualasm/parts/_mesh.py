@@ -9,6 +9,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -204,11 +205,17 @@ def decompose(
 
 
 def decompose_all(
-    meshes: list[trimesh.Trimesh], threshold: float = 0.05, *, use_cache: bool = True, shipped: bool = True
+    meshes: list[trimesh.Trimesh],
+    threshold: float = 0.05,
+    *,
+    use_cache: bool = True,
+    shipped: bool = True,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[list[trimesh.Trimesh]]:
     """:func:`decompose` for several meshes, the distinct uncached ones at once, one process
     per core. A shape whose pieces ship with the package (a built-in task's mesh) is read
-    unless ``shipped`` is false."""
+    unless ``shipped`` is false. ``progress(done, total)`` hears of each uncached shape
+    decomposed (before the first too)."""
     from ._shipped import shipped_pieces  # here: `python -m dualasm.parts._shipped` runs it
 
     centres = [np.asarray(m.vertices, dtype=np.float64).mean(axis=0) for m in meshes]
@@ -232,7 +239,7 @@ def decompose_all(
         else:
             todo[key] = (mesh, centre)
     jobs = [(np.asarray(m.vertices) - c, np.asarray(m.faces)) for m, c in todo.values()]
-    found = _decompose_jobs(jobs, threshold)
+    found = _decompose_jobs(jobs, threshold, progress or (lambda _done, _total: None))
     for key, pieces in zip(todo, found, strict=True):
         _pieces_memo[key] = pieces
     for key, (original, R) in copies.items():  # turned (or mirrored) copies: the pieces turned too
@@ -295,17 +302,26 @@ def simplified(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     return mesh
 
 
-def _decompose_jobs(jobs: list[tuple[Array, np.ndarray]], threshold: float) -> list[list[trimesh.Trimesh]]:
+def _decompose_jobs(
+    jobs: list[tuple[Array, np.ndarray]], threshold: float, progress: Callable[[int, int], None]
+) -> list[list[trimesh.Trimesh]]:
     """The pieces of each ``(vertices, faces)``: in this process for one, else in worker
     processes, one per core at a time (CoACD aborts when two threads run it)."""
+    if jobs:
+        progress(0, len(jobs))
     if len(jobs) <= 1 or (os.cpu_count() or 1) == 1:
-        return [_coacd(trimesh.Trimesh(v, f, process=False), threshold) for v, f in jobs]
+        found = []
+        for v, f in jobs:
+            found.append(_coacd(trimesh.Trimesh(v, f, process=False), threshold))
+            progress(len(found), len(jobs))
+        return found
     workers = min(len(jobs), os.cpu_count() or 1)
     with tempfile.TemporaryDirectory(prefix="dualasm-pieces-") as tmp:
         folder = Path(tmp)
         for k, (v, f) in enumerate(jobs):
             np.savez(folder / f"in{k}.npz", vertices=v, faces=f)
         running: list[tuple[int, subprocess.Popen]] = []
+        finished = 0
         try:
             for k in range(len(jobs)):
                 while len(running) >= workers:  # a core frees when any worker ends
@@ -313,6 +329,8 @@ def _decompose_jobs(jobs: list[tuple[Array, np.ndarray]], threshold: float) -> l
                     for job in done:
                         running.remove(job)
                         _finish(job, folder)
+                        finished += 1
+                        progress(finished, len(jobs))
                     if not done:
                         time.sleep(0.02)
                 command = [sys.executable, "-m", "dualasm.parts._coacd_worker"]
@@ -321,6 +339,8 @@ def _decompose_jobs(jobs: list[tuple[Array, np.ndarray]], threshold: float) -> l
                     running.append((k, subprocess.Popen(command, stderr=err)))
             while running:
                 _finish(running.pop(0), folder)
+                finished += 1
+                progress(finished, len(jobs))
         finally:
             for _, process in running:  # after a failure or Ctrl-C: no worker left behind
                 process.kill()

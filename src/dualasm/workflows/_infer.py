@@ -105,6 +105,8 @@ class _Draft:
     headroom: Headroom | None
     decompose: bool = True
     """Whether the parts' convex pieces are decomposed (else each mesh's hull stands in)."""
+    doing: Callable[[str], None] = lambda _text: None
+    """Hears what is being done (the decomposition's progress)."""
     in_reach: bool = True
     unplanned: str = ""
     """A comment on the placements tried when none planned."""
@@ -147,7 +149,7 @@ class _Draft:
         )
         if self.unplanned:
             text = dataclasses.replace(text, text=f"# {self.unplanned}\n{text.text}")
-        write_init(text, self.out, self.meshes, decompose=self.decompose)
+        write_init(text, self.out, self.meshes, decompose=self.decompose, doing=self.doing)
         self.in_reach = text.in_reach
 
 
@@ -325,7 +327,7 @@ def _draft(sources, out: Path, options: InferOptions, say, doing, *, decompose: 
         return _Draft(product, graph, orders, robot, out, options, None, None, decompose=False)
     doing("where each arm reaches the table from above (IK)")
     reach = (ReachMap.measure(robot, "left"), ReachMap.measure(robot, "right"))
-    return _Draft(product, graph, orders, robot, out, options, reach, Headroom.measure(robot))
+    return _Draft(product, graph, orders, robot, out, options, reach, Headroom.measure(robot), doing=doing)
 
 
 def _choose_base_placement(draft: _Draft, say, doing) -> bool | None:
