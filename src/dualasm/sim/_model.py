@@ -17,7 +17,7 @@ from ..geometry import Array, matrix_to_wxyz
 from ..precedence import fitted_pieces
 from ..robot import ARMS
 from ..task import Task
-from ._settings import FRICTION, IMPRATIO, TIMESTEP, WELD_SOLREF
+from ._settings import CONTACT_SOLREF, FRICTION, IMPRATIO, TIMESTEP, WELD_SOLREF
 
 
 @dataclass
@@ -110,6 +110,7 @@ def add_part_body(mj: Any, spec: Any, parent: Any, task: Task, name: str, fricti
             type=mj.mjtGeom.mjGEOM_MESH,
             meshname=f"{name}_piece{k}",
             friction=[friction, 0.005, 0.0001],
+            solref=list(CONTACT_SOLREF),
             density=0.0,
             group=1,
         )
@@ -125,6 +126,7 @@ def _add_table_and_parts(mj: Any, spec: Any, task: Task, table: Any, friction: f
         size=[table.size[0] / 2, table.size[1] / 2, table.thickness / 2],
         pos=[table.center[0], table.center[1], table.height - table.thickness / 2],
         friction=[friction, 0.005, 0.0001],
+        solref=list(CONTACT_SOLREF),
         rgba=[0.55, 0.5, 0.45, 1.0],
     )
     h = table.height

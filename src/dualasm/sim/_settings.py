@@ -13,6 +13,11 @@ TIMESTEP = 0.002
 #: creep: a ring on a branch 15 degrees below horizontal slid 11 mm in 30 s where friction holds
 #: it; at 10 (MuJoCo's advice for elliptic cones) it stays, at no extra cost.
 IMPRATIO = 10.0
+#: How stiff contacts are: MuJoCo's (time constant [s], damping ratio). At its default 0.02 s a
+#: post levered by the beam on it sank 0.4 mm into its mortise's walls and leaned 6 deg more
+#: than the CAD's 0.25 mm clearance lets it; at 0.005 (2.5 physics steps) contacts yield a
+#: tenth as much.
+CONTACT_SOLREF = (0.005, 1.0)
 #: How stiff a closed hand's weld is: MuJoCo's (time constant [s], damping ratio).
 WELD_SOLREF = (0.005, 1.0)
 #: A placed part has left its seat when its centre of mass moves this far [m] from it, relative
