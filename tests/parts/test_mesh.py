@@ -221,3 +221,18 @@ def test_the_decomposition_reports_each_new_shape_done_and_nothing_for_a_cached_
     heard.clear()
     _mesh.decompose_all([b], progress=lambda done, total: heard.append((done, total)))
     assert heard == []  # nothing new to decompose
+
+
+def test_an_early_decomposition_works_meanwhile_and_leaves_no_worker_when_abandoned(cache):
+    a, b = l_shape(), l_shape()
+    b.apply_scale([1.0, 1.0, 1.5])
+    with _mesh.Decomposition([a, b], use_cache=False, early=True) as pending:
+        processes = [p for _, p in pending.workers.running]
+        folder = pending.workers.folder
+        assert processes and folder.is_dir()  # begun before anyone waits
+    assert all(p.returncode is not None for p in processes)  # stopped on leaving the block
+    assert not folder.exists()
+    with _mesh.Decomposition([a, b], use_cache=False, early=True) as pending:
+        early = pending.wait()
+    for mesh, pieces in zip((a, b), early, strict=True):
+        assert len(pieces) >= 2 and sum(p.volume for p in pieces) >= mesh.volume * 0.99  # cover it

@@ -2,6 +2,7 @@
 or not, and never decomposed on a first run; the index stays in step with the files."""
 
 import json
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -21,13 +22,31 @@ def cache(tmp_path, monkeypatch):
     return tmp_path / "cache"
 
 
-def no_decomposing(monkeypatch):
-    def refuse(jobs, threshold):
-        if jobs:
-            pytest.fail(f"decomposed {len(jobs)} meshes although their pieces ship")
-        return []
+class _Recorded:
+    """Stands in for the decomposition's workers: records each batch, gives every mesh a box."""
 
-    monkeypatch.setattr(_mesh, "_decompose_jobs", refuse)
+    calls: ClassVar[list[tuple[int, float]]] = []
+
+    def __init__(self, jobs, threshold, *, in_process):
+        self.jobs = jobs
+        if jobs:
+            self.calls.append((len(jobs), threshold))
+
+    def finish(self, progress):
+        return [[trimesh.creation.box((0.01, 0.01, 0.01))]] * len(self.jobs)
+
+    def stop(self):
+        pass
+
+
+def no_decomposing(monkeypatch):
+    class Refused(_Recorded):
+        def __init__(self, jobs, threshold, *, in_process):
+            if jobs:
+                pytest.fail(f"decomposed {len(jobs)} meshes although their pieces ship")
+            super().__init__(jobs, threshold, in_process=in_process)
+
+    monkeypatch.setattr(_mesh, "_Workers", Refused)
 
 
 def test_the_index_lists_every_shipped_concave_mesh_under_its_current_key():
@@ -52,10 +71,8 @@ def test_a_shipped_mesh_moved_elsewhere_gets_its_pieces_without_decomposing(cach
 
 def test_a_changed_mesh_or_other_settings_are_decomposed(cache, monkeypatch):
     calls = []
-    box = trimesh.creation.box((0.01, 0.01, 0.01))
-    monkeypatch.setattr(
-        _mesh, "_decompose_jobs", lambda jobs, t: calls.append((len(jobs), t)) or [[box]] * len(jobs)
-    )
+    monkeypatch.setattr(_Recorded, "calls", calls)
+    monkeypatch.setattr(_mesh, "_Workers", _Recorded)
     mesh = read_part_mesh(PLUMBERS / "part0.ply")
     decompose_all([mesh], 0.05, shipped=False)
     decompose_all([mesh], 0.08)

@@ -17,7 +17,7 @@ import trimesh
 
 from ..files import write_text_atomically
 from ..geometry import Array, matrix_to_rpy, rotation_onto
-from ..parts import decompose_all, read_part_mesh, resting_faces, save_pieces
+from ..parts import Decomposition, decompose_all, read_part_mesh, resting_faces, save_pieces
 from ..precedence import AssemblyOrder, BlockingGraph, Product, insert_distance
 from ._reach import Headroom, ReachMap
 
@@ -196,11 +196,7 @@ def task_text(
     given its ``headroom``), else in rows."""
     names = part_names(product)
     centres = [np.asarray(m.bounds.mean(axis=0)) for m in product.meshes]
-    own = {}
-    for i, m in enumerate(product.meshes):
-        mesh = m.copy()
-        mesh.apply_translation(-centres[i])
-        own[names[i]] = mesh
+    own = part_meshes(product)
     starts = _start_poses(order, names, own, rotations or {}, reach, headroom)
     lines = _header_lines(product, graph, order, header, others, bool(rotations), starts.in_reach)
     for i in order.parts:
@@ -212,6 +208,16 @@ def task_text(
         if name in given:
             lines.append(f"threshold_deg = {given[name][0]:g}  # {given[name][1]}")
     return InitTask("\n".join(lines) + "\n", own, in_reach=starts.in_reach)
+
+
+def part_meshes(product: Product) -> dict[str, trimesh.Trimesh]:
+    """Part name -> its mesh in its own frame: the product's, recentred on its box [m]."""
+    out = {}
+    for name, m in zip(part_names(product), product.meshes, strict=True):
+        mesh = m.copy()
+        mesh.apply_translation(-np.asarray(m.bounds.mean(axis=0)))
+        out[name] = mesh
+    return out
 
 
 def _start_poses(order, names, own, chosen, reach, headroom) -> _Starts:
@@ -307,6 +313,27 @@ def _step_lines(k: int, name: str, step, offset: Array, graph: BlockingGraph) ->
     ]
 
 
+def write_meshes(meshes: dict[str, trimesh.Trimesh], folder: Path) -> dict[str, trimesh.Trimesh]:
+    """Write each part's mesh to ``folder/NAME.ply`` (binary, metres); the meshes as read back,
+    as the task loader reads them."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, mesh in meshes.items():
+        mesh.export(folder / f"{name}.ply", encoding="binary")
+    return {name: read_part_mesh(folder / f"{name}.ply") for name in meshes}
+
+
+def early_decomposition(product: Product, folder: Path) -> Decomposition:
+    """The convex decomposition :func:`write_init` makes of ``product``'s concave parts, begun in
+    worker processes now (their meshes written to ``folder``), for other work to go on meanwhile."""
+    written = write_meshes(part_meshes(product), folder)
+    return Decomposition([m for m in written.values() if not m.is_convex], early=True)
+
+
+def decomposition_note(done: int, total: int) -> str:
+    """What the decomposition's progress reads as."""
+    return f"convex pieces (CoACD, once per shape: cached after): {done} of {total} new shapes decomposed"
+
+
 def write_init(
     task: InitTask,
     out: Path,
@@ -319,22 +346,11 @@ def write_init(
     as written, once per shape; with ``decompose`` false, each mesh's convex hull, for checks
     that need no collision geometry), then the task file. ``doing(text)`` hears how the
     decomposition goes."""
-    meshes_folder.mkdir(parents=True, exist_ok=True)
-    for name, mesh in task.meshes.items():
-        mesh.export(meshes_folder / f"{name}.ply", encoding="binary")
-    written = {name: read_part_mesh(meshes_folder / f"{name}.ply") for name in task.meshes}
+    written = write_meshes(task.meshes, meshes_folder)
     concave = [name for name, m in written.items() if not m.is_convex]
     if decompose:
         meshes = [written[n] for n in concave]
-        faces = sum(len(m.faces) for m in meshes)
-
-        def progress(done: int, total: int) -> None:
-            if doing is not None:
-                doing(
-                    f"convex pieces (CoACD, once per shape: cached after): {done} of {total} new shapes "
-                    f"decomposed ({faces:,} faces in all)"
-                )
-
+        progress = None if doing is None else lambda done, total: doing(decomposition_note(done, total))
         pieces = dict(zip(concave, decompose_all(meshes, progress=progress), strict=True))
     else:
         pieces = {name: [written[name].convex_hull] for name in concave}

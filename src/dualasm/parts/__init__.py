@@ -7,6 +7,7 @@ from ._interference import Interference as Interference
 from ._interference import check_fit as check_fit
 from ._interference import interference as interference
 from ._mesh import MESH_SUFFIXES as MESH_SUFFIXES
+from ._mesh import Decomposition as Decomposition
 from ._mesh import Mended as Mended
 from ._mesh import decompose as decompose
 from ._mesh import decompose_all as decompose_all

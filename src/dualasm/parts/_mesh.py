@@ -216,45 +216,77 @@ def decompose_all(
     per core. A shape whose pieces ship with the package (a built-in task's mesh) is read
     unless ``shipped`` is false. ``progress(done, total)`` hears of each uncached shape
     decomposed (before the first too)."""
-    from ._shipped import shipped_pieces  # here: `python -m dualasm.parts._shipped` runs it
+    with Decomposition(meshes, threshold, use_cache=use_cache, shipped=shipped) as pending:
+        return pending.wait(progress)
 
-    centres = [np.asarray(m.vertices, dtype=np.float64).mean(axis=0) for m in meshes]
-    keys = [_piece_key(m, c, threshold) for m, c in zip(meshes, centres, strict=True)]
-    todo: dict[str, tuple[trimesh.Trimesh, Array]] = {}
-    copies: dict[str, tuple[str, Array]] = {}  # key -> (the key of the shape it is a copy of, R)
-    for mesh, centre, key in zip(meshes, centres, keys, strict=True):
-        path = cache_dir() / f"pieces-{key}.npz"
-        if key in _pieces_memo or key in todo or key in copies:
-            continue
-        if use_cache and path.is_file():
-            _pieces_memo[key] = read_piece_arrays(path)
-            continue
-        ready = shipped_pieces(shipped_key(mesh, centre, threshold)) if use_cache and shipped else None
-        if ready is not None:  # a built-in task's mesh: its pieces ship with the package
-            _pieces_memo[key] = ready
-            continue
-        original = _copy_of(mesh, centre, todo)
-        if original is not None:
-            copies[key] = original
-        else:
-            todo[key] = (mesh, centre)
-    jobs = [(np.asarray(m.vertices) - c, np.asarray(m.faces)) for m, c in todo.values()]
-    found = _decompose_jobs(jobs, threshold, progress or (lambda _done, _total: None))
-    for key, pieces in zip(todo, found, strict=True):
-        _pieces_memo[key] = pieces
-    for key, (original, R) in copies.items():  # turned (or mirrored) copies: the pieces turned too
-        _pieces_memo[key] = [
-            trimesh.Trimesh(p.vertices @ R.T, p.faces).convex_hull for p in _pieces_memo[original]
+
+class Decomposition:
+    """The pieces of ``meshes`` (:func:`decompose_all`), their uncached shapes decomposed in
+    worker processes that start at once when ``early`` (one per core; the others as those end),
+    so that other work goes on meanwhile; :meth:`wait` for them. Leaving the ``with`` block stops
+    every worker still running (after an error or Ctrl-C: none is left behind)."""
+
+    def __init__(
+        self,
+        meshes: list[trimesh.Trimesh],
+        threshold: float = 0.05,
+        *,
+        use_cache: bool = True,
+        shipped: bool = True,
+        early: bool = False,
+    ) -> None:
+        from ._shipped import shipped_pieces  # here: `python -m dualasm.parts._shipped` runs it
+
+        self.threshold, self.use_cache = threshold, use_cache
+        self.centres = [np.asarray(m.vertices, dtype=np.float64).mean(axis=0) for m in meshes]
+        self.keys = [_piece_key(m, c, threshold) for m, c in zip(meshes, self.centres, strict=True)]
+        todo: dict[str, tuple[trimesh.Trimesh, Array]] = {}
+        self.copies: dict[str, tuple[str, Array]] = {}  # key -> (the key of the shape it copies, R)
+        for mesh, centre, key in zip(meshes, self.centres, self.keys, strict=True):
+            path = cache_dir() / f"pieces-{key}.npz"
+            if key in _pieces_memo or key in todo or key in self.copies:
+                continue
+            if use_cache and path.is_file():
+                _pieces_memo[key] = read_piece_arrays(path)
+                continue
+            ready = shipped_pieces(shipped_key(mesh, centre, threshold)) if use_cache and shipped else None
+            if ready is not None:  # a built-in task's mesh: its pieces ship with the package
+                _pieces_memo[key] = ready
+                continue
+            original = _copy_of(mesh, centre, todo)
+            if original is not None:
+                self.copies[key] = original
+            else:
+                todo[key] = (mesh, centre)
+        self.todo = list(todo)
+        jobs = [(np.asarray(m.vertices) - c, np.asarray(m.faces)) for m, c in todo.values()]
+        self.workers = _Workers(jobs, threshold, in_process=not early)
+
+    def __enter__(self) -> Decomposition:
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        self.workers.stop()
+
+    def wait(self, progress: Callable[[int, int], None] | None = None) -> list[list[trimesh.Trimesh]]:
+        """Each mesh's pieces, once every worker has ended (``progress`` as :func:`decompose_all`'s)."""
+        found = self.workers.finish(progress or (lambda _done, _total: None))
+        for key, pieces in zip(self.todo, found, strict=True):
+            _pieces_memo[key] = pieces
+        for key, (original, R) in self.copies.items():  # turned (or mirrored) copies: pieces turned too
+            _pieces_memo[key] = [
+                trimesh.Trimesh(p.vertices @ R.T, p.faces).convex_hull for p in _pieces_memo[original]
+            ]
+        if self.copies:
+            log.info("%d meshes are turned copies of others: decomposed once", len(self.copies))
+        for key in [*self.todo, *self.copies]:
+            if self.use_cache:
+                save_pieces(cache_dir() / f"pieces-{key}.npz", _pieces_memo[key])
+        self.todo, self.copies = [], {}
+        return [
+            [trimesh.Trimesh(p.vertices + c, p.faces, process=False) for p in _pieces_memo[key]]
+            for key, c in zip(self.keys, self.centres, strict=True)
         ]
-    if copies:
-        log.info("%d meshes are turned copies of others: decomposed once", len(copies))
-    for key in [*todo, *copies]:
-        if use_cache:
-            save_pieces(cache_dir() / f"pieces-{key}.npz", _pieces_memo[key])
-    return [
-        [trimesh.Trimesh(p.vertices + c, p.faces, process=False) for p in _pieces_memo[key]]
-        for key, c in zip(keys, centres, strict=True)
-    ]
 
 
 def _copy_of(mesh: trimesh.Trimesh, centre: Array, todo: dict) -> tuple[str, Array] | None:
@@ -302,50 +334,70 @@ def simplified(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     return mesh
 
 
-def _decompose_jobs(
-    jobs: list[tuple[Array, np.ndarray]], threshold: float, progress: Callable[[int, int], None]
-) -> list[list[trimesh.Trimesh]]:
-    """The pieces of each ``(vertices, faces)``: in this process for one, else in worker
-    processes, one per core at a time (CoACD aborts when two threads run it)."""
-    if jobs:
-        progress(0, len(jobs))
-    if len(jobs) <= 1 or (os.cpu_count() or 1) == 1:
-        found = []
-        for v, f in jobs:
-            found.append(_coacd(trimesh.Trimesh(v, f, process=False), threshold))
-            progress(len(found), len(jobs))
-        return found
-    workers = min(len(jobs), os.cpu_count() or 1)
-    with tempfile.TemporaryDirectory(prefix="dualasm-pieces-") as tmp:
-        folder = Path(tmp)
-        for k, (v, f) in enumerate(jobs):
-            np.savez(folder / f"in{k}.npz", vertices=v, faces=f)
-        running: list[tuple[int, subprocess.Popen]] = []
-        finished = 0
+class _Workers:
+    """CoACD on each ``(vertices, faces)`` job: in worker processes, one per core at a time (CoACD
+    aborts when two threads run it), the first started at once; or, ``in_process``, in this
+    process when there is one job or one core."""
+
+    def __init__(self, jobs: list[tuple[Array, np.ndarray]], threshold: float, *, in_process: bool) -> None:
+        self.jobs, self.threshold = jobs, threshold
+        cores = os.cpu_count() or 1
+        self.in_process = in_process and (len(jobs) <= 1 or cores == 1)
+        self.slots = max(1, min(len(jobs), cores))
+        self.running: list[tuple[int, subprocess.Popen]] = []
+        self.next, self.done = 0, 0
+        self.tmp: tempfile.TemporaryDirectory | None = None
+        if jobs and not self.in_process:
+            self.tmp = tempfile.TemporaryDirectory(prefix="dualasm-pieces-")
+            self.folder = Path(self.tmp.name)
+            for k, (v, f) in enumerate(jobs):
+                np.savez(self.folder / f"in{k}.npz", vertices=v, faces=f)
+            self._launch()
+
+    def _launch(self) -> None:
+        while self.next < len(self.jobs) and len(self.running) < self.slots:
+            k, folder = self.next, self.folder
+            command = [sys.executable, "-m", "dualasm.parts._coacd_worker"]
+            command += [str(folder / f"in{k}.npz"), str(folder / f"out{k}.npz"), repr(self.threshold)]
+            with open(folder / f"err{k}.txt", "w", encoding="utf-8") as err:  # a file: never a full pipe
+                self.running.append((k, subprocess.Popen(command, stderr=err)))
+            self.next += 1
+
+    def finish(self, progress: Callable[[int, int], None]) -> list[list[trimesh.Trimesh]]:
+        """The pieces of every job, in order, once all have ended."""
+        total = len(self.jobs)
+        if total:
+            progress(0, total)
+        if self.in_process:
+            found = []
+            for v, f in self.jobs:
+                found.append(_coacd(trimesh.Trimesh(v, f, process=False), self.threshold))
+                progress(len(found), total)
+            return found
         try:
-            for k in range(len(jobs)):
-                while len(running) >= workers:  # a core frees when any worker ends
-                    done = [job for job in running if job[1].poll() is not None]
-                    for job in done:
-                        running.remove(job)
-                        _finish(job, folder)
-                        finished += 1
-                        progress(finished, len(jobs))
-                    if not done:
-                        time.sleep(0.02)
-                command = [sys.executable, "-m", "dualasm.parts._coacd_worker"]
-                command += [str(folder / f"in{k}.npz"), str(folder / f"out{k}.npz"), repr(threshold)]
-                with open(folder / f"err{k}.txt", "w", encoding="utf-8") as err:  # a file: never a full pipe
-                    running.append((k, subprocess.Popen(command, stderr=err)))
-            while running:
-                _finish(running.pop(0), folder)
-                finished += 1
-                progress(finished, len(jobs))
+            while self.running:
+                ended = [job for job in self.running if job[1].poll() is not None]
+                for job in ended:  # a core frees when any worker ends
+                    self.running.remove(job)
+                    _finish(job, self.folder)
+                    self.done += 1
+                    progress(self.done, total)
+                self._launch()
+                if not ended:
+                    time.sleep(0.02)
+            return [read_piece_arrays(self.folder / f"out{k}.npz") for k in range(total)]
         finally:
-            for _, process in running:  # after a failure or Ctrl-C: no worker left behind
-                process.kill()
-                process.wait()
-        return [read_piece_arrays(folder / f"out{k}.npz") for k in range(len(jobs))]
+            self.stop()
+
+    def stop(self) -> None:
+        """No worker left running; the jobs' folder removed."""
+        for _, process in self.running:
+            process.kill()
+            process.wait()
+        self.running = []
+        if self.tmp is not None:
+            self.tmp.cleanup()
+            self.tmp = None
 
 
 def _finish(job: tuple[int, subprocess.Popen], folder: Path) -> None:

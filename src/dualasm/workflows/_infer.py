@@ -15,9 +15,19 @@ from pathlib import Path
 
 import numpy as np
 
-from ..authoring import Headroom, ReachMap, TaskHeader, part_names, task_text, write_init
+from ..authoring import (
+    Headroom,
+    ReachMap,
+    TaskHeader,
+    decomposition_note,
+    early_decomposition,
+    part_names,
+    task_text,
+    write_init,
+)
 from ..errors import DualasmError, did_you_mean
 from ..gravity import sliding_threshold_deg
+from ..parts import Decomposition
 from ..planner import plan_task, start_rotations
 from ..precedence import (
     AssemblyOrder,
@@ -107,6 +117,8 @@ class _Draft:
     """Whether the parts' convex pieces are decomposed (else each mesh's hull stands in)."""
     doing: Callable[[str], None] = lambda _text: None
     """Hears what is being done (the decomposition's progress)."""
+    early: Decomposition | None = None
+    """The decomposition begun while the product was read, to wait for before writing."""
     in_reach: bool = True
     unplanned: str = ""
     """A comment on the placements tried when none planned."""
@@ -149,6 +161,9 @@ class _Draft:
         )
         if self.unplanned:
             text = dataclasses.replace(text, text=f"# {self.unplanned}\n{text.text}")
+        if self.early is not None:  # its pieces are then at hand for write_init
+            self.early.wait(lambda done, total: self.doing(decomposition_note(done, total)))
+            self.early = None
         write_init(text, self.out, self.meshes, decompose=self.decompose, doing=self.doing)
         self.in_reach = text.in_reach
 
@@ -231,8 +246,8 @@ def infer_task(
     done."""
     options = options or InferOptions()
     say, doing = say or (lambda _t: None), doing or (lambda _t: None)
-    with _staged(out) as stage:  # nothing is left behind when a check refuses, or on Ctrl-C
-        draft = _draft(sources, stage / out.name, options, say, doing)
+    with _staged(out) as stage, contextlib.ExitStack() as workers:  # nothing left behind on refusal
+        draft = _draft(sources, stage / out.name, options, say, doing, workers=workers)
         draft.write()  # each part on its most upright placement, to rank the placements from
         unseated = _gravity(draft, say)
         planned = None if unseated else _choose_base_placement(draft, say, doing)
@@ -260,7 +275,7 @@ def check_product(
     with tempfile.TemporaryDirectory(prefix="dualasm-check-") as folder:
         staged = Path(folder) / "task.toml"
         with _named(staged, "the task init would write"):
-            draft = _draft(sources, staged, options, say, doing, decompose=False)
+            draft = _draft(sources, staged, options, say, doing)
             draft.write()  # and loaded: every check the task loader makes
             unseated = _gravity(draft, say)
     names = tuple(part_names(draft.product))
@@ -310,11 +325,17 @@ def _move_into_place(draft: _Draft, out: Path) -> None:
     os.replace(draft.out, out)
 
 
-def _draft(sources, out: Path, options: InferOptions, say, doing, *, decompose: bool = True) -> _Draft:
-    """The product read and its order found; the arms' reach measured when the parts are
-    ``decompose``d too (a task to plan)."""
+def _draft(
+    sources, out: Path, options: InferOptions, say, doing, *, workers: contextlib.ExitStack | None = None
+) -> _Draft:
+    """The product read and its order found. With ``workers`` (a task to plan), the convex
+    decomposition begun as soon as the product is read (its workers stop when ``workers``
+    closes) and the arms' reach measured meanwhile; without, neither."""
     product = read_product(sources, options.units)
     base = None if options.base is None else base_index(product, options.base)  # before slow work
+    early = None
+    if workers is not None:
+        early = workers.enter_context(early_decomposition(product, out.with_name(f"{out.stem}_meshes")))
     robot = Robot.load(options.robot)
     for note in product.notes:
         say(note)
@@ -323,11 +344,12 @@ def _draft(sources, out: Path, options: InferOptions, say, doing, *, decompose: 
     orders = assembly_orders(
         product, graph, base=base, threshold_deg=threshold_of(options), limit=ORDERS_LISTED, cones=True
     )
-    if not decompose:
+    if early is None:
         return _Draft(product, graph, orders, robot, out, options, None, None, decompose=False)
     doing("where each arm reaches the table from above (IK)")
     reach = (ReachMap.measure(robot, "left"), ReachMap.measure(robot, "right"))
-    return _Draft(product, graph, orders, robot, out, options, reach, Headroom.measure(robot), doing=doing)
+    headroom = Headroom.measure(robot)
+    return _Draft(product, graph, orders, robot, out, options, reach, headroom, doing=doing, early=early)
 
 
 def _choose_base_placement(draft: _Draft, say, doing) -> bool | None:
