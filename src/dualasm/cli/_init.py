@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import DualasmError
-from ._common import check_out_file, messages
+from ._common import check_out_file, messages, stop_if_interrupted
 from ._flags import positive, whole
 
 
@@ -113,7 +113,8 @@ def _check(args: argparse.Namespace) -> int:
     began = time.perf_counter()
     console = messages()
     with console.status("reading the meshes") as status:
-        checked = check_product(args.meshes, _options(args), say=console.print, doing=status.update)
+        say, doing = _reporting(console, status)
+        checked = check_product(args.meshes, _options(args), say=say, doing=doing)
     names, order = checked.names, checked.order
     took = f"checked in {time.perf_counter() - began:.1f} s"
     sequence = " -> ".join(names[i] for i in order.parts)
@@ -147,4 +148,20 @@ def infer(sources, out: Path, options, console):
     from ..workflows import infer_task
 
     with console.status("reading the meshes") as status:
-        return infer_task(sources, out, options, say=console.print, doing=status.update)
+        say, doing = _reporting(console, status)
+        return infer_task(sources, out, options, say=say, doing=doing)
+
+
+def _reporting(console, status):
+    """What init says (a line) and is doing (the status), each a point where a Ctrl-C that came
+    while a library loaded stops the command."""
+
+    def say(line: str) -> None:
+        stop_if_interrupted()
+        console.print(line)
+
+    def doing(text: str) -> None:
+        stop_if_interrupted()
+        status.update(text)
+
+    return say, doing
