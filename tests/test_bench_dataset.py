@@ -14,24 +14,45 @@ def _box(size, centre) -> trimesh.Trimesh:
     return m
 
 
-def test_a_folder_of_assemblies_becomes_a_table(tmp_path: Path, capsys):
-    pin = tmp_path / "data" / "pin"
-    pin.mkdir(parents=True)
+def _pin_through_plate(folder: Path) -> None:
+    folder.mkdir(parents=True)
     plate = trimesh.boolean.difference(
         [_box((0.12, 0.08, 0.02), (0, 0, -0.01)), _box((0.0124, 0.0124, 0.03), (0.03, 0, -0.01))],
         engine="manifold",
     )
-    plate.export(pin / "plate.stl")
-    _box((0.012, 0.012, 0.04), (0.03, 0, -0.01)).export(pin / "pin.stl")
+    plate.export(folder / "plate.stl")
+    _box((0.012, 0.012, 0.04), (0.03, 0, -0.01)).export(folder / "pin.stl")
+
+
+def _rows(table: str) -> dict[str, list[str]]:
+    rows = [
+        line for line in table.splitlines() if line.startswith("| ") and not line.startswith("| assembly")
+    ]
+    return {cells[0]: cells for cells in ([c.strip() for c in r.strip("|").split("|")] for r in rows)}
+
+
+def test_a_folder_of_assemblies_becomes_a_table(tmp_path: Path, capsys):
+    _pin_through_plate(tmp_path / "data" / "pin")
     (tmp_path / "data" / "notes").mkdir()  # no meshes: not an assembly
     out = tmp_path / "dataset.md"
     assert main(["bench", "dataset", "--folder", str(tmp_path / "data"), "--out", str(out)]) == 0
     table = out.read_text()
-    (row,) = [line for line in table.splitlines() if line.startswith("| pin |")]
-    cells = [c.strip() for c in row.strip("|").split("|")]
-    assert cells[1] == "2" and cells[5:9] == ["yes", "ok", "1 / 1 / 1", "-"], row
+    cells = _rows(table)["pin"]
+    assert cells[1] == "2" and cells[5:9] == ["yes", "ok", "1 / 1 / 1", "-"], cells
     assert float(cells[2]) > 0 and float(cells[4]) > 50  # init seconds, peak MiB of a real process
     assert "notes" not in table
+
+
+def test_assemblies_run_at_once_in_workers_give_the_same_rows_in_order(tmp_path: Path):
+    _pin_through_plate(tmp_path / "data" / "b")
+    _pin_through_plate(tmp_path / "data" / "a")  # the same product twice: its pieces are cached once
+    out = tmp_path / "dataset.md"
+    args = ["bench", "dataset", "--folder", str(tmp_path / "data"), "--out", str(out), "--workers", "2"]
+    assert main(args) == 0
+    rows = _rows(out.read_text())
+    assert list(rows) == ["a", "b"]  # the assemblies' order, whichever ended first
+    for cells in rows.values():
+        assert cells[1] == "2" and cells[5:9] == ["yes", "ok", "1 / 1 / 1", "-"], cells
 
 
 def test_no_folder_is_refused(capsys):

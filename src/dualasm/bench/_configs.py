@@ -186,8 +186,9 @@ class PaperBench:
     workers: int = 1
     """Local processes planning at once (1: each plan has the machine to itself)."""
     ray: str | None = None
-    """Run the cells on the Ray cluster at this address (host:port, or auto) instead of locally;
-    needs pip install 'dualasm[ray]'."""
+    """Run the cells on the Ray cluster at this address (host:port, auto: the one running here,
+    or local: a new one on this machine) instead of in local processes; needs pip install
+    'dualasm[ray]'."""
     restart: bool = False
     """Forget the finished cells in OUT and run every one again."""
 
@@ -279,7 +280,14 @@ class DatasetBench:
     """Seconds a command may take before it is stopped (a failure in the table)."""
     only: str | None = None
     """Comma-separated subfolder names (default: every one)."""
+    workers: int = 1
+    """Assemblies run at once in local processes (1: each has the machine to itself, so that its
+    seconds are its own)."""
+    ray: str | None = None
+    """Run the assemblies as tasks on the Ray cluster at this address (host:port, auto: the one
+    running here, or local: a new one on this machine; each node must see --folder at the same
+    path) instead of one after the other; needs pip install 'dualasm[ray]'."""
 
     def __post_init__(self) -> None:
-        _whole(self, names=("seed",))
-        check_fields(self, positive=("timeout",))
+        _whole(self, names=("seed", "workers"))
+        check_fields(self, positive=("timeout", "workers"))

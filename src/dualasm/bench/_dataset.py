@@ -4,6 +4,7 @@ them; one row per assembly."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import subprocess
@@ -105,16 +106,49 @@ def bench_dataset(
     seed: int = 0,
     timeout: float = 900.0,
     only: str | None = None,
+    workers: int = 1,
+    ray_address: str | None = None,
     progress: Callable[[DatasetRow], None] | None = None,
 ) -> list[DatasetRow]:
-    """Each assembly of ``folder`` through init, plan, check and verify, its files in ``work``."""
-    rows = []
-    for source in assemblies(folder, only):
-        row = _one(source, work / source.name, seed, timeout)
-        rows.append(row)
-        if progress is not None:
-            progress(row)
-    return rows
+    """Each assembly of ``folder`` through init, plan, check and verify, its files in ``work``:
+    one after the other, or ``workers`` at once in local processes, or as Ray tasks on the
+    cluster at ``ray_address`` (its nodes must see ``folder`` and ``work`` at the same paths).
+    The rows in the assemblies' order; ``progress`` hears each as it ends."""
+    from ._sweep import Cell, Results, run_sweep
+
+    said = progress or (lambda _row: None)
+    sources = assemblies(folder, only)
+    if workers == 1 and ray_address is None:
+        rows = []
+        for source in sources:
+            rows.append(_one(source, work / source.name, seed, timeout))
+            said(rows[-1])
+        return rows
+    cells = [
+        Cell(
+            f"{__name__}:assembly_cell",
+            {
+                "source": str(s.resolve()),
+                "work": str((work / s.name).resolve()),
+                "seed": seed,
+                "timeout": timeout,
+            },
+        )
+        for s in sources
+    ]
+    results = run_sweep(
+        cells,
+        Results(work / "rows.jsonl"),
+        workers=workers,
+        ray_address=ray_address,
+        progress=lambda _cell, row: said(DatasetRow(**row)),
+    )
+    return [DatasetRow(**row) for row in results.of(cells)]
+
+
+def assembly_cell(source: str, work: str, seed: int, timeout: float) -> dict:
+    """One assembly's row (a sweep cell: in a worker process or a Ray task)."""
+    return dataclasses.asdict(_one(Path(source), Path(work), seed, timeout))
 
 
 def _one(source: Path, work: Path, seed: int, timeout: float) -> DatasetRow:
@@ -142,14 +176,16 @@ def _one(source: Path, work: Path, seed: int, timeout: float) -> DatasetRow:
 
 def _why(ran: _Ran, timeout: float, task: Path | None) -> str:
     """Why a command did not succeed: a timeout, the task file's first line when `init` wrote
-    one that does not plan, else the command's last line."""
+    one that does not plan, a signal that killed it, else the command's last line."""
     if ran.status is None:
         return f"stopped after {timeout:g} s"
     if task is not None and task.is_file():
         first = task.read_text().splitlines()[0]
         if first.startswith("# None of"):
             return first.removeprefix("# ")
-    return ran.last_line
+    if ran.status < 0:
+        return f"killed by signal {-ran.status}" + (f" after: {ran.last_line}" if ran.last_line else "")
+    return ran.last_line or f"exit {ran.status}, nothing printed"
 
 
 def _record(row: DatasetRow, what: str, ran: _Ran, bundle: Path) -> None:

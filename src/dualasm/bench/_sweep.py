@@ -144,7 +144,7 @@ def _on_ray(todo: list[Cell], results: Results, address: str, said: Progress) ->
     started = not ray.is_initialized()
     if started:
         try:
-            ray.init(address=address, log_to_driver=False)
+            ray.init(address=None if address == "local" else address, log_to_driver=False)  # local: a new one
         except ConnectionError as e:
             raise DualasmError(f"--ray {address}: no Ray cluster answers there ({e})") from None
     remote = ray.remote(num_cpus=1)(run_cell)

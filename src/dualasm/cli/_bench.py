@@ -345,6 +345,8 @@ def _dataset(config: c.DatasetBench, args, console) -> None:
             seed=config.seed,
             timeout=config.timeout,
             only=config.only,
+            workers=config.workers,
+            ray_address=config.ray,
             progress=line,
         )
     table = dataset_table(rows)

@@ -14,10 +14,12 @@ TIMESTEP = 0.002
 #: it; at 10 (MuJoCo's advice for elliptic cones) it stays, at no extra cost.
 IMPRATIO = 10.0
 #: How stiff contacts are: MuJoCo's (time constant [s], damping ratio). At its default 0.02 s a
-#: post levered by the beam on it sank 0.4 mm into its mortise's walls and leaned 6 deg more
-#: than the CAD's 0.25 mm clearance lets it; at 0.005 (2.5 physics steps) contacts yield a
-#: tenth as much.
-CONTACT_SOLREF = (0.005, 1.0)
+#: post levered by the beam on it sank 0.4 mm into its mortise's walls and leaned 6 deg where
+#: the CAD's 0.25 mm clearance lets it lean 2.3 (the beam left its seat); at 0.01 it sinks
+#: 0.12 mm and leans 3.1. As stiff as the hands' welds (0.005), a plug meeting its slot's wall
+#: jammed 9 mm short of its seat: contacts softer than the grip let the walls guide a held part,
+#: as a compliant grip does.
+CONTACT_SOLREF = (0.01, 1.0)
 #: How stiff a closed hand's weld is: MuJoCo's (time constant [s], damping ratio).
 WELD_SOLREF = (0.005, 1.0)
 #: A placed part has left its seat when its centre of mass moves this far [m] from it, relative
