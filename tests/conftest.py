@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from cad import box  # tests/ is on sys.path (pytest puts conftest.py's folder there)
 
 from dualasm.collision import Attachment, FastChecker, Obstacle, SphereModel
 from dualasm.geometry import invert, make_pose, rpy_to_matrix
@@ -178,22 +179,16 @@ def write_task(tmp_path: Path):
 
 # The small CAD product the init tests share: a plate with a square blind hole, a block resting
 # on it, a peg in the hole.
-def _box(size, centre) -> trimesh.Trimesh:
-    m = trimesh.creation.box(size)
-    m.apply_translation(centre)
-    return m
-
-
 def _write_product(folder, scale: float) -> None:
     """The product in file units of ``scale`` per metre (1000: mm)."""
-    plate = _box((0.12, 0.08, 0.02), (0, 0, -0.01))
+    plate = box((0.12, 0.08, 0.02), (0, 0, -0.01))
     plate = trimesh.boolean.difference(
-        [plate, _box((0.0124, 0.0124, 0.016), (0.03, 0, -0.006))], engine="manifold"
+        [plate, box((0.0124, 0.0124, 0.016), (0.03, 0, -0.006))], engine="manifold"
     )
     meshes = {
         "plate": plate,
-        "block": _box((0.03, 0.03, 0.02), (-0.03, 0, 0.01)),
-        "peg": _box((0.012, 0.012, 0.04), (0.03, 0, 0.006)),
+        "block": box((0.03, 0.03, 0.02), (-0.03, 0, 0.01)),
+        "peg": box((0.012, 0.012, 0.04), (0.03, 0, 0.006)),
     }
     folder.mkdir()
     for name, m in meshes.items():

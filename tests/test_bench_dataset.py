@@ -3,25 +3,13 @@ test) through init, plan, check and verify, each a process of its own, as a tabl
 
 from pathlib import Path
 
-import trimesh
+from cad import pin_through_plate, write_meshes  # tests/ is on sys.path (conftest.py's folder)
 
 from dualasm.cli import main
 
 
-def _box(size, centre) -> trimesh.Trimesh:
-    m = trimesh.creation.box(size)
-    m.apply_translation(centre)
-    return m
-
-
 def _pin_through_plate(folder: Path) -> None:
-    folder.mkdir(parents=True)
-    plate = trimesh.boolean.difference(
-        [_box((0.12, 0.08, 0.02), (0, 0, -0.01)), _box((0.0124, 0.0124, 0.03), (0.03, 0, -0.01))],
-        engine="manifold",
-    )
-    plate.export(folder / "plate.stl")
-    _box((0.012, 0.012, 0.04), (0.03, 0, -0.01)).export(folder / "pin.stl")
+    write_meshes(folder, pin_through_plate(), scale=1.0)  # in metres (the unit is guessed)
 
 
 def _rows(table: str) -> dict[str, list[str]]:

@@ -8,7 +8,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-import trimesh
+from cad import pin_through_plate, write_meshes  # tests/ is on sys.path (conftest.py's folder)
 
 from dualasm.cli import main
 from dualasm.plan import check_plan
@@ -18,26 +18,13 @@ from dualasm.sim import replay
 from dualasm.task import load_task
 
 
-def _box(size, centre) -> trimesh.Trimesh:
-    m = trimesh.creation.box(size)
-    m.apply_translation(centre)
-    return m
-
-
 @pytest.fixture(scope="module")
 def pin_task(tmp_path_factory):
     """`dualasm init` on a plate with a square through-hole (0.2 mm clearance) and a square pin
     through it, sticking out 1 cm on each side (millimetres)."""
     root = tmp_path_factory.mktemp("through")
     cad = root / "cad"
-    cad.mkdir()
-    plate = trimesh.boolean.difference(
-        [_box((0.12, 0.08, 0.02), (0, 0, -0.01)), _box((0.0124, 0.0124, 0.03), (0.03, 0, -0.01))],
-        engine="manifold",
-    )
-    for name, m in {"plate": plate, "pin": _box((0.012, 0.012, 0.04), (0.03, 0, -0.01))}.items():
-        m.apply_scale(1000.0)
-        m.export(cad / f"{name}.stl")
+    write_meshes(cad, pin_through_plate())
     out = root / "pin.toml"
     assert main(["init", str(cad), "--out", str(out), "--directions", "icosphere1", "--trials", "1"]) == 0
     return out

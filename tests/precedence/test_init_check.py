@@ -5,32 +5,14 @@ writing the task."""
 import numpy as np
 import pytest
 import trimesh
+from cad import box, pin_through_plate, write_meshes  # tests/ is on sys.path (conftest.py's folder)
 
 from dualasm.cli import main
 from dualasm.workflows import InferOptions, check_product, infer_task
 
 
-def _box(size, centre) -> trimesh.Trimesh:
-    m = trimesh.creation.box(size)
-    m.apply_translation(centre)
-    return m
-
-
-def _write(folder, meshes: dict) -> None:
-    folder.mkdir(parents=True)
-    for name, mesh in meshes.items():
-        m = mesh.copy()
-        m.apply_scale(1000.0)  # millimetres
-        m.export(folder / f"{name}.stl")
-
-
 def _through_hole(folder) -> None:
-    """A plate with a square through-hole (0.2 mm clearance) and a pin through it."""
-    plate = trimesh.boolean.difference(
-        [_box((0.12, 0.08, 0.02), (0, 0, -0.01)), _box((0.0124, 0.0124, 0.03), (0.03, 0, -0.01))],
-        engine="manifold",
-    )
-    _write(folder, {"plate": plate, "pin": _box((0.012, 0.012, 0.04), (0.03, 0, -0.01))})
+    write_meshes(folder, pin_through_plate())
 
 
 def _listing(root) -> list[str]:
@@ -39,7 +21,7 @@ def _listing(root) -> list[str]:
 
 def test_check_refuses_a_collision_as_init_does_and_writes_nothing(tmp_path, capsys):
     cad = tmp_path / "cad"
-    _write(cad, {"a": _box((0.04, 0.04, 0.02), (0, 0, 0)), "b": _box((0.02, 0.02, 0.02), (0, 0, 0.015))})
+    write_meshes(cad, {"a": box((0.04, 0.04, 0.02), (0, 0, 0)), "b": box((0.02, 0.02, 0.02), (0, 0, 0.015))})
     before = _listing(tmp_path)
     assert main(["init", str(cad), "--check", "--units", "mm"]) == 2
     err = " ".join(capsys.readouterr().err.split())
@@ -85,7 +67,7 @@ def test_a_task_the_loader_refuses_leaves_nothing_behind(tmp_path, capsys, check
     refusal names the task file the user asked for, and nothing is left."""
     ball = trimesh.creation.icosphere(subdivisions=4, radius=0.01)
     ball.apply_translation((0, 0, 0.01))
-    _write(tmp_path / "cad", {"plate": _box((0.04, 0.04, 0.01), (0, 0, -0.005)), "ball": ball})
+    write_meshes(tmp_path / "cad", {"plate": box((0.04, 0.04, 0.01), (0, 0, -0.005)), "ball": ball})
     before = _listing(tmp_path)
     out = tmp_path / "t.toml"
     args = ["init", str(tmp_path / "cad"), "--units", "mm", *(["--check"] if check else ["--out", str(out)])]

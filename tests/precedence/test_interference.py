@@ -8,6 +8,7 @@ import time
 import numpy as np
 import pytest
 import trimesh
+from cad import box, write_meshes  # tests/ is on sys.path (conftest.py's folder)
 
 from dualasm.cli import main
 from dualasm.parts import check_fit, interference
@@ -15,38 +16,26 @@ from dualasm.precedence import blocking_graph, read_product
 from dualasm.task import load_task
 
 
-def _box(size, centre) -> trimesh.Trimesh:
-    m = trimesh.creation.box(size)
-    m.apply_translation(centre)
-    return m
-
-
-def _write(folder, meshes: dict) -> None:
-    folder.mkdir(parents=True)
-    for name, mesh in meshes.items():
-        m = mesh.copy()
-        m.apply_scale(1000.0)  # millimetres
-        m.export(folder / f"{name}.stl")
-
-
 def _plate_with_hole(hole: float):
     return trimesh.boolean.difference(
-        [_box((0.12, 0.08, 0.02), (0, 0, -0.01)), _box((hole, hole, 0.016), (0.03, 0, -0.006))],
+        [box((0.12, 0.08, 0.02), (0, 0, -0.01)), box((hole, hole, 0.016), (0.03, 0, -0.006))],
         engine="manifold",
     )
 
 
 def test_the_depth_of_a_press_fit_is_measured():
-    found = interference(_plate_with_hole(0.012), _box((0.0124, 0.0124, 0.04), (0.03, 0, 0.006)))
+    found = interference(_plate_with_hole(0.012), box((0.0124, 0.0124, 0.04), (0.03, 0, 0.006)))
     assert found is not None and found.kind == "press fit"
     assert found.depth == pytest.approx(0.0002 * np.sqrt(2), abs=1e-5)  # the peg's edges in the corners
     assert found.volume == pytest.approx(4 * 0.0122 * 0.0002 * 0.014, rel=0.1)  # the walls' shell
-    assert interference(_box((0.01, 0.01, 0.01), (0, 0, 0)), _box((0.01, 0.01, 0.01), (0.01, 0, 0))) is None
+    assert interference(box((0.01, 0.01, 0.01), (0, 0, 0)), box((0.01, 0.01, 0.01), (0.01, 0, 0))) is None
 
 
 def test_a_press_fit_is_contact_and_plans(tmp_path, capsys, nextage):
     cad = tmp_path / "cad"
-    _write(cad, {"plate": _plate_with_hole(0.012), "peg": _box((0.0124, 0.0124, 0.04), (0.03, 0, 0.006))})
+    write_meshes(
+        cad, {"plate": _plate_with_hole(0.012), "peg": box((0.0124, 0.0124, 0.04), (0.03, 0, 0.006))}
+    )
     out = tmp_path / "fit.toml"
     assert main(["init", str(cad), "--out", str(out), "--directions", "icosphere1", "--trials", "1"]) == 0
     err = " ".join(capsys.readouterr().err.split())
@@ -63,23 +52,23 @@ def test_a_press_fit_is_contact_and_plans(tmp_path, capsys, nextage):
 
 def test_a_real_collision_is_refused_at_once_naming_the_pair(tmp_path, capsys):
     cad = tmp_path / "cad"
-    _write(cad, {"a": _box((0.04, 0.04, 0.02), (0, 0, 0)), "b": _box((0.02, 0.02, 0.02), (0, 0, 0.015))})
+    write_meshes(cad, {"a": box((0.04, 0.04, 0.02), (0, 0, 0)), "b": box((0.02, 0.02, 0.02), (0, 0, 0.015))})
     started = time.perf_counter()
     assert main(["init", str(cad), "--out", str(tmp_path / "t.toml"), "--units", "mm"]) == 2
     assert time.perf_counter() - started < 60.0  # a generous bound: refused before any slow work
     err = " ".join(capsys.readouterr().err.split())
     assert "parts 'a' and 'b' collide: one reaches 5.00 mm into the other" in err
     assert not (tmp_path / "t.toml").exists()
-    a, b = _box((0.04, 0.04, 0.02), (0, 0, 0)), _box((0.02, 0.02, 0.02), (0, 0, 0.015))
+    a, b = box((0.04, 0.04, 0.02), (0, 0, 0)), box((0.02, 0.02, 0.02), (0, 0, 0.015))
     with pytest.raises(Exception, match="collide"):
         check_fit(["a", "b"], [a, b], "x")
 
 
 def test_a_block_slides_out_of_an_open_channel_along_its_flush_faces():
     channel = trimesh.boolean.difference(
-        [_box((0.06, 0.05, 0.02), (0, 0, 0)), _box((0.07, 0.02, 0.012), (0, 0, 0.005))], engine="manifold"
+        [box((0.06, 0.05, 0.02), (0, 0, 0)), box((0.07, 0.02, 0.012), (0, 0, 0.005))], engine="manifold"
     )  # a slot 20 mm wide along x, open at both ends and on top
-    block = _box((0.03, 0.02, 0.012), (0, 0, 0.005))  # flush with both walls and the floor
+    block = box((0.03, 0.02, 0.012), (0, 0, 0.005))  # flush with both walls and the floor
 
     class P:  # a product in the test's own words
         names = ("channel", "block")
@@ -98,6 +87,6 @@ def test_a_block_slides_out_of_an_open_channel_along_its_flush_faces():
 
 def test_read_product_notes_nothing_for_parts_that_only_touch(tmp_path):
     cad = tmp_path / "cad"
-    _write(cad, {"plate": _plate_with_hole(0.0124), "peg": _box((0.012, 0.012, 0.04), (0.03, 0, 0.006))})
+    write_meshes(cad, {"plate": _plate_with_hole(0.0124), "peg": box((0.012, 0.012, 0.04), (0.03, 0, 0.006))})
     product = read_product([cad])
     assert not any("interference" in n for n in product.notes)

@@ -7,30 +7,20 @@ import dataclasses
 
 import numpy as np
 import pytest
-import trimesh
+from cad import pin_through_plate  # tests/ is on sys.path (conftest.py's folder)
 
 from dualasm.precedence import fitted_pieces, piece_overlaps
 from dualasm.precedence._refit import CLEARANCE_M
 from dualasm.task import Task, load_task
 
 
-def _box(size, centre) -> trimesh.Trimesh:
-    m = trimesh.creation.box(size)
-    m.apply_translation(centre)
-    return m
-
-
 @pytest.fixture(scope="module")
 def hull_task(tmp_path_factory) -> Task:
     """The plate (its one piece: its hull, filling the hole) and the pin through it, as a task."""
     root = tmp_path_factory.mktemp("refit")
-    plate = trimesh.boolean.difference(
-        [_box((0.12, 0.08, 0.02), (0, 0, -0.01)), _box((0.0124, 0.0124, 0.03), (0.03, 0, -0.01))],
-        engine="manifold",
-    )
-    pin = _box((0.012, 0.012, 0.04), (0.0, 0.0, 0.0))
-    plate.export(root / "plate.stl")
-    pin.export(root / "pin.stl")
+    meshes = pin_through_plate(pin_centre=(0.0, 0.0, 0.0))  # the pin away from the hole
+    for name, mesh in meshes.items():
+        mesh.export(root / f"{name}.stl")
     (root / "t.toml").write_text(
         """name = "t"
 [[parts]]
@@ -49,7 +39,7 @@ insert_distance = 0.04
 """
     )
     task = load_task(root / "t.toml")
-    hull = dataclasses.replace(task.part("plate").part, pieces=(plate.convex_hull,))
+    hull = dataclasses.replace(task.part("plate").part, pieces=(meshes["plate"].convex_hull,))
     parts = tuple(dataclasses.replace(p, part=hull) if p.name == "plate" else p for p in task.parts)
     return dataclasses.replace(task, parts=parts)
 
