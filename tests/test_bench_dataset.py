@@ -46,3 +46,16 @@ def test_assemblies_run_at_once_in_workers_give_the_same_rows_in_order(tmp_path:
 def test_no_folder_is_refused(capsys):
     assert main(["bench", "dataset"]) == 2
     assert "--folder: not given" in capsys.readouterr().err
+
+
+def test_cold_runs_give_each_assembly_an_empty_cache_and_leave_the_users_alone(tmp_path: Path, monkeypatch):
+    from dualasm.bench import DatasetBench, bench_dataset
+
+    users = tmp_path / "users-cache"
+    monkeypatch.setenv("DUALASM_CACHE", str(users))
+    _pin_through_plate(tmp_path / "data" / "pin")
+    (row,) = bench_dataset(DatasetBench(folder=str(tmp_path / "data"), cold=True), tmp_path / "work")
+    assert row.solved and row.check_ok and (row.kept, row.judged, row.placed) == (1, 1, 1), row
+    made = {p.name.split("-")[0] for p in (tmp_path / "work" / "pin" / "cache").iterdir()}
+    assert {"pieces", "blocking"} <= made  # decomposed and swept there, as on a first run
+    assert not users.exists()

@@ -280,6 +280,9 @@ class DatasetBench:
     """Seconds a command may take before it is stopped (a failure in the table)."""
     only: str | None = None
     """Comma-separated subfolder names (default: every one)."""
+    cold: bool = False
+    """Run each assembly's commands with an empty cache of their own, as on a user's first run
+    (every part decomposed, every blocking graph swept); default: the user's cache."""
     workers: int = 1
     """Assemblies run at once in local processes (1: each has the machine to itself, so that its
     seconds are its own)."""

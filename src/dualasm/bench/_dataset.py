@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..errors import DualasmError
 from ..parts import MESH_SUFFIXES
+from ._configs import DatasetBench
 
 
 @dataclass
@@ -46,11 +47,14 @@ class _Ran:
     last_line: str
 
 
-def _run(args: list[str], timeout: float, log: Path) -> _Ran:
-    """``python -m dualasm ARGS`` in a process of its own, its output to ``log``: its exit
-    status, wall time, peak resident memory (its own rusage) and the last line it wrote."""
+def _run(args: list[str], timeout: float, log: Path, cache: Path | None = None) -> _Ran:
+    """``python -m dualasm ARGS`` in a process of its own, its output to ``log`` (``cache``: its
+    cache folder instead of the user's): its exit status, wall time, peak resident memory (its
+    own rusage) and the last line it wrote."""
     started = time.perf_counter()
     env = {**os.environ, "COLUMNS": "200"}  # one line per message in what it prints
+    if cache is not None:
+        env["DUALASM_CACHE"] = str(cache)
     with log.open("w") as out:
         proc = subprocess.Popen(
             [sys.executable, "-m", "dualasm", *args], stdout=out, stderr=subprocess.STDOUT, env=env
@@ -100,28 +104,23 @@ def assemblies(folder: str | Path, only: str | None = None) -> list[Path]:
 
 
 def bench_dataset(
-    folder: str | Path,
-    work: Path,
-    *,
-    seed: int = 0,
-    timeout: float = 900.0,
-    only: str | None = None,
-    workers: int = 1,
-    ray_address: str | None = None,
-    progress: Callable[[DatasetRow], None] | None = None,
+    config: DatasetBench, work: Path, progress: Callable[[DatasetRow], None] | None = None
 ) -> list[DatasetRow]:
-    """Each assembly of ``folder`` through init, plan, check and verify, its files in ``work``:
-    one after the other, or ``workers`` at once in local processes, or as Ray tasks on the
-    cluster at ``ray_address`` (its nodes must see ``folder`` and ``work`` at the same paths).
-    The rows in the assemblies' order; ``progress`` hears each as it ends."""
+    """Each assembly of ``config.folder`` through init, plan, check and verify, its files in
+    ``work``: one after the other, or ``config.workers`` at once in local processes, or as Ray
+    tasks on the cluster at ``config.ray`` (its nodes must see the folder and ``work`` at the
+    same paths); with ``config.cold``, each assembly's commands with an empty cache of their own
+    (``work/NAME/cache``), as on a first run. The rows in the assemblies' order; ``progress``
+    hears each as it ends."""
     from ._sweep import Cell, Results, run_sweep
 
     said = progress or (lambda _row: None)
-    sources = assemblies(folder, only)
-    if workers == 1 and ray_address is None:
+    sources = assemblies(config.folder, config.only)
+    seed, timeout, cold = config.seed, config.timeout, config.cold
+    if config.workers == 1 and config.ray is None:
         rows = []
         for source in sources:
-            rows.append(_one(source, work / source.name, seed, timeout))
+            rows.append(_one(source, work / source.name, seed, timeout, cold))
             said(rows[-1])
         return rows
     cells = [
@@ -132,6 +131,7 @@ def bench_dataset(
                 "work": str((work / s.name).resolve()),
                 "seed": seed,
                 "timeout": timeout,
+                "cold": cold,
             },
         )
         for s in sources
@@ -139,19 +139,19 @@ def bench_dataset(
     results = run_sweep(
         cells,
         Results(work / "rows.jsonl"),
-        workers=workers,
-        ray_address=ray_address,
+        workers=config.workers,
+        ray_address=config.ray,
         progress=lambda _cell, row: said(DatasetRow(**row)),
     )
     return [DatasetRow(**row) for row in results.of(cells)]
 
 
-def assembly_cell(source: str, work: str, seed: int, timeout: float) -> dict:
+def assembly_cell(source: str, work: str, seed: int, timeout: float, cold: bool = False) -> dict:
     """One assembly's row (a sweep cell: in a worker process or a Ray task)."""
-    return dataclasses.asdict(_one(Path(source), Path(work), seed, timeout))
+    return dataclasses.asdict(_one(Path(source), Path(work), seed, timeout, cold))
 
 
-def _one(source: Path, work: Path, seed: int, timeout: float) -> DatasetRow:
+def _one(source: Path, work: Path, seed: int, timeout: float, cold: bool = False) -> DatasetRow:
     row = DatasetRow(source.name, len(_meshes(source)))
     work.mkdir(parents=True, exist_ok=True)
     task, bundle = work / "task.toml", work / "bundle"
@@ -164,7 +164,7 @@ def _one(source: Path, work: Path, seed: int, timeout: float) -> DatasetRow:
     for what, args in steps:
         if what != "init" and not (task.is_file() if what == "plan" else (bundle / "plan.json").is_file()):
             break
-        ran = _run(args, timeout, work / f"{what}.log")
+        ran = _run(args, timeout, work / f"{what}.log", work / "cache" if cold else None)
         row.peak_mib = max(row.peak_mib, ran.peak_mib)
         if what in ("init", "plan"):
             setattr(row, f"{what}_s", ran.wall_s)

@@ -339,20 +339,12 @@ def _dataset(config: c.DatasetBench, args, console) -> None:
         )
 
     with tempfile.TemporaryDirectory(prefix="dualasm-dataset-") as work:
-        rows = bench_dataset(
-            config.folder,
-            Path(work),
-            seed=config.seed,
-            timeout=config.timeout,
-            only=config.only,
-            workers=config.workers,
-            ray_address=config.ray,
-            progress=line,
-        )
+        rows = bench_dataset(config, Path(work), progress=line)
     table = dataset_table(rows)
     console.print(table, markup=False, highlight=False, soft_wrap=True)
     if out is not None:
-        out.write_text(f"# `dualasm bench dataset --folder {config.folder}`\n\n{table}")
+        flags = " --cold" if config.cold else ""
+        out.write_text(f"# `dualasm bench dataset --folder {config.folder}{flags}`\n\n{table}")
         console.print(f"wrote {out}")
 
 
