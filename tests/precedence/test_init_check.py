@@ -84,3 +84,22 @@ def test_init_asks_for_out_unless_checking(tmp_path, capsys, write_product):
     assert "--out TASK.toml is required (or --check" in capsys.readouterr().err
     assert main(["init", str(tmp_path / "cad"), "--check", "--out", str(tmp_path / "t.toml")]) == 2
     assert "writes nothing" in capsys.readouterr().err
+
+
+def test_when_no_base_placement_plans_init_names_the_next_moves(tmp_path, capsys, write_product, monkeypatch):
+    """The planner refusing every placement (here made to): exit 1, the task written and saying
+    so, and what to change next."""
+    from types import SimpleNamespace
+
+    from dualasm.workflows import _infer
+
+    failed = SimpleNamespace(solved=False, status="failed", reason="step 1 (left arm holding): blocked")
+    monkeypatch.setattr(_infer, "plan_task", lambda *_a, **_k: failed)
+    write_product(tmp_path / "cad", 1000.0)
+    out = tmp_path / "t.toml"
+    args = ["init", str(tmp_path / "cad"), "--out", str(out), "--directions", "icosphere1", "--trials", "1"]
+    assert main(args) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "next: --trials" in err and "start placements" in err
+    assert "next: --base PART puts the others onto another part (block, peg)" in err
+    assert out.read_text().startswith("# None of 1 base placements planned (seed 0); the last: step 1")

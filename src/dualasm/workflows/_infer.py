@@ -379,7 +379,22 @@ def _choose_base_placement(draft: _Draft, say, doing) -> bool | None:
     draft.unplanned = f"None of {len(tried)} base placements planned (seed 0); the last: {last}"
     draft.write(chosen)
     say(f"none of {len(tried)} base placements planned; kept the most promising")
+    for hint in _next_moves(draft, base, len(tried), len(ranked[base])):
+        say(f"next: {hint}")
     return False
+
+
+def _next_moves(draft: _Draft, base: str, tried: int, placements: int) -> list[str]:
+    """What the user can change when no base placement planned: more placements, another base,
+    other seeds."""
+    out = []
+    if placements > tried:
+        out.append(f"--trials {placements} tries every one of {base}'s {placements} start placements")
+    if draft.options.base is None:
+        others = [n for n in part_names(draft.product) if n != base]
+        out.append(f"--base PART puts the others onto another part ({', '.join(others[:4])})")
+    out.append("`dualasm plan TASK --seed N` tries other seeds; `--orders K` other orders onto the same base")
+    return out
 
 
 def _note_overlaps(draft: _Draft, say) -> None:
