@@ -40,6 +40,13 @@ def add_parsers(sub, wanted) -> None:
     p.add_argument("--name", help="the task's name (default: the file's stem)")
     p.add_argument("--description", help="one line on what the product is (default: its parts' names)")
     p.add_argument("--robot", default="nextage", help="built-in robot or robot config (default: nextage)")
+    _add_inference_flags(p)
+    p.add_argument("--force", action="store_true", help="replace TASK.toml and its meshes")
+    p.set_defaults(func=_cmd_init)
+
+
+def _add_inference_flags(p) -> None:
+    """How the task is inferred: thresholds, directions, the base and its placements tried."""
     p.add_argument(
         "--threshold-deg",
         type=positive,
@@ -69,8 +76,6 @@ def add_parsers(sub, wanted) -> None:
         help="the part the others go onto (its name, e.g. part3, or its file's stem; default: the part "
         "with the most contacts, then the largest)",
     )
-    p.add_argument("--force", action="store_true", help="replace TASK.toml and its meshes")
-    p.set_defaults(func=_cmd_init)
 
 
 def _cmd_init(args: argparse.Namespace) -> int:
