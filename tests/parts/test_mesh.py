@@ -234,5 +234,7 @@ def test_an_early_decomposition_works_meanwhile_and_leaves_no_worker_when_abando
     assert not folder.exists()
     with _mesh.Decomposition([a, b], use_cache=False, early=True) as pending:
         early = pending.wait()
+        again = pending.wait()  # nothing left to wait for: the same pieces at once
+    assert [len(p) for p in again] == [len(p) for p in early]
     for mesh, pieces in zip((a, b), early, strict=True):
         assert len(pieces) >= 2 and sum(p.volume for p in pieces) >= mesh.volume * 0.99  # cover it

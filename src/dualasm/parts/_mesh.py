@@ -269,8 +269,9 @@ class Decomposition:
         self.workers.stop()
 
     def wait(self, progress: Callable[[int, int], None] | None = None) -> list[list[trimesh.Trimesh]]:
-        """Each mesh's pieces, once every worker has ended (``progress`` as :func:`decompose_all`'s)."""
-        found = self.workers.finish(progress or (lambda _done, _total: None))
+        """Each mesh's pieces, once every worker has ended (``progress`` as :func:`decompose_all`'s);
+        again, at once."""
+        found = self.workers.finish(progress or (lambda _done, _total: None)) if self.todo else []
         for key, pieces in zip(self.todo, found, strict=True):
             _pieces_memo[key] = pieces
         for key, (original, R) in self.copies.items():  # turned (or mirrored) copies: pieces turned too

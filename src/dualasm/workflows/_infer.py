@@ -127,7 +127,7 @@ class _Draft:
 
     @property
     def meshes(self) -> Path:
-        return self.out.with_name(f"{self.out.stem}_meshes")
+        return meshes_of(self.out)
 
     def loaded(self):
         """The task as written, its free cones worked out from the graph already made (the
@@ -166,6 +166,11 @@ class _Draft:
             self.early = None
         write_init(text, self.out, self.meshes, decompose=self.decompose, doing=self.doing)
         self.in_reach = text.in_reach
+
+
+def meshes_of(task_file: Path) -> Path:
+    """The folder of a task file's meshes: ``TASK_meshes/`` beside ``TASK.toml``."""
+    return task_file.with_name(f"{task_file.stem}_meshes")
 
 
 def threshold_of(options: InferOptions) -> float:
@@ -256,7 +261,7 @@ def infer_task(
         _note_overlaps(draft, say)
         _move_into_place(draft, out)
     names = tuple(part_names(draft.product))
-    return Inferred(out, out.with_name(draft.meshes.name), names, draft.orders[0], planned, unseated)
+    return Inferred(out, meshes_of(out), names, draft.orders[0], planned, unseated)
 
 
 def check_product(
@@ -318,7 +323,7 @@ def _named(staged: Path, name: str) -> Iterator[None]:
 def _move_into_place(draft: _Draft, out: Path) -> None:
     """The staged task file and meshes folder moved to ``out`` and beside it (replacing what is
     there: the command asked for ``--force`` then)."""
-    meshes = out.with_name(draft.meshes.name)
+    meshes = meshes_of(out)
     if meshes.is_dir():
         shutil.rmtree(meshes)
     draft.meshes.rename(meshes)
@@ -335,7 +340,7 @@ def _draft(
     base = None if options.base is None else base_index(product, options.base)  # before slow work
     early = None
     if workers is not None:
-        early = workers.enter_context(early_decomposition(product, out.with_name(f"{out.stem}_meshes")))
+        early = workers.enter_context(early_decomposition(product, meshes_of(out)))
     robot = Robot.load(options.robot)
     for note in product.notes:
         say(note)
