@@ -106,7 +106,8 @@ def test_check_catches_a_joint_jump_and_a_joint_past_its_limit(bundle):
     q = bundle.segments[i].q.copy()
     q[2, 3] += 0.05
     report = check_plan(_with_segment(bundle, i, q=q), collisions=False)
-    assert [f.check for f in report.findings] == ["continuity"]
+    assert [f.check for f in report.findings] == ["continuity", "time"]  # too far, too fast
+    assert "velocity limit" in report.failed("time")[0].message
     q = bundle.segments[i].q.copy()
     q[2:, 3] = bundle.robot.upper[3] + 0.01
     checks = {f.check for f in check_plan(_with_segment(bundle, i, q=q), collisions=False).findings}

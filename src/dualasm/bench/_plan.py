@@ -35,6 +35,8 @@ class PlanRow(NamedTuple):
     pairs_tried: int
     check: str | None = None
     """``ok`` or how many findings the exact re-check made (``None``: not checked)."""
+    motion_s: float = 0.0
+    """How long the robot takes to carry the plan out [s] (0 for a failed plan)."""
 
 
 class PlanBenchResult(NamedTuple):
@@ -45,6 +47,8 @@ class PlanBenchResult(NamedTuple):
     p90_s: float
     first_median: dict[str, float]
     later_median: dict[str, float]
+    motion_median_s: float = 0.0
+    """The solved plans' median time to carry out [s]."""
 
 
 def bench_plan(
@@ -80,6 +84,7 @@ def bench_plan(
             plan.stats.counts.poses_tried,
             plan.stats.counts.pairs_tried,
             verdict,
+            plan.duration if plan.status == "solved" else 0.0,
         )
         rows.append(row)
         if progress is not None:
@@ -94,4 +99,5 @@ def bench_plan(
         float(np.percentile(walls, 90)),
         {k: float(np.median([r.first[k] for r in rows])) for k in keys},
         {k: float(np.median([r.later[k] for r in rows])) for k in keys},
+        float(np.median([r.motion_s for r in rows if r.status == "solved"] or [0.0])),
     )

@@ -151,8 +151,8 @@ def _plan(config: c.PlanBench, args, console) -> None:
             extra = f" check {row.check}" if row.check is not None else ""
             console.print(
                 f"  {name} seed {seed}: {row.status} in {row.wall_s:.2f} s on {row.threads} "
-                f"thread{'s' if row.threads > 1 else ''}, plan {row.digest}"
-                f"{extra} {row.reason}"
+                f"thread{'s' if row.threads > 1 else ''}, {row.motion_s:.1f} s of motion, plan "
+                f"{row.digest}{extra} {row.reason}"
             )
 
         task = open_task(args, name)
@@ -160,7 +160,7 @@ def _plan(config: c.PlanBench, args, console) -> None:
         target = f" (target {PLAN_TARGETS[name]:g} s)" if name in PLAN_TARGETS else ""
         console.print(
             f"plan {name}: {r.solved}/{len(chosen)} solved, median {r.median_s:.2f} s{target}, "
-            f"p90 {r.p90_s:.2f} s"
+            f"p90 {r.p90_s:.2f} s; motion {r.motion_median_s:.1f} s (median)"
         )
         for label, per in (("step 1", r.first_median), ("later steps", r.later_median)):
             console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))

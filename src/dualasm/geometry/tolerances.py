@@ -25,3 +25,5 @@ JOINT_ATOL = 1e-9
 #: A part's final pose relative to the base, as checked in a bundle: position [m], orientation [rad].
 POSE_POS_TOL = 1e-4
 POSE_ROT_TOL = 1e-3
+#: A joint's speed between two waypoints may exceed its velocity limit by this share (rounding).
+SPEED_RTOL = 1e-6

@@ -1,6 +1,7 @@
 """The gravity constraint on a held sub-assembly."""
 
 from ._constraint import GRAVITY as GRAVITY
+from ._constraint import felt_gravity as felt_gravity
 from ._constraint import gravity_ok as gravity_ok
 from ._constraint import removal_angles as removal_angles
 from ._constraint import sliding_threshold_deg as sliding_threshold_deg

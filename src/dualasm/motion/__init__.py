@@ -1,4 +1,5 @@
-"""Motion planning: RRT-Connect with injected checks, smoothing, straight-line moves, timing."""
+"""Motion planning: RRT-Connect with injected checks, smoothing, straight-line moves, timing
+(to rest at every stretch, or time-optimal along the whole path)."""
 
 from ._checks import ArmCheck as ArmCheck
 from ._linear import LineConfig as LineConfig
@@ -17,3 +18,4 @@ from ._smooth import path_length as path_length
 from ._smooth import shortcut as shortcut
 from ._timing import densify as densify
 from ._timing import time_path as time_path
+from ._topp import time_optimal as time_optimal

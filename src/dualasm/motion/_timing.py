@@ -26,7 +26,7 @@ def time_path(path: Array, velocity: Array, acceleration: float, max_step: float
     times, states, t0 = [np.zeros(1)], [path[:1]], 0.0
     for a, b in itertools.pairwise(path):
         n = max(1, int(np.ceil(np.max(np.abs(b - a)) / max_step)))
-        s = np.arange(1, n + 1) / n  # fraction of the stretch
+        s = np.linspace(0.0, 1.0, n + 1)[1:]  # fraction of the stretch (as densify places them)
         # the slowest joint sets the pace: its distance at its own limits
         v = float(np.min(velocity / np.maximum(np.abs(b - a), 1e-12)))  # stretch fractions per second
         acc = float(np.min(acceleration / np.maximum(np.abs(b - a), 1e-12)))

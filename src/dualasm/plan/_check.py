@@ -13,7 +13,7 @@ import numpy as np
 
 from ..collision import Attachment, ExactChecker, Obstacle, SphereModel
 from ..geometry import Array, invert, rotation_angle
-from ..geometry.tolerances import JOINT_ATOL, POSE_POS_TOL, POSE_ROT_TOL
+from ..geometry.tolerances import JOINT_ATOL, POSE_POS_TOL, POSE_ROT_TOL, SPEED_RTOL
 from ..robot import ARMS
 from ._model import MAX_JOINT_STEP, Carried, Plan, Segment
 
@@ -164,6 +164,21 @@ class _Walk:
         self.report.count("time", len(seg.times))
         if not np.all(np.diff(times) >= 0):  # NaN fails too
             self.report.find("time", seg.name, "t decreases (or is not a number)")
+            return
+        chain = seg.q if self.previous_q is None else np.vstack([self.previous_q[None], seg.q])
+        dt, step = np.diff(times[-len(chain) :]), np.abs(np.diff(chain, axis=0))
+        speed = step / np.where(dt > 0, dt, 1.0)[:, None]
+        limit = self.plan.robot.velocity * (1.0 + SPEED_RTOL)
+        bad = np.flatnonzero(np.any(np.where(dt[:, None] > 0, speed > limit, step > JOINT_ATOL), axis=1))
+        if len(bad):
+            i = int(bad[0]) - (self.previous_q is not None)
+            j = int(np.argmax(step[bad[0]]))
+            self.report.find(
+                "time",
+                f"{seg.name}[{i}]" if i >= 0 else f"{seg.name} start",
+                f"{self.plan.robot.joint_names[j]} moves {step[bad[0], j]:.4f} rad in {dt[bad[0]]:.4f} s "
+                f"(its velocity limit {self.plan.robot.velocity[j]:.3f} rad/s)",
+            )
 
     def _hand_over(self, seg: Segment, carried: Carried) -> None:
         for name, (side, T_world) in carried.items():
@@ -177,8 +192,9 @@ class _Walk:
                 )
 
     def _gravity(self, seg: Segment, carried: Carried) -> None:
-        """Every part seated on the base while the base is carried."""
-        for loose in self.plan.loose(carried):
+        """Every part seated on the base while the base is carried, under the gravity it feels
+        (g minus its acceleration as the hand moves it)."""
+        for loose in self.plan.loose(carried, seg.times):
             self.report.count("gravity", len(seg.q))
             bad = np.flatnonzero(~(loose.angle_deg > loose.threshold_deg))
             if len(bad):
@@ -186,8 +202,8 @@ class _Walk:
                 self.report.find(
                     "gravity",
                     f"{seg.name}[{i}]",
-                    f"{loose.part}: removal at {loose.angle_deg[i]:.1f} deg from gravity, "
-                    f"threshold {loose.threshold_deg:.1f}",
+                    f"{loose.part}: removal at {loose.angle_deg[i]:.1f} deg from the gravity it "
+                    f"feels, threshold {loose.threshold_deg:.1f}",
                 )
 
     def _collisions(self, seg: Segment, model: SphereModel) -> None:

@@ -14,7 +14,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from ..geometry import Array
-from ..gravity import removal_angles
+from ..gravity import GRAVITY, felt_gravity
 from ..robot import ARMS, Robot
 from ..task import Task
 from ._stats import PlanStats, StepCounts
@@ -229,12 +229,14 @@ class Plan:
                 out[name] = (side, T_tcp @ T)
         return out
 
-    def loose(self, carried: Carried) -> list[LooseParts]:
+    def loose(self, carried: Carried, times: Array | None = None) -> list[LooseParts]:
         """Where gravity matters in a segment whose carried parts are ``carried`` (see
         :meth:`carried`): while a hand carries the base, the loose parts seated on it in that
         hand (``Task.seated``: every placed part, or with cones those with a free direction),
         each with the angles [deg] ``(m,)`` to gravity of its free direction nearest gravity at
-        the segment's waypoints, its threshold, and that direction in the world ``(m, 3)``."""
+        the segment's waypoints, its threshold, and that direction in the world ``(m, 3)``.
+        With the waypoints' ``times (m,)`` [s], gravity is the one the part feels as the hand
+        moves it: g minus its centre of mass's acceleration."""
         base = self.task.base.name
         holder = carried.get(base, (None,))[0]
         if holder is None:
@@ -243,11 +245,17 @@ class Plan:
         placed = sum(carried.get(s.part, (None,))[0] == holder for s in self.task.steps)
         out = []
         for s in self.task.seated(placed):
-            angles = removal_angles(R, s.directions)  # (m, k)
+            world = np.einsum("mij,kj->mki", R, s.directions)  # (m, k, 3)
+            if times is None:
+                down = np.broadcast_to(GRAVITY, (len(R), 3))
+            else:
+                T = carried[s.part][1]
+                com = T[:, :3, :3] @ self.task.part(s.part).part.com + T[:, :3, 3]
+                down = felt_gravity(com, times)
+            angles = np.degrees(np.arccos(np.clip(np.einsum("mki,mi->mk", world, down), -1.0, 1.0)))
             worst = np.argmin(angles, axis=1)
             rows = np.arange(len(R))
-            world = np.einsum("mij,mj->mi", R, s.directions[worst])
-            out.append(LooseParts(s.part, angles[rows, worst], s.threshold_deg, world))
+            out.append(LooseParts(s.part, angles[rows, worst], s.threshold_deg, world[rows, worst]))
         return out
 
     def gripped(self, seg: Segment) -> dict[str, dict[str, Array]]:

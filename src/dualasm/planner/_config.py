@@ -140,6 +140,10 @@ class PlanConfig:
     """Successive waypoints differ by at most this in every joint [rad]."""
     acceleration: float = 1.0
     """Joint acceleration limit for timing [rad/s^2]."""
+    timing: Literal["optimal", "rest"] = "optimal"
+    """How paths are timed: ``optimal`` the fastest along each whole path within the velocity
+    and acceleration limits (slowed where a loose part would feel its gravity tilt past its
+    threshold), ``rest`` stopping at the end of every straight stretch (the paper's)."""
     time_limit: float = 600.0
     """Wall time for the whole search [s]: an outer guard only (the search is bounded by counts:
     rounds, backtracks, poses, iterations); past it the plan fails with that reason."""
@@ -147,7 +151,11 @@ class PlanConfig:
     """Rounds of choice and motion: a motion that fails excludes what it was planned for."""
 
     def __post_init__(self) -> None:
-        check_fields(self, positive=("max_joint_step", "acceleration", "time_limit", "attempts"))
+        check_fields(
+            self,
+            positive=("max_joint_step", "acceleration", "time_limit", "attempts"),
+            choices={"timing": ("optimal", "rest")},
+        )
 
     def for_task(self, task: Task, chosen: Collection[str] = ()) -> PlanConfig:
         """These settings with the assembly-space settings ``task`` needs (its ``[space]``),

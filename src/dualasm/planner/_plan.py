@@ -13,7 +13,6 @@ import numpy as np
 
 from ..collision import SphereModel
 from ..errors import DualasmError
-from ..motion import time_path
 from ..plan import PROCESSES, Plan, PlanCounts, PlanStats, PlanStep, Segment, plan_parts
 from ..precedence import unseatable, with_free_cones, with_inferred_removals
 from ..robot import Robot
@@ -28,6 +27,7 @@ from ._select import Exclusions, Memory, StepChoice, select_all
 from ._sequence import build_segments
 from ._start import check_clear_of_robot
 from ._state import Motion, WorldState
+from ._timing import steadied, timed_segments
 
 log = logging.getLogger(__name__)
 
@@ -149,8 +149,8 @@ def plan_task(
 
     def solved(choices: list[StepChoice], motion: Motion) -> Plan:
         say("timing the path")
-        timed = _timed(motion, robot, config)
-        return plan_of(task, robot, seed, config, choices, timed, tally.stats())
+        timed = timed_segments(motion, robot, config)
+        return steadied(plan_of(task, robot, seed, config, choices, timed, tally.stats()))
 
     def accept(choices: list[StepChoice], motion: Motion) -> tuple[int, str] | None:
         if judge is None:
@@ -199,18 +199,6 @@ def _setting(task: Task, robot: Robot, config: PlanConfig, tally: _Tally, say) -
         assembly_poses_per_step=tuple(len(setting.allowed_poses(s.index, limit=False)) for s in task.steps),
     )
     return setting, model
-
-
-def _timed(motion: Motion, robot: Robot, config: PlanConfig) -> list[Segment]:
-    """The segments of ``motion`` timed one after another (waypoints at most ``max_joint_step``
-    apart)."""
-    timed: list[Segment] = []
-    t_end = 0.0
-    for s in motion.segments:
-        ts, qs = time_path(s.q, robot.velocity, config.acceleration, config.max_joint_step)
-        timed.append(s.timed(ts + t_end, qs))
-        t_end = float(timed[-1].times[-1])
-    return timed
 
 
 #: How a round of the search ends: the choices, the motion (``None``: the plan failed) and why.

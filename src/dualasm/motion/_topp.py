@@ -1,0 +1,188 @@
+"""Time-optimal timing along fixed paths: the fastest times at which the robot passes a path's
+waypoints, starting and ending at rest, with every joint within its velocity and acceleration
+limits (the phase-plane reachability of TOPP-RA, Pham & Pham 2018, in closed form for box
+limits, one pass over the waypoints for every path at once).
+
+The path is parametrised by its chord length s; at each waypoint the joints' derivatives q'(s)
+and q''(s) are finite differences. The state is x = (ds/dt)^2 and on each interval the control
+u = d^2s/dt^2 is constant: x_{k+1} = x_k + 2 h_k u_k. A joint's acceleration q' u + q'' x lies
+within +-a, so u within -A - B x .. A - B x (A = a / |q'|, B = q'' / q'). A backward pass finds
+the largest x at each waypoint from which the path can still stop at its end, a forward pass
+goes as fast as that allows. The waypoints stay where they are: only their times change."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry import Array
+from ._timing import densify, time_path
+
+#: A joint whose derivative along the path is smaller than this is still there [rad/rad].
+_STILL = 1e-9
+#: Stands for "no bound" in the passes (finite, so that 0 * it is 0).
+_FREE = 1e30
+
+
+def time_optimal(
+    paths: list[Array], velocity: Array, acceleration: float, max_step: float
+) -> list[tuple[Array, Array]]:
+    """Per path of straight stretches ``(k, d)``: times ``(m,)`` [s] from 0 and waypoints
+    ``(m, d)`` at most ``max_step`` apart, the fastest at which each joint stays within
+    ``velocity (d,)`` [rad/s] and ``acceleration`` [rad/s^2] (at rest at both ends), as the
+    waypoints' finite differences measure them."""
+    dense = [densify(p, max_step) for p in paths]
+    if not dense:
+        return []
+    velocity = np.broadcast_to(np.asarray(velocity, dtype=float), dense[0].shape[1:])
+    moving = [_distinct(q) for q in dense]
+    distinct = [q[keep] for q, keep in zip(dense, moving, strict=True)]
+    found = _phase_plane(distinct, velocity, acceleration)
+    out = []
+    for path, q, keep, t in zip(paths, dense, moving, found, strict=True):
+        times = np.zeros(len(q))
+        times[keep] = t
+        times = np.maximum.accumulate(times)  # a repeated waypoint: the time of the one before
+        times = rescaled(times, q, velocity, acceleration)
+        rest, _ = time_path(path, velocity, acceleration, max_step)  # never slower than stopping
+        out.append((times if times[-1] <= rest[-1] else rest, q))
+    return out
+
+
+def rescaled(times: Array, q: Array, velocity: Array, acceleration: float) -> Array:
+    """``times`` stretched just enough that the waypoints' finite-difference speeds and
+    accelerations (at rest before and after) stay within the limits."""
+    speed, accel = _excess(times, q, velocity, acceleration)
+    stretch = max(1.0, float(np.max(speed, initial=0.0)), float(np.sqrt(np.max(accel, initial=0.0))))
+    return times[0] + (times - times[0]) * stretch
+
+
+#: Rounds that slow the waypoints where the finite differences still exceed the acceleration
+#: limit (sharp corners); what remains is taken out by stretching the whole path's times.
+_ROUNDS = 6
+
+
+def _excess(times: Array, q: Array, velocity: Array, acceleration: float) -> tuple[Array, Array]:
+    """Per interval the largest joint speed over its limit ``(m - 1,)``, and per waypoint the
+    largest joint acceleration over the limit ``(m,)`` (ratios), by finite differences with the
+    path at rest before its start and after its end (zero-length intervals are skipped)."""
+    dt, step = np.diff(times), np.diff(q, axis=0)
+    ok = dt > 0
+    v = np.zeros_like(step)
+    v[ok] = step[ok] / dt[ok, None]
+    speed = np.max(np.abs(v) / velocity, axis=1, initial=0.0)
+    still = np.zeros((1, q.shape[1]))
+    vs = np.vstack([still, v[ok], still])
+    spans = np.r_[0.0, dt[ok], 0.0]
+    mid = 0.5 * (spans[:-1] + spans[1:])
+    a = np.max(np.abs(np.diff(vs, axis=0)), axis=1, initial=0.0) / np.maximum(mid, 1e-300) / acceleration
+    accel = np.zeros(len(q))
+    accel[np.flatnonzero(np.r_[True, ok])] = a[: int(ok.sum()) + 1]
+    return speed, accel
+
+
+def _distinct(q: Array) -> np.ndarray:
+    """``(m,) bool``: the waypoints that differ from the one before (the first always)."""
+    return np.r_[True, np.any(np.diff(q, axis=0) != 0.0, axis=1)]
+
+
+def _phase_plane(paths: list[Array], velocity: Array, acceleration: float) -> list[Array]:
+    """Times ``(m,)`` for paths of distinct waypoints ``(m, d)``, all passed at once; then the
+    paths whose finite differences exceed the limit at some waypoint again, with that
+    waypoint's state lowered, for :data:`_ROUNDS` rounds."""
+    n = max((len(p) for p in paths), default=0)
+    if n < 2:
+        return [np.zeros(len(p)) for p in paths]
+    padded = [_padded(p, n, velocity, acceleration) for p in paths]
+    h, A, B, mvc = (np.stack(x) for x in zip(*padded, strict=True))
+    rows = np.arange(len(paths))
+    times = np.zeros((len(paths), n))
+    for _ in range(_ROUNDS):
+        x = _passes(h[rows], A[rows], B[rows], mvc[rows])
+        times[rows] = _times(h[rows], x)
+        again = []
+        for r, x_r in zip(rows, x, strict=True):
+            p = paths[r]
+            _, accel = _excess(times[r, n - len(p) :], p, velocity, acceleration)
+            over = np.flatnonzero(accel > 1.0)
+            if len(over):  # slow the waypoint and its neighbours (their intervals' speeds)
+                ratio = np.ones(len(p))
+                for shift in (-1, 0, 1):
+                    near = np.clip(over + shift, 0, len(p) - 1)
+                    np.maximum.at(ratio, near, accel[over])
+                lower = n - len(p) + np.flatnonzero(ratio > 1.0)
+                mvc[r, lower] = np.minimum(mvc[r, lower], x_r[lower] / ratio[ratio > 1.0])
+                again.append(r)
+        if not again:
+            break
+        rows = np.array(again)
+    return [t[n - len(p) :] - t[n - len(p)] for t, p in zip(times, paths, strict=True)]
+
+
+def _passes(h: Array, A: Array, B: Array, mvc: Array) -> Array:
+    """The states ``x (r, n)`` for ``r`` padded paths: the backward pass finds the largest x at
+    each waypoint from which the end can still be reached at rest, the forward pass goes as
+    fast as the limits and that bound allow."""
+    r, n = mvc.shape
+    K = np.zeros((r, n))
+    for k in range(n - 2, -1, -1):
+        slope = 1.0 - 2.0 * h[:, k, None] * B[:, k]
+        reach = (K[:, k + 1, None] + 2.0 * h[:, k, None] * A[:, k]) / np.where(slope > 0, slope, 1.0)
+        K[:, k] = np.minimum(mvc[:, k], np.min(np.where(slope > 0, reach, _FREE), axis=1))
+    x = np.zeros((r, n))
+    for k in range(n - 1):
+        u = np.min(A[:, k] - B[:, k] * x[:, k, None], axis=1)
+        x[:, k + 1] = np.clip(x[:, k] + 2.0 * h[:, k] * u, 0.0, K[:, k + 1])
+    return x
+
+
+def _times(h: Array, x: Array) -> Array:
+    """Times ``(r, n)`` from 0 of the waypoints of padded paths with states ``x``: constant
+    d^2s/dt^2 on each interval, so it takes 2 h / (sqrt(x_k) + sqrt(x_k+1))."""
+    root = np.sqrt(x)
+    pace = root[:, :-1] + root[:, 1:]
+    dt = np.where(h > 0, 2.0 * h / np.where(pace > 0, pace, 1.0), 0.0)
+    return np.concatenate([np.zeros((len(x), 1)), np.cumsum(dt, axis=1)], axis=1)
+
+
+def _padded(q: Array, n: int, velocity: Array, acceleration: float) -> tuple[Array, Array, Array, Array]:
+    """For one path of ``m`` distinct waypoints, padded in front to ``n``: interval lengths
+    ``h (n - 1,)``, the bounds' terms ``A, B (n, d)`` and the largest state each waypoint allows
+    by itself, ``mvc (n,)`` (0 in the padding and at both ends)."""
+    m, d = q.shape
+    h = np.zeros(n - 1)
+    A, B, mvc = np.full((n, d), _FREE), np.zeros((n, d)), np.zeros(n)
+    if m < 2:
+        return h, A, B, mvc
+    step = np.diff(q, axis=0)
+    hm = np.linalg.norm(step, axis=1)
+    dq, ddq = _derivatives(q, hm)
+    moving = np.abs(dq) > _STILL
+    a_, b_ = np.full((m, d), _FREE), np.zeros((m, d))
+    a_[moving] = acceleration / np.abs(dq[moving])
+    b_[moving] = ddq[moving] / dq[moving]
+    with np.errstate(divide="ignore"):
+        speed = np.where(moving, (velocity / np.maximum(np.abs(dq), _STILL)) ** 2, np.inf)
+        still = np.where(~moving & (np.abs(ddq) > 0), acceleration / np.abs(ddq), np.inf)
+    # some u is allowed by every joint: -A_i - B_i x <= A_j - B_j x for every pair
+    gap = b_[:, None, :] - b_[:, :, None]  # B_j - B_i
+    room = a_[:, :, None] + a_[:, None, :]
+    pairs = np.where(gap > 0, room / np.where(gap > 0, gap, 1.0), np.inf)
+    own = np.minimum(np.minimum(speed.min(axis=1), still.min(axis=1)), pairs.min(axis=(1, 2)))
+    own[[0, -1]] = 0.0
+    h[n - m :] = hm
+    A[n - m :], B[n - m :], mvc[n - m :] = a_, b_, np.minimum(own, _FREE)
+    return h, A, B, mvc
+
+
+def _derivatives(q: Array, h: Array) -> tuple[Array, Array]:
+    """q'(s) and q''(s) ``(m, d)`` at waypoints ``q (m, d)`` with chord lengths ``h (m - 1,)``
+    between them: three-point differences inside, the end stretches' directions at the ends."""
+    chord = np.diff(q, axis=0) / h[:, None]
+    dq = np.empty_like(q)
+    ddq = np.zeros_like(q)
+    dq[0], dq[-1] = chord[0], chord[-1]
+    if len(q) > 2:
+        h0, h1 = h[:-1, None], h[1:, None]
+        dq[1:-1] = (h1 * chord[:-1] + h0 * chord[1:]) / (h0 + h1)
+        ddq[1:-1] = 2.0 * (chord[1:] - chord[:-1]) / (h0 + h1)
+    return dq, ddq

@@ -1,0 +1,57 @@
+"""A solved plan's timing: time-optimal by default (the same waypoints as stopping at every
+stretch, sooner), slowed where the held sub-assembly's loose parts would feel gravity past
+their thresholds, and judged by the check (speed limits, felt gravity)."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from dualasm.plan import check_plan
+from dualasm.planner import PlanConfig, plan_task
+from dualasm.planner._timing import _chained, steadied
+from dualasm.task import load_task
+
+
+@pytest.fixture(scope="module")
+def rings(built_bundle):
+    return built_bundle("rings")[0]
+
+
+def _held(plan):
+    """Index of the first segment that moves the sub-assembly with a loose part on it."""
+    base = plan.task.base.name
+    return next(
+        k
+        for k, s in enumerate(plan.segments)
+        if base in s.attached[s.arm] and plan.loose(plan.carried(s)) and len(s.q) > 10
+    )
+
+
+def _sped_up(plan, k: int, factor: float):
+    segments = list(plan.segments)
+    s = segments[k]
+    segments[k] = s.timed(s.times[0] + (s.times - s.times[0]) * factor, s.q)
+    return replace(plan, segments=tuple(_chained(segments)))
+
+
+def test_optimal_timing_is_sooner_on_the_same_path(rings, nextage):
+    config = PlanConfig(timing="rest").for_task(load_task("rings"))
+    rest = plan_task(load_task("rings"), nextage, seed=0, config=config)
+    assert [s.name for s in rest.segments] == [s.name for s in rings.segments]
+    assert all(np.array_equal(a.q, b.q) for a, b in zip(rest.segments, rings.segments, strict=True))
+    assert rings.duration < 0.8 * rest.duration
+    assert check_plan(rest, collisions=False).ok and check_plan(rings, collisions=False).ok
+
+
+def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings):
+    k = _held(rings)
+    hurried = _sped_up(rings, k, 0.02)  # 50 times as fast: 2,500 times the acceleration
+    report = check_plan(hurried, collisions=False)
+    assert report.failed("gravity") and "feels" in report.failed("gravity")[0].message
+    assert report.failed("time") and "velocity limit" in report.failed("time")[0].message
+    calm = steadied(hurried)
+    seg = calm.segments[k]
+    assert seg.times[-1] - seg.times[0] > hurried.segments[k].times[-1] - hurried.segments[k].times[0]
+    assert all(np.all(p.angle_deg > p.threshold_deg) for p in calm.loose(calm.carried(seg), seg.times))
+    assert steadied(rings) is rings  # the planner's own timing needed no slowing
