@@ -43,9 +43,24 @@ def time_optimal(
         times[keep] = t
         times = np.maximum.accumulate(times)  # a repeated waypoint: the time of the one before
         times = rescaled(times, q, velocity, acceleration)
-        rest, _ = time_path(path, velocity, acceleration, max_step)  # never slower than stopping
-        out.append((times if times[-1] <= rest[-1] else rest, q))
+        if times[-1] > _rest_duration(path, velocity, acceleration):  # never slower than stopping
+            times = time_path(path, velocity, acceleration, max_step)[0]
+        out.append((times, q))
     return out
+
+
+def _rest_duration(path: Array, velocity: Array, acceleration: float) -> float:
+    """How long :func:`time_path` takes along ``path`` (a trapezoid on each stretch) [s]."""
+    step = np.abs(np.diff(np.asarray(path, dtype=float), axis=0))
+    step = step[np.any(step > 0, axis=1)]
+    if not len(step):
+        return 0.0
+    v = np.min(velocity / np.maximum(step, 1e-12), axis=1)  # stretch fractions per second
+    a = np.min(acceleration / np.maximum(step, 1e-12), axis=1)
+    ramp = v * v / a
+    triangle = 2.0 * np.sqrt(1.0 / a)
+    trapezoid = 2.0 * v / a + (1.0 - ramp) / v
+    return float(np.sum(np.where(ramp >= 1.0, triangle, trapezoid)))
 
 
 def rescaled(times: Array, q: Array, velocity: Array, acceleration: float) -> Array:
@@ -59,6 +74,8 @@ def rescaled(times: Array, q: Array, velocity: Array, acceleration: float) -> Ar
 #: Rounds that slow the waypoints where the finite differences still exceed the acceleration
 #: limit (sharp corners); what remains is taken out by stretching the whole path's times.
 _ROUNDS = 6
+#: ... where they exceed it by more than this share (less is stretched away at once).
+_SLACK = 0.02
 
 
 def _excess(times: Array, q: Array, velocity: Array, acceleration: float) -> tuple[Array, Array]:
@@ -97,20 +114,13 @@ def _phase_plane(paths: list[Array], velocity: Array, acceleration: float) -> li
     rows = np.arange(len(paths))
     times = np.zeros((len(paths), n))
     for _ in range(_ROUNDS):
-        x = _passes(h[rows], A[rows], B[rows], mvc[rows])
+        span = slice(n - max(len(paths[r]) for r in rows), n)  # the longest of these paths
+        x = np.zeros((len(rows), n))
+        x[:, span] = _passes(h[rows, span.start : n - 1], A[rows, span], B[rows, span], mvc[rows, span])
         times[rows] = _times(h[rows], x)
         again = []
         for r, x_r in zip(rows, x, strict=True):
-            p = paths[r]
-            _, accel = _excess(times[r, n - len(p) :], p, velocity, acceleration)
-            over = np.flatnonzero(accel > 1.0)
-            if len(over):  # slow the waypoint and its neighbours (their intervals' speeds)
-                ratio = np.ones(len(p))
-                for shift in (-1, 0, 1):
-                    near = np.clip(over + shift, 0, len(p) - 1)
-                    np.maximum.at(ratio, near, accel[over])
-                lower = n - len(p) + np.flatnonzero(ratio > 1.0)
-                mvc[r, lower] = np.minimum(mvc[r, lower], x_r[lower] / ratio[ratio > 1.0])
+            if _slowed(mvc[r], x_r, times[r], paths[r], velocity, acceleration):
                 again.append(r)
         if not again:
             break
@@ -118,21 +128,48 @@ def _phase_plane(paths: list[Array], velocity: Array, acceleration: float) -> li
     return [t[n - len(p) :] - t[n - len(p)] for t, p in zip(times, paths, strict=True)]
 
 
+def _slowed(mvc: Array, x: Array, times: Array, path: Array, velocity: Array, acceleration: float) -> bool:
+    """Lower the bound ``mvc`` (padded, in place) around the waypoints where the path's finite
+    differences exceed the acceleration limit, by how much they do; whether there were any."""
+    n, m = len(mvc), len(path)
+    _, accel = _excess(times[n - m :], path, velocity, acceleration)
+    over = np.flatnonzero(accel > 1.0 + _SLACK)
+    if not len(over):
+        return False
+    ratio = np.ones(m)  # the waypoint and its neighbours: their intervals' speeds
+    for shift in (-1, 0, 1):
+        np.maximum.at(ratio, np.clip(over + shift, 0, m - 1), accel[over])
+    lower = np.flatnonzero(ratio > 1.0)
+    mvc[n - m + lower] = np.minimum(mvc[n - m + lower], x[n - m + lower] / ratio[lower])
+    return True
+
+
 def _passes(h: Array, A: Array, B: Array, mvc: Array) -> Array:
     """The states ``x (r, n)`` for ``r`` padded paths: the backward pass finds the largest x at
     each waypoint from which the end can still be reached at rest, the forward pass goes as
-    fast as the limits and that bound allow."""
+    fast as the limits and that bound allow. (Waypoint-major copies, so that each step reads
+    one contiguous block.)"""
     r, n = mvc.shape
-    K = np.zeros((r, n))
+    slope = 1.0 - 2.0 * h[:, :, None] * B[:, :-1]  # x (1 - 2 h B) <= K_next + 2 h A
+    inv = np.where(slope > 0, 1.0 / np.where(slope > 0, slope, 1.0), 0.0)
+    gain = np.ascontiguousarray(inv.transpose(1, 0, 2))
+    offset = np.ascontiguousarray(
+        np.where(slope > 0, 2.0 * h[:, :, None] * A[:, :-1] * inv, _FREE).transpose(1, 0, 2)
+    )
+    bound = np.ascontiguousarray(mvc.T)
+    K = np.zeros((n, r))
     for k in range(n - 2, -1, -1):
-        slope = 1.0 - 2.0 * h[:, k, None] * B[:, k]
-        reach = (K[:, k + 1, None] + 2.0 * h[:, k, None] * A[:, k]) / np.where(slope > 0, slope, 1.0)
-        K[:, k] = np.minimum(mvc[:, k], np.min(np.where(slope > 0, reach, _FREE), axis=1))
-    x = np.zeros((r, n))
+        K[k] = np.minimum(bound[k], (K[k + 1, :, None] * gain[k] + offset[k]).min(axis=1))
+    At, Bt, step = (
+        np.ascontiguousarray(A.transpose(1, 0, 2)),
+        np.ascontiguousarray(B.transpose(1, 0, 2)),
+        2.0 * h.T,
+    )
+    x = np.zeros((n, r))
     for k in range(n - 1):
-        u = np.min(A[:, k] - B[:, k] * x[:, k, None], axis=1)
-        x[:, k + 1] = np.clip(x[:, k] + 2.0 * h[:, k] * u, 0.0, K[:, k + 1])
-    return x
+        u = (At[k] - Bt[k] * x[k, :, None]).min(axis=1)
+        x[k + 1] = np.minimum(np.maximum(x[k] + step[k] * u, 0.0), K[k + 1])
+    return x.T
 
 
 def _times(h: Array, x: Array) -> Array:

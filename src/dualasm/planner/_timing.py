@@ -38,7 +38,10 @@ def steadied(plan: Plan) -> Plan:
     constraint)."""
     segments = list(plan.segments)
     changed = False
+    base = plan.task.base.name
     for k, seg in enumerate(plan.segments):
+        if base not in seg.attached[seg.arm]:
+            continue  # the hand holding the sub-assembly stands still
         carried, slowed = plan.carried(seg), seg
         for _ in range(SLOWDOWNS):
             if all(np.all(p.angle_deg > p.threshold_deg) for p in plan.loose(carried, slowed.times)):
