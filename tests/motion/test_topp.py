@@ -74,3 +74,16 @@ def test_felt_gravity():
     tilt = np.degrees(np.arccos(felt[1:-1] @ GRAVITY))
     assert np.allclose(tilt, np.degrees(np.arctan(a / 9.80665)), atol=1e-6)
     assert np.all(felt[1:-1, 0] < 0)
+
+
+def test_felt_gravity_does_not_depend_on_the_sampling(rng):
+    """The same motion (straight between its waypoints) with points added on its stretches, as
+    when another arm's waypoints are merged in: the same felt gravity at the first waypoints."""
+    times = np.cumsum(rng.uniform(0.02, 0.2, 30))
+    points = np.cumsum(rng.normal(0.0, 0.01, (30, 3)), axis=0)
+    extra = np.sort(rng.uniform(times[0], times[-1], 50))
+    both = np.concatenate([times, extra])
+    order = np.argsort(both, kind="stable")
+    dense = np.stack([np.interp(both[order], times, points[:, i]) for i in range(3)], axis=1)
+    again = felt_gravity(dense, both[order])[np.argsort(order)[: len(times)]]
+    assert np.allclose(again, felt_gravity(points, times), atol=1e-9)

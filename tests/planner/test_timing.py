@@ -44,14 +44,27 @@ def test_optimal_timing_is_sooner_on_the_same_path(rings, nextage):
     assert check_plan(rest, collisions=False).ok and check_plan(rings, collisions=False).ok
 
 
+def _tightened(plan, k: int):
+    """``plan`` with the threshold of step 1's part between the least angle it makes with
+    gravity standing still in segment ``k`` and the least with the gravity it feels there."""
+    static = min(p.angle_deg.min() for p in plan.loose(plan.carried(plan.segments[k])))
+    felt = min(p.angle_deg.min() for p in plan.felt_loose(k))
+    assert felt < static - 0.1  # hurried, the hand tips the gravity the part feels
+    steps = tuple(
+        replace(s, threshold_deg=(static + felt) / 2) if i == 0 else s for i, s in enumerate(plan.task.steps)
+    )
+    return replace(plan, task=replace(plan.task, steps=steps, free=None))
+
+
 def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings):
     k = _held(rings)
-    hurried = _sped_up(rings, k, 0.02)  # 50 times as fast: 2,500 times the acceleration
+    hurried = _sped_up(rings, k, 0.1)
     report = check_plan(hurried, collisions=False)
-    assert report.failed("gravity") and "feels" in report.failed("gravity")[0].message
     assert report.failed("time") and "velocity limit" in report.failed("time")[0].message
-    calm = steadied(hurried)
-    seg = calm.segments[k]
-    assert seg.times[-1] - seg.times[0] > hurried.segments[k].times[-1] - hurried.segments[k].times[0]
-    assert all(np.all(p.angle_deg > p.threshold_deg) for p in calm.loose(calm.carried(seg), seg.times))
+    tight = _tightened(hurried, k)
+    assert not all(np.all(p.angle_deg > p.threshold_deg) for p in tight.felt_loose(k))
+    calm = steadied(tight)
+    duration = lambda plan: plan.segments[k].times[-1] - plan.segments[k].times[0]  # noqa: E731
+    assert duration(calm) > duration(tight)
+    assert all(np.all(p.angle_deg > p.threshold_deg) for p in calm.felt_loose(k))
     assert steadied(rings) is rings  # the planner's own timing needed no slowing

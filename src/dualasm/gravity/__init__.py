@@ -1,5 +1,6 @@
 """The gravity constraint on a held sub-assembly."""
 
+from ._constraint import FELT_WINDOW_S as FELT_WINDOW_S
 from ._constraint import GRAVITY as GRAVITY
 from ._constraint import felt_gravity as felt_gravity
 from ._constraint import gravity_ok as gravity_ok

@@ -11,6 +11,8 @@ from ..geometry import Array
 GRAVITY = np.array([0.0, 0.0, -1.0])
 #: Standard gravity [m/s^2].
 G = 9.80665
+#: The time over which the acceleration a part feels is averaged [s].
+FELT_WINDOW_S = 0.1
 
 
 def sliding_threshold_deg(friction: float, margin_deg: float = 5.0) -> float:
@@ -41,17 +43,16 @@ def gravity_ok(R_world_asm: Array, removals: Array, thresholds_deg: Array) -> np
 
 def felt_gravity(points: Array, times: Array) -> Array:
     """Unit directions ``(m, 3)`` of the gravity felt at points ``(m, 3)`` [m] that pass at
-    ``times (m,)`` [s], at rest before the first and after the last: g minus the points'
-    acceleration, by finite differences (a point that stands still feels plain gravity)."""
+    ``times (m,)`` [s], moving straight between them and at rest before the first and after the
+    last: g minus the points' acceleration, as the second difference of where they are
+    :data:`FELT_WINDOW_S` / 2 before and after each time (the acceleration averaged over that
+    window, the same for any sampling of the same motion; a still point feels plain gravity)."""
     points, times = np.asarray(points, dtype=float), np.asarray(times, dtype=float)
-    dt, step = np.diff(times), np.diff(points, axis=0)
-    ok = dt > 0
-    v = np.zeros_like(step)
-    v[ok] = step[ok] / dt[ok, None]
-    vs = np.vstack([np.zeros((1, 3)), v[ok], np.zeros((1, 3))])
-    spans = np.r_[0.0, dt[ok], 0.0]
-    mid = 0.5 * (spans[:-1] + spans[1:])
-    a = np.zeros_like(points)
-    a[np.flatnonzero(np.r_[True, ok])] = np.diff(vs, axis=0) / np.maximum(mid, 1e-300)[:, None]
+    h = 0.5 * FELT_WINDOW_S
+
+    def at(t: Array) -> Array:
+        return np.stack([np.interp(t, times, points[:, i]) for i in range(3)], axis=1)
+
+    a = (at(times + h) - 2.0 * points + at(times - h)) / (h * h)
     felt = G * GRAVITY - a
     return felt / np.linalg.norm(felt, axis=1, keepdims=True)

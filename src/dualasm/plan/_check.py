@@ -78,8 +78,8 @@ def check_plan(
     report = CheckReport(max_findings=max_findings)
     walk = _Walk(plan, report, max_joint_step, SphereModel.for_robot(plan.robot) if collisions else None)
     walk.plan_level()
-    for seg in plan.segments:
-        walk.segment(seg)
+    for k, seg in enumerate(plan.segments):
+        walk.segment(seg, k)
         if progress is not None:
             progress(len(seg.q))
     walk.final_poses()
@@ -110,14 +110,14 @@ class _Walk:
             if _pose_error(entry.T_world_start, self.world[name]) is not None:
                 report.find("hand-over", f"parts.{name}", "T_world_start differs from task.toml's start pose")
 
-    def segment(self, seg: Segment) -> None:
+    def segment(self, seg: Segment, index: int) -> None:
         self.report.waypoints += len(seg.q)
         self._limits(seg)
         self._continuity(seg)
         self._time(seg)
         carried = self.plan.carried(seg)  # carried parts by forward kinematics, the others where left
         self._hand_over(seg, carried)
-        self._gravity(seg, carried)
+        self._gravity(seg, index)
         if self.model is not None:
             self._collisions(seg, self.model)
         for name, (_, T_world) in carried.items():
@@ -191,10 +191,10 @@ class _Walk:
                     f"{name} jumps by {err} as the segment starts ({side} hand)",
                 )
 
-    def _gravity(self, seg: Segment, carried: Carried) -> None:
+    def _gravity(self, seg: Segment, index: int) -> None:
         """Every part seated on the base while the base is carried, under the gravity it feels
         (g minus its acceleration as the hand moves it)."""
-        for loose in self.plan.loose(carried, seg.times):
+        for loose in self.plan.felt_loose(index):
             self.report.count("gravity", len(seg.q))
             bad = np.flatnonzero(~(loose.angle_deg > loose.threshold_deg))
             if len(bad):

@@ -148,7 +148,7 @@ def _segment_json(s: Segment) -> dict:
         "attached": attached,
         "gravity": None if s.gravity is None else _gravity_json(s.gravity),
         "gripper": {side: s.opening[side] for side in ARMS if side in s.opening},
-    }
+    } | ({"also": str(s.also)} if s.also else {})
 
 
 def _segment_of(entry: dict, dof: int) -> Segment:
@@ -169,6 +169,7 @@ def _segment_of(entry: dict, dof: int) -> Segment:
         opening=dict(entry.get("gripper") or {}),
         gravity=_gravity_of(entry.get("gravity")),
         t=np.asarray(entry["t"], dtype=float),
+        also=Kind(entry["also"]) if entry.get("also") else None,
     )
 
 

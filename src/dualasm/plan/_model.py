@@ -14,7 +14,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from ..geometry import Array
-from ..gravity import GRAVITY, felt_gravity
+from ..gravity import FELT_WINDOW_S, GRAVITY, felt_gravity
 from ..robot import ARMS, Robot
 from ..task import Task
 from ._stats import PlanStats, StepCounts
@@ -108,6 +108,9 @@ class Segment:
     gravity: Gravity | None = None
     t: Array | None = field(default=None, repr=False)
     """``(m,)`` seconds from the start of the plan (``None`` until the path is timed)."""
+    also: Kind | None = None
+    """While ``arm`` moves, the other arm moves too, in a segment of this kind (``None``: it
+    stands still). Its joints are in ``q`` like every joint."""
 
     def timed(self, t: Array, q: Array) -> Segment:
         """The segment with times ``t`` ``(m,)`` at waypoints ``q`` ``(m, dof)``."""
@@ -212,10 +215,16 @@ class Plan:
             picked = () if s.pose is None else (s.pose, s.hold_grasp, s.add_grasp)
             h.update(f"{s.index}|{s.holding_arm}|solved|{picked}".encode())
         for seg in self.segments:
-            h.update(seg.name.encode())
+            h.update(seg.name.encode() + (f"+{seg.also}".encode() if seg.also else b""))
             h.update(np.ascontiguousarray(seg.q).tobytes())
             h.update(np.ascontiguousarray(seg.times).tobytes())
         return h.hexdigest()[:12]
+
+    @property
+    def motion_s(self) -> float:
+        """The arms' motion time added up [s]: a segment in which both move counts twice. With
+        one arm moving at a time, :attr:`duration` (the makespan)."""
+        return float(sum((s.times[-1] - s.times[0]) * (2 if s.also else 1) for s in self.segments))
 
     def carried(self, seg: Segment) -> Carried:
         """Per part a hand carries through ``seg``: that hand, and the part's world poses
@@ -258,6 +267,42 @@ class Plan:
             out.append(LooseParts(s.part, angles[rows, worst], s.threshold_deg, world[rows, worst]))
         return out
 
+    def felt_loose(self, index: int) -> list[LooseParts]:
+        """:meth:`loose` of segment ``index`` under the gravity its loose parts feel, their
+        acceleration taken over the plan's waypoints up to :data:`FELT_WINDOW_S` before and
+        after it too (at rest before the plan's first waypoint and after its last)."""
+        seg = self.segments[index]
+        before = self._around(index, -1, float(seg.times[0]) - FELT_WINDOW_S)
+        after = self._around(index, 1, float(seg.times[-1]) + FELT_WINDOW_S)
+        t = np.concatenate([before[0], seg.times, after[0]])
+        wide = replace(seg, q=np.vstack([before[1], seg.q, after[1]]), t=t)
+        inner = slice(len(before[0]), len(t) - len(after[0]))
+        return [
+            LooseParts(p.part, p.angle_deg[inner], p.threshold_deg, p.removal_world[inner])
+            for p in self.loose(self.carried(wide), t)
+        ]
+
+    def _around(self, index: int, way: int, until: float) -> tuple[Array, Array]:
+        """Times ``(k,)`` and waypoints ``(k, dof)`` of the segments before (``way`` -1) or after
+        (+1) segment ``index`` back to (on to) time ``until``, in time order, and one more."""
+        seg = self.segments[index]
+        edge = float(seg.times[0 if way < 0 else -1])
+        ts, qs = [], []
+        k = index + way
+        while 0 <= k < len(self.segments):
+            other = self.segments[k]
+            near = (other.times < edge) if way < 0 else (other.times > edge)
+            ts.append(other.times[near])
+            qs.append(other.q[near])
+            if np.any(other.times[near] <= until if way < 0 else other.times[near] >= until):
+                break
+            k += way
+        if not ts:
+            return np.zeros(0), np.zeros((0, seg.q.shape[1]))
+        if way < 0:
+            ts, qs = ts[::-1], qs[::-1]
+        return np.concatenate(ts), np.vstack(qs)
+
     def gripped(self, seg: Segment) -> dict[str, dict[str, Array]]:
         """Per arm, the part its closed jaws hold in ``seg`` (part -> ``T_tcp_part``): the base
         for the hand carrying the sub-assembly (the parts seated on it are only listed with
@@ -279,11 +324,11 @@ class Plan:
 
     def allowed_contacts(self, seg: Segment) -> frozenset[frozenset[str]]:
         """The pairs of names (parts, ``table``, ``{arm} hand``) that may touch in ``seg``: what
-        its kind's :class:`Contact` roles name."""
+        its kind's :class:`Contact` roles name (and those of the other arm's, :attr:`Segment.also`)."""
         out: set[frozenset[str]] = set()
         carried = [n for side in ARMS for n in seg.attached[side]]
         step = self.step(seg.step)
-        for contact in seg.kind.contacts:
+        for contact in seg.kind.contacts | (seg.also.contacts if seg.also else frozenset()):
             if contact is Contact.CARRIED_TABLE or (contact is Contact.ADDED_SEAT and seg.step == 0):
                 out |= {frozenset((n, "table")) for n in carried}
             elif step is None:

@@ -130,6 +130,7 @@ SCHEMA = {
                     "name": {"type": "string"},
                     "step": {"type": "integer", "minimum": 0},
                     "kind": {"enum": [str(k) for k in Kind]},
+                    "also": {"enum": [str(k) for k in Kind]},
                     "arm": _side,
                     "t": {"type": "array", "items": _num, "minItems": 1},
                     "q": {"type": "array", "items": {"type": "array", "items": _num}, "minItems": 1},

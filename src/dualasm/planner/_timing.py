@@ -12,6 +12,7 @@ from ..motion import time_optimal, time_path
 from ..plan import Plan, Segment
 from ..robot import Robot
 from ._config import PlanConfig
+from ._context import other_arm
 from ._state import Motion
 
 #: A segment whose loose parts feel gravity past their thresholds is timed this much slower
@@ -36,21 +37,21 @@ def steadied(plan: Plan) -> Plan:
     :data:`SLOWER`, up to :data:`SLOWDOWNS` times) until every loose part on it feels gravity
     beyond its threshold at every waypoint (the static angles are, by the planner's
     constraint)."""
-    segments = list(plan.segments)
-    changed = False
     base = plan.task.base.name
-    for k, seg in enumerate(plan.segments):
-        if base not in seg.attached[seg.arm]:
+    for k in range(len(plan.segments)):
+        seg = plan.segments[k]
+        moving = {seg.arm} | ({other_arm(seg.arm)} if seg.also else set())
+        if not any(base in seg.attached[arm] for arm in moving):
             continue  # the hand holding the sub-assembly stands still
-        carried, slowed = plan.carried(seg), seg
         for _ in range(SLOWDOWNS):
-            if all(np.all(p.angle_deg > p.threshold_deg) for p in plan.loose(carried, slowed.times)):
+            if all(np.all(p.angle_deg > p.threshold_deg) for p in plan.felt_loose(k)):
                 break
-            t0 = slowed.times[0]
-            slowed = slowed.timed(t0 + (slowed.times - t0) * SLOWER, slowed.q)
-            changed = True
-        segments[k] = slowed
-    return replace(plan, segments=tuple(_chained(segments))) if changed else plan
+            segments = list(plan.segments)
+            t0 = seg.times[0]
+            segments[k] = seg.timed(t0 + (seg.times - t0) * SLOWER, seg.q)
+            plan = replace(plan, segments=tuple(_chained(segments)))
+            seg = plan.segments[k]
+    return plan
 
 
 def _chained(segments: list[Segment]) -> list[Segment]:
