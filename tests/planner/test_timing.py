@@ -13,9 +13,15 @@ from dualasm.planner._timing import _chained, steadied
 from dualasm.task import load_task
 
 
+def _rings(nextage, **settings):
+    task = load_task("rings")
+    return plan_task(task, nextage, seed=0, config=PlanConfig(both_arms=False, **settings).for_task(task))
+
+
 @pytest.fixture(scope="module")
-def rings(built_bundle):
-    return built_bundle("rings")[0]
+def rings(nextage):
+    """Rings planned one arm at a time (so that segments compare one to one)."""
+    return _rings(nextage)
 
 
 def _held(plan):
@@ -36,8 +42,7 @@ def _sped_up(plan, k: int, factor: float):
 
 
 def test_optimal_timing_is_sooner_on_the_same_path(rings, nextage):
-    config = PlanConfig(timing="rest").for_task(load_task("rings"))
-    rest = plan_task(load_task("rings"), nextage, seed=0, config=config)
+    rest = _rings(nextage, timing="rest")
     assert [s.name for s in rest.segments] == [s.name for s in rings.segments]
     assert all(np.array_equal(a.q, b.q) for a, b in zip(rest.segments, rings.segments, strict=True))
     assert rings.duration < 0.8 * rest.duration

@@ -36,7 +36,9 @@ class PlanRow(NamedTuple):
     check: str | None = None
     """``ok`` or how many findings the exact re-check made (``None``: not checked)."""
     motion_s: float = 0.0
-    """How long the robot takes to carry the plan out [s] (0 for a failed plan)."""
+    """How long the robot takes to carry the plan out, the makespan [s] (0 for a failed plan)."""
+    arm_motion_s: float = 0.0
+    """The arms' motion time added up [s] (the makespan when one arm moves at a time)."""
 
 
 class PlanBenchResult(NamedTuple):
@@ -48,7 +50,9 @@ class PlanBenchResult(NamedTuple):
     first_median: dict[str, float]
     later_median: dict[str, float]
     motion_median_s: float = 0.0
-    """The solved plans' median time to carry out [s]."""
+    """The solved plans' median makespan [s]."""
+    arm_motion_median_s: float = 0.0
+    """... and their median arm motion added up [s]."""
 
 
 def bench_plan(
@@ -85,6 +89,7 @@ def bench_plan(
             plan.stats.counts.pairs_tried,
             verdict,
             plan.duration if plan.status == "solved" else 0.0,
+            plan.motion_s if plan.status == "solved" else 0.0,
         )
         rows.append(row)
         if progress is not None:
@@ -100,4 +105,5 @@ def bench_plan(
         {k: float(np.median([r.first[k] for r in rows])) for k in keys},
         {k: float(np.median([r.later[k] for r in rows])) for k in keys},
         float(np.median([r.motion_s for r in rows if r.status == "solved"] or [0.0])),
+        float(np.median([r.arm_motion_s for r in rows if r.status == "solved"] or [0.0])),
     )

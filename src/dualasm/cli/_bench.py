@@ -151,7 +151,8 @@ def _plan(config: c.PlanBench, args, console) -> None:
             extra = f" check {row.check}" if row.check is not None else ""
             console.print(
                 f"  {name} seed {seed}: {row.status} in {row.wall_s:.2f} s on {row.threads} "
-                f"thread{'s' if row.threads > 1 else ''}, {row.motion_s:.1f} s of motion, plan "
+                f"thread{'s' if row.threads > 1 else ''}, done in {row.motion_s:.1f} s "
+                f"({row.arm_motion_s:.1f} s of arm motion), plan "
                 f"{row.digest}{extra} {row.reason}"
             )
 
@@ -160,7 +161,8 @@ def _plan(config: c.PlanBench, args, console) -> None:
         target = f" (target {PLAN_TARGETS[name]:g} s)" if name in PLAN_TARGETS else ""
         console.print(
             f"plan {name}: {r.solved}/{len(chosen)} solved, median {r.median_s:.2f} s{target}, "
-            f"p90 {r.p90_s:.2f} s; motion {r.motion_median_s:.1f} s (median)"
+            f"p90 {r.p90_s:.2f} s; done in {r.motion_median_s:.1f} s, {r.arm_motion_median_s:.1f} s of "
+            "arm motion (medians)"
         )
         for label, per in (("step 1", r.first_median), ("later steps", r.later_median)):
             console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))

@@ -204,7 +204,7 @@ def print_plan_summary(console, plan, path) -> None:
     if plan.solved:
         console.print(
             f"[green]solved[/] {plan.task.name} seed {plan.seed}: {len(plan.segments)} segments, "
-            f"{plan.duration:.1f} s of motion; bundle {path}"
+            f"done in {plan.duration:.1f} s ({plan.motion_s:.1f} s of arm motion); bundle {path}"
         )
     else:
         console.print(f"[red]failed[/] {plan.task.name} seed {plan.seed}: {plan.reason}; bundle {path}")

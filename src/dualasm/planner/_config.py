@@ -140,6 +140,9 @@ class PlanConfig:
     """Successive waypoints differ by at most this in every joint [rad]."""
     acceleration: float = 1.0
     """Joint acceleration limit for timing [rad/s^2]."""
+    both_arms: bool = True
+    """Both arms at once: an arm fetches its next part while the other still moves, where the two
+    stay apart (without it: one arm at a time, as the paper plans)."""
     timing: Literal["optimal", "rest"] = "optimal"
     """How paths are timed: ``optimal`` the fastest along each whole path within the velocity
     and acceleration limits (slowed where a loose part would feel its gravity tilt past its

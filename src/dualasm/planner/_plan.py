@@ -28,6 +28,7 @@ from ._sequence import build_segments
 from ._start import check_clear_of_robot
 from ._state import Motion, WorldState
 from ._timing import steadied, timed_segments
+from ._together import together
 
 log = logging.getLogger(__name__)
 
@@ -150,7 +151,8 @@ def plan_task(
     def solved(choices: list[StepChoice], motion: Motion) -> Plan:
         say("timing the path")
         timed = timed_segments(motion, robot, config)
-        return steadied(plan_of(task, robot, seed, config, choices, timed, tally.stats()))
+        plan = steadied(plan_of(task, robot, seed, config, choices, timed, tally.stats()))
+        return steadied(together(plan, robot, model)) if config.both_arms else plan
 
     def accept(choices: list[StepChoice], motion: Motion) -> tuple[int, str] | None:
         if judge is None:
