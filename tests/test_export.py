@@ -50,12 +50,31 @@ def test_a_bag_round_trips_every_waypoint(rings_folder, rings_bundle, tmp_path, 
         assert q.shape == seg.q.shape and np.abs(q - seg.q).max() <= 1e-9
         assert np.abs(t + seg.t[0] - seg.t).max() <= 1e-9
         v = np.array([p.velocities for p in msg.points])
-        assert np.all(v[0] == 0) and np.all(v[-1] == 0)  # each segment starts and ends at rest
+        assert np.array_equal(v, trajectories(rings_bundle)[segments.index(seg)].velocities)
+    _assert_at_rest_where_motions_start_and_stop(rings_bundle)
     for (_, msg), seg in zip(read["/dualasm/gripper"], segments, strict=True):
         assert msg.name == ["left_gripper", "right_gripper"]
         assert np.allclose(msg.position, [seg.opening.get("left", 0.085), seg.opening.get("right", 0.085)])
     # a second export to the same path is refused: nothing is overwritten
     assert main(["export", str(rings_folder), "--format", fmt, "--out", str(out)]) == 2
+
+
+def _assert_at_rest_where_motions_start_and_stop(plan):
+    """Each arm's velocity is zero at a segment's end unless it moves on, in the same kind of
+    motion, in the segment next to it (the segment was cut where the other arm's began)."""
+    segments, robot = plan.segments, plan.robot
+    doing = lambda s, arm: s.kind if s.arm == arm else s.also  # noqa: E731
+    cut = 0
+    for i, (seg, traj) in enumerate(zip(segments, trajectories(plan), strict=True)):
+        for arm in ("left", "right"):
+            v = traj.velocities[:, robot.arm_columns[arm]]
+            for end, j in ((0, i - 1), (-1, i + 1)):
+                goes_on = (
+                    0 <= j < len(segments) and doing(seg, arm) and doing(segments[j], arm) == doing(seg, arm)
+                )
+                assert goes_on or np.all(v[end] == 0), (seg.name, arm, end)
+                cut += bool(goes_on and np.any(v[end] != 0))
+    assert cut > 0  # both arms moved at once somewhere, across a cut
 
 
 def test_velocities_follow_the_waypoints(rings_bundle):

@@ -222,8 +222,13 @@ def _pieces(placed: list[tuple[_Block, float]], robot: Robot) -> list[Segment]:
     out: list[Segment] = []
     for i, t0 in enumerate(cuts):
         for k, seg in every:
-            if seg.times[0] == t0 and seg.times[-1] == t0:  # an instant
-                out.append(_piece(lines, fetched, (k, seg), None, np.array([t0, t0]), robot))
+            if seg.times[0] == t0 and seg.times[-1] == t0:  # an instant, the other arm moving on
+                through = [
+                    ks for ks in every if ks[1].arm != seg.arm and ks[1].times[0] < t0 < ks[1].times[-1]
+                ]
+                out.append(
+                    _piece(lines, fetched, (k, seg), next(iter(through), None), np.array([t0, t0]), robot)
+                )
         if i + 1 == len(cuts):
             break
         t1 = cuts[i + 1]
