@@ -65,7 +65,7 @@ def together(plan: Plan, robot: Robot, model: SphereModel) -> Plan:
     blocks = _blocks(plan)
     checks = _Checks(plan, model)
     placed: list[tuple[_Block, float]] = []
-    own_end = dict.fromkeys(ARMS, 0.0)
+    own_end: dict[str, float] = dict.fromkeys(ARMS, 0.0)
     for block in blocks:
         latest = max((start + b.duration for b, start in placed), default=0.0)
         start = latest
@@ -96,8 +96,8 @@ def _blocks(plan: Plan) -> list[_Block]:
     for k, seg in enumerate(plan.segments):
         last = blocks[-1] if blocks else None
         same_run = last is not None and last.arm == seg.arm
-        fetch = seg.step >= 1 and seg.kind in FETCH and (not same_run or last.fetch)
-        if same_run and last.fetch == fetch:
+        fetch = seg.step >= 1 and seg.kind in FETCH and (last is None or not same_run or last.fetch)
+        if last is not None and same_run and last.fetch == fetch:
             blocks[-1] = replace(last, segments=(*last.segments, (k, seg)))
         else:
             blocks.append(_Block(seg.arm, ((k, seg),), fetch))
@@ -146,7 +146,7 @@ def _state(timeline: list[tuple[int, Segment]], t: Array) -> list[tuple[int, Seg
     return [timeline[i] if i >= 0 else None for i in k]
 
 
-def _joints(seg: Segment, columns: Array, t: Array) -> Array:
+def _joints(seg: Segment, columns: np.ndarray, t: Array) -> Array:
     """The segment's joints ``columns`` at times ``t`` (held at its ends outside it)."""
     return np.stack([np.interp(t, seg.times, seg.q[:, c]) for c in columns], axis=1)
 
