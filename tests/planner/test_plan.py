@@ -12,7 +12,12 @@ def test_rings_is_planned_end_to_end(nextage):
     plan = plan_task(load_task("rings"), nextage, seed=0)
     assert plan.status == "solved", plan.reason
     kinds = [s.kind for s in plan.segments]
-    assert kinds[:5] == ["transit", "approach", "grasp", "lift", "transfer"]
+    holder = plan.steps[0].holding_arm
+    # what the holding arm does, segment by segment (both arms move at once: one motion of an
+    # arm may span several segments)
+    doing = [s.kind if s.arm == holder else s.also for s in plan.segments]
+    doing = [k for i, k in enumerate(doing) if k is not None and (i == 0 or k != doing[i - 1])]
+    assert doing[:5] == ["transit", "approach", "grasp", "lift", "transfer"]
     assert {"insert", "release", "retreat"} <= set(kinds)
     q = np.vstack([s.q for s in plan.segments])
     t = np.concatenate([s.t for s in plan.segments])
@@ -24,7 +29,6 @@ def test_rings_is_planned_end_to_end(nextage):
     assert np.all(q >= nextage.lower - 1e-9) and np.all(q <= nextage.upper + 1e-9)
     # both rings end up held by the holding hand at their assembled poses relative to the base
     last = plan.segments[-1]
-    holder = plan.steps[0].holding_arm
     T_tcp = last.attached[holder]
     for ring in ("ring1", "ring2"):
         T_base_ring = np.linalg.inv(T_tcp["base"]) @ T_tcp[ring]

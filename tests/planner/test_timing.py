@@ -73,3 +73,10 @@ def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings):
     assert duration(calm) > duration(tight)
     assert all(np.all(p.angle_deg > p.threshold_deg) for p in calm.felt_loose(k))
     assert steadied(rings) is rings  # the planner's own timing needed no slowing
+
+
+def test_a_plan_made_without_gravity_is_timed_as_fast(rings, nextage):
+    """Its loose parts are past their thresholds standing still: no slowing helps, none is done."""
+    loose = _rings(nextage, gravity=False)
+    assert loose.status == "solved"
+    assert loose.duration < 1.5 * rings.duration

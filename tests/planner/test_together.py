@@ -52,7 +52,7 @@ def test_a_fetch_waits_where_the_arms_would_meet(wheel, nextage):
     assert hits and "left hand touches right hand" in hits[0].message
     checks = together._Checks(one, SphereModel.for_robot(nextage))
     left = together._timeline(placed[: blocks.index(fetch)], blocks[0].arm)
-    assert not together._clear(fetch.at(0.0), left, checks)
+    assert not together._clear(fetch.at(0.0), left, checks, float(fetch.segments[0][1].times[0]))
     start = next(float(s.times[0]) for s in both.segments if s.name == fetch.segments[0][1].name)
     assert 0.0 < start < float(fetch.segments[0][1].times[0])
 

@@ -20,7 +20,10 @@ def test_verify_writes_its_report_and_fails_a_plan_without_gravity(tmp_path, cap
     out = " ".join(capsys.readouterr().out.split())
     import imageio.v2 as imageio
 
-    assert len(imageio.mimread(video)) >= 8  # 84 s of motion at 10 s a frame
+    from dualasm.plan import read_bundle
+
+    # a frame every 10 s of the plan's motion (--speed 20 at 2 frames/s)
+    assert len(imageio.mimread(video)) >= int(read_bundle(lost).duration / 10.0)
     assert "ring2 left its seat" in out and "step2/" in out and "failed: 1 of 2 seats kept" in out
     report = json.loads((lost / "verify.json").read_text())
     assert report["verdict"] == "failed" and report["format"] == "dualasm.verify/1"

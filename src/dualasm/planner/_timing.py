@@ -35,14 +35,16 @@ def timed_segments(motion: Motion, robot: Robot, config: PlanConfig) -> list[Seg
 def steadied(plan: Plan) -> Plan:
     """``plan`` with each segment that moves the sub-assembly slowed (times stretched by
     :data:`SLOWER`, up to :data:`SLOWDOWNS` times) until every loose part on it feels gravity
-    beyond its threshold at every waypoint (the static angles are, by the planner's
-    constraint)."""
+    beyond its threshold at every waypoint, where the static angles are (by the planner's
+    constraint; not in a plan made without it)."""
     base = plan.task.base.name
     for k in range(len(plan.segments)):
         seg = plan.segments[k]
         moving = {seg.arm} | ({other_arm(seg.arm)} if seg.also else set())
         if not any(base in seg.attached[arm] for arm in moving):
             continue  # the hand holding the sub-assembly stands still
+        if not all(np.all(p.angle_deg > p.threshold_deg) for p in plan.loose(plan.carried(seg))):
+            continue  # past the threshold standing still (planned without gravity): no timing helps
         for _ in range(SLOWDOWNS):
             if all(np.all(p.angle_deg > p.threshold_deg) for p in plan.felt_loose(k)):
                 break

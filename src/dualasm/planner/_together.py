@@ -74,7 +74,7 @@ def together(plan: Plan, robot: Robot, model: SphereModel) -> Plan:
             lo = max(own_end[block.arm], _last_release(other))
             for share in STARTS:
                 tau = lo + share * (latest - lo)
-                if tau >= latest or _clear(block.at(tau), other, checks):
+                if tau >= latest or _clear(block.at(tau), other, checks, latest):
                     start = tau
                     break
         placed.append((block, start))
@@ -151,10 +151,14 @@ def _joints(seg: Segment, columns: np.ndarray, t: Array) -> Array:
     return np.stack([np.interp(t, seg.times, seg.q[:, c]) for c in columns], axis=1)
 
 
-def _clear(block: list[tuple[int, Segment]], other: list[tuple[int, Segment]], checks: _Checks) -> bool:
+def _clear(
+    block: list[tuple[int, Segment]], other: list[tuple[int, Segment]], checks: _Checks, until: float
+) -> bool:
     """Whether the fetch ``block`` (shifted) and the other arm's timeline keep the two arms and
-    what they carry apart, at every waypoint of either while the fetch lasts."""
-    t0, t1 = float(block[0][1].times[0]), float(block[-1][1].times[-1])
+    what they carry apart, at every waypoint of either from the fetch's start to its end or to
+    ``until`` (where the plan had it start), whichever is later: the other arm's motions before
+    then were planned with this arm where it was before the fetch, not where it now waits."""
+    t0, t1 = float(block[0][1].times[0]), max(float(block[-1][1].times[-1]), until)
     times = [s.times for _, s in block] + [s.times[(s.times >= t0) & (s.times <= t1)] for _, s in other]
     t = np.unique(np.concatenate(times))
     plan = checks.plan
