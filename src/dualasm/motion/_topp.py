@@ -109,7 +109,12 @@ def _phase_plane(paths: list[Array], velocity: Array, acceleration: float) -> li
     n = max((len(p) for p in paths), default=0)
     if n < 2:
         return [np.zeros(len(p)) for p in paths]
-    padded = [_padded(p, n, velocity, acceleration) for p in paths]
+    # each path's bounds over the joints it moves only, padded with free columns to the most
+    moves = [np.flatnonzero(np.ptp(p, axis=0) > 0) if len(p) else np.zeros(0, dtype=int) for p in paths]
+    width = max(1, *(len(c) for c in moves))
+    padded = [
+        _padded(p[:, c], n, velocity[c], acceleration, width) for p, c in zip(paths, moves, strict=True)
+    ]
     h, A, B, mvc = (np.stack(x) for x in zip(*padded, strict=True))
     rows = np.arange(len(paths))
     times = np.zeros((len(paths), n))
@@ -181,14 +186,17 @@ def _times(h: Array, x: Array) -> Array:
     return np.concatenate([np.zeros((len(x), 1)), np.cumsum(dt, axis=1)], axis=1)
 
 
-def _padded(q: Array, n: int, velocity: Array, acceleration: float) -> tuple[Array, Array, Array, Array]:
-    """For one path of ``m`` distinct waypoints, padded in front to ``n``: interval lengths
-    ``h (n - 1,)``, the bounds' terms ``A, B (n, d)`` and the largest state each waypoint allows
-    by itself, ``mvc (n,)`` (0 in the padding and at both ends)."""
+def _padded(
+    q: Array, n: int, velocity: Array, acceleration: float, width: int
+) -> tuple[Array, Array, Array, Array]:
+    """For one path of ``m`` distinct waypoints ``(m, d)``, padded in front to ``n``: interval
+    lengths ``h (n - 1,)``, the bounds' terms ``A, B (n, width)`` (columns past ``d`` free) and
+    the largest state each waypoint allows by itself, ``mvc (n,)`` (0 in the padding and at
+    both ends)."""
     m, d = q.shape
     h = np.zeros(n - 1)
-    A, B, mvc = np.full((n, d), _FREE), np.zeros((n, d)), np.zeros(n)
-    if m < 2:
+    A, B, mvc = np.full((n, width), _FREE), np.zeros((n, width)), np.zeros(n)
+    if m < 2 or d == 0:
         return h, A, B, mvc
     step = np.diff(q, axis=0)
     hm = np.linalg.norm(step, axis=1)
@@ -207,7 +215,7 @@ def _padded(q: Array, n: int, velocity: Array, acceleration: float) -> tuple[Arr
     own = np.minimum(np.minimum(speed.min(axis=1), still.min(axis=1)), pairs.min(axis=(1, 2)))
     own[[0, -1]] = 0.0
     h[n - m :] = hm
-    A[n - m :], B[n - m :], mvc[n - m :] = a_, b_, np.minimum(own, _FREE)
+    A[n - m :, :d], B[n - m :, :d], mvc[n - m :] = a_, b_, np.minimum(own, _FREE)
     return h, A, B, mvc
 
 
