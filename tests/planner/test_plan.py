@@ -65,10 +65,13 @@ def test_every_waypoint_keeps_placed_rings_seated(nextage):
 
 
 def test_the_plumbers_block_plans_and_passes_check(nextage, tmp_path):
-    """A Fabrica assembly as `dualasm init` made it, at its own 90 deg (its base stands 145 mm
-    tall, out from under the arms, and its insert slides 71 mm into the base, where most hands
-    holding it would pass through the base): planned, and the bundle passes the exact re-check."""
+    """A Fabrica assembly as `dualasm init` made it, every free direction kept from gravity
+    (its base stands 145 mm tall, out from under the arms, and its insert slides 71 mm into the
+    base, where most hands holding it would pass through the base): planned, the bundle passes
+    the exact re-check, and in physics every part stays seated (planned with one removal
+    direction per part, the insert fell out of its bore as the hand let go)."""
     from dualasm.plan import check_plan, read_bundle, write_bundle
+    from dualasm.sim import replay
 
     plan = plan_task(load_task("fabrica-plumbers-block"), nextage, seed=0)
     assert plan.status == "solved", plan.reason
@@ -76,6 +79,8 @@ def test_the_plumbers_block_plans_and_passes_check(nextage, tmp_path):
     report = check_plan(read_bundle(tmp_path))
     assert report.ok, report.findings
     assert report.checked["final poses"] == 4
+    kept, _ = replay(plan)
+    assert kept.verdict == "passed", [(seat.part, seat.status) for seat in kept.seats]
 
 
 def test_a_part_under_the_arm_at_home_is_refused_naming_it_and_the_link(nextage, write_task):
