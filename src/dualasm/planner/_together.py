@@ -2,9 +2,10 @@
 transit, approach, grasp and lift of its next part, which touch nothing of the other arm's)
 starts as early as its own arm allows, while the other arm still moves: at the earliest of a
 few start times at which the two arms and what they carry stay apart (the robot's sphere
-model, as the search checks), and never before the other arm's last grasp or release (the
-fetch was planned with those parts where that left them). Everything else waits for all
-before it, as planned. The segments are then cut wherever either arm's segment starts or ends;
+model, as the search checks), the fetching arm misses each part the other arm has yet to take
+off the table, and never before the other arm's last release (the fetch was planned with
+those parts where the other arm left them). Everything else waits for all before it, as
+planned. The segments are then cut wherever either arm's segment starts or ends;
 each piece holds both arms' joints, with the other arm's kind in ``also``."""
 
 from __future__ import annotations
