@@ -169,7 +169,8 @@ def _clear(
     groups: dict[tuple, list[int]] = {}
     for i, (a, b) in enumerate(zip(mine, theirs, strict=True)):
         groups.setdefault((a[0] if a else -1, b[0] if b else -1), []).append(i)
-    for (_, _), rows in groups.items():
+    pick_ups = _pick_ups(plan, other)
+    for rows in groups.values():
         a, b = mine[rows[0]], theirs[rows[0]]
         assert a is not None
         q = np.tile(a[1].q[0], (len(rows), 1))
@@ -181,7 +182,7 @@ def _clear(
         hands = {arm: a[1], other_arm(arm): b[1] if b is not None else a[1]}
         if not checks.both.with_scene([], _loads(plan, hands), _openings(hands)).collision_free(q).all():
             return False
-        if not _clear_of_pick_ups(checks, a[1], q, t[rows], _pick_ups(plan, other)):
+        if not _clear_of_pick_ups(checks, a[1], q, t[rows], pick_ups):
             return False
     return True
 
