@@ -56,3 +56,55 @@ def test_the_plan_is_the_same_on_one_thread(nextage):
     finally:
         numba.set_num_threads(before)
     assert one == every
+
+
+@pytest.mark.parametrize(("n", "least"), [(0, 1), (1, 1), (7, 1), (1000, 1), (1000, 256), (100, 256)])
+def test_a_batch_is_split_into_chunks_that_cover_it_once(n, least):
+    import threading
+
+    seen, names = [], set()
+
+    def kernel(tag, start, stop):
+        assert tag == "args come first"
+        seen.append((start, stop))
+        names.add(threading.current_thread().name)
+
+    threads.run_chunked(kernel, n, "args come first", least=least)
+    items = sorted(i for start, stop in seen for i in range(start, stop))
+    assert items == list(range(n))
+    assert all(stop > start for start, stop in seen) or n == 0
+    assert len(names) <= max(1, min(numba.get_num_threads(), n // least))
+    if n // least < 2:  # one thread's worth: run where it was called, in one piece
+        assert names <= {threading.current_thread().name} and len(seen) <= 1
+
+
+def test_a_kernel_error_reaches_the_caller():
+    def kernel(start, stop):
+        if start > 0:
+            raise ValueError("chunk failed")
+
+    with pytest.raises(ValueError, match="chunk failed"):
+        threads.run_chunked(kernel, 1000)
+
+
+def test_chunked_kernels_give_the_same_numbers_on_any_thread_count(nextage):
+    import numpy as np
+
+    from dualasm.collision import FastChecker, SphereModel
+    from dualasm.robot import solve_ik
+
+    q = nextage.sample(3000, np.random.default_rng(3))
+    checker = FastChecker(nextage, SphereModel.for_robot(nextage))
+    targets = nextage.tcp(q[:200], "right")
+    before = numba.get_num_threads()
+    runs = []
+    try:
+        for n in (1, numba.config.NUMBA_NUM_THREADS):
+            numba.set_num_threads(n)
+            ik = solve_ik(nextage, "right", targets, rng=np.random.default_rng(0))
+            runs.append((nextage.fk(q), checker.collision_free(q), ik.q, ik.attempts))
+    finally:
+        numba.set_num_threads(before)
+    for one, every in zip(*runs, strict=True):
+        assert np.array_equal(one, every)
+    assert 0 < runs[0][1].sum() < len(q)  # some configurations collide, some are free

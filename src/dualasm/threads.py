@@ -5,8 +5,11 @@ a quiet machine with both). The count changes only the speed, never a result."""
 
 from __future__ import annotations
 
+import functools
 import logging
 import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor, wait
 
 log = logging.getLogger(__name__)
 
@@ -49,3 +52,47 @@ def fit_to_load() -> int:
     numba.set_num_threads(n)
     log.info("kernels on %d of %d threads (%s other tasks running)", n, cores, busy)
     return n
+
+
+#: Each kernel thread takes this many chunks of a batch, one after another: targets differ in
+#: cost (IK restarts), so smaller chunks keep the threads equally busy to the end.
+CHUNKS_PER_THREAD = 8
+
+
+@functools.cache
+def _pool() -> ThreadPoolExecutor:
+    """The threads beside the caller's (made once, at the first batch that needs them)."""
+    from numba.core import config
+
+    cores = int(config.NUMBA_NUM_THREADS)  # pyright: ignore[reportAttributeAccessIssue]  # the pool size
+    return ThreadPoolExecutor(max_workers=max(1, cores - 1), thread_name_prefix="dualasm-kernel")
+
+
+def run_chunked(kernel: Callable[..., None], n: int, *args: object, least: int = 1) -> None:
+    """Run ``kernel(*args, start, stop)`` over the items ``0 .. n - 1`` of a batch, in chunks, on
+    as many threads as the compiled kernels use (:func:`fit_to_load`), each thread given at least
+    ``least`` items (fewer threads for a small batch of cheap items). ``kernel`` is compiled with
+    ``nogil=True`` and writes item ``i``'s result to its own place, so the split changes only the
+    speed, never a result. A serial kernel compiles in about half the time a ``parallel=True``
+    one takes (measured: the collision kernel 6.4 s against 12.3 s), and the first plan after
+    installing waits for that."""
+    import numba
+
+    lanes = min(int(numba.get_num_threads()), n // max(1, least))
+    if lanes <= 1:
+        kernel(*args, 0, n)
+        return
+    size = max(1, -(-n // (lanes * CHUNKS_PER_THREAD)))
+    starts = iter(range(0, n, size))  # shared: each lane takes the next chunk (next() holds the GIL)
+
+    def lane() -> None:
+        for start in starts:
+            kernel(*args, start, min(start + size, n))
+
+    others = [_pool().submit(lane) for _ in range(lanes - 1)]
+    try:
+        lane()
+    finally:  # never return (or raise) while another thread still writes the results
+        wait(others)
+    for f in others:
+        f.result()

@@ -3,8 +3,9 @@ the exact geometry (given its margin). Links and carried parts are covered by sp
 with convex geometry (boxes, cylinders) and carried parts are also kept as convex pieces, and
 obstacles are convex pieces. A pair is free when one side's spheres clear the other's pieces,
 or else when their pieces are separated by a face normal; pairs without pieces are checked
-sphere against sphere. Every configuration of a batch is checked in one compiled call, with a
-bounding-sphere broad phase per link."""
+sphere against sphere. A batch of configurations is checked by one compiled kernel (in chunks on
+the kernel threads: :func:`~dualasm.threads.run_chunked`), with a bounding-sphere broad phase per
+link."""
 
 from __future__ import annotations
 
@@ -21,9 +22,14 @@ from ..errors import DualasmError
 from ..geometry import Array
 from ..geometry.tolerances import CONTACT
 from ..robot import Robot
+from ..threads import run_chunked
 from ._hand import ConvexSet
 from ._model import SphereModel
 from ._world import Attachment, Obstacle
+
+#: A thread of the collision check takes at least this many configurations (one costs
+#: microseconds: a small batch is not worth a second thread).
+FREE_PER_THREAD = 32
 
 #: Sphere, piece and pair tables of recent sets of carried parts: (model, parts and hands,
 #: skipped links) -> (weak references to the model and the parts, tables).
@@ -274,7 +280,12 @@ class FastChecker:
                 T_flange_load = T_flange_tcp[None] @ T_tcp_load
             Ts = np.concatenate([Ts, Ts[:, self._flange] @ T_flange_load], axis=1)
         out = np.empty(len(Ts), dtype=np.bool_)
-        _free_kernel(Ts, self.spheres, self.pieces, self._world_pieces, self.pairs, self.margin, out)
+        run_chunked(
+            _free_kernel,
+            len(Ts),
+            *(Ts, self.spheres, self.pieces, self._world_pieces, self.pairs, self.margin, out),
+            least=FREE_PER_THREAD,
+        )
         return out
 
     def valid(
@@ -339,6 +350,12 @@ def _apart(a, i, b, j, reach):  # pragma: no cover
 
 
 @numba.njit(cache=True, inline="always")
+def _apart_from(a, i, x, y, z, reach):  # pragma: no cover
+    dx, dy, dz = a[i, 0] - x, a[i, 1] - y, a[i, 2] - z
+    return dx * dx + dy * dy + dz * dz >= reach * reach
+
+
+@numba.njit(cache=True, inline="always")
 def _to_world(T, c, out, k):  # pragma: no cover
     for r in range(3):
         out[k, r] = T[r, 0] * c[0] + T[r, 1] * c[1] + T[r, 2] * c[2] + T[r, 3]
@@ -358,14 +375,16 @@ def _separation(planes, lo, hi, x, y, z):  # pragma: no cover
 def _clear_of_link(T, W, GW, g, S, P, lo, hi, margin):  # pragma: no cover  # noqa: PLR0913, PLR0917
     """Do group g's spheres (world centres W, group centres GW) clear every convex piece of
     ``P`` in ``lo..hi`` (a link's) at pose T?"""
-    PC = np.empty((1, 3))
-    for kk in range(lo, hi):
+    for kk in range(lo, hi):  # the piece's centre in scalars: no array made per call
         k = P.order[kk]
-        _to_world(T, P.centre[k], PC, 0)
-        if _apart(GW, g, PC, 0, S.group_radius[g] + P.radius[k] + margin):
+        c = P.centre[k]
+        px = T[0, 0] * c[0] + T[0, 1] * c[1] + T[0, 2] * c[2] + T[0, 3]
+        py = T[1, 0] * c[0] + T[1, 1] * c[1] + T[1, 2] * c[2] + T[1, 3]
+        pz = T[2, 0] * c[0] + T[2, 1] * c[1] + T[2, 2] * c[2] + T[2, 3]
+        if _apart_from(GW, g, px, py, pz, S.group_radius[g] + P.radius[k] + margin):
             continue
         for s in range(S.group_start[g], S.group_start[g + 1]):
-            if _apart(W, s, PC, 0, S.radius[s] + P.radius[k] + margin):
+            if _apart_from(W, s, px, py, pz, S.radius[s] + P.radius[k] + margin):
                 continue
             dx, dy, dz = W[s, 0] - T[0, 3], W[s, 1] - T[1, 3], W[s, 2] - T[2, 3]
             x = T[0, 0] * dx + T[1, 0] * dy + T[2, 0] * dz  # into the link frame
@@ -436,18 +455,17 @@ def _spheres_apart(W, GW, S, ga, gb, margin):  # pragma: no cover
     return True
 
 
-@numba.njit(parallel=True, cache=True)
-def _free_kernel(Ts, S, P, world, pairs, margin, out):  # pragma: no cover  # noqa: PLR0912
-    """``out[b]``: configuration b (link poses ``Ts[b]``, carried parts as extra links) is free of
-    self-collision (``pairs``) and of the world's pieces."""
-    n, n_spheres, n_groups = Ts.shape[0], S.link.shape[0], S.group_link.shape[0]
+@numba.njit(nogil=True, cache=True)
+def _free_kernel(Ts, S, P, world, pairs, margin, out, start, stop):  # pragma: no cover  # noqa: PLR0912, PLR0913, PLR0917
+    """``out[b]`` for ``start <= b < stop``: configuration b (link poses ``Ts[b]``, carried parts
+    as extra links) is free of self-collision (``pairs``) and of the world's pieces."""
+    n_spheres, n_groups = S.link.shape[0], S.group_link.shape[0]
     identity = np.eye(4)
     w_lo, w_hi = world.range[0], world.range[1]  # not a literal 0: that would compile the callees twice
-    for b in numba.prange(n):
-        W = np.empty((n_spheres, 3))
+    W, GW = np.empty((n_spheres, 3)), np.empty((n_groups, 3))  # once per chunk: reused for each b
+    for b in range(start, stop):
         for s in range(n_spheres):
             _to_world(Ts[b, S.link[s]], S.centre[s], W, s)
-        GW = np.empty((n_groups, 3))
         for g in range(n_groups):
             _to_world(Ts[b, S.group_link[g]], S.group_centre[g], GW, g)
         free = True

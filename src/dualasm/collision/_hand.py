@@ -15,6 +15,7 @@ import trimesh
 from ..geometry import Array
 from ..geometry.tolerances import CONTACT, OPEN_MARGIN
 from ..robot import GripperConfig
+from ..threads import run_chunked
 from ._world import halfspaces
 
 
@@ -34,6 +35,11 @@ def gripper_boxes(gripper: GripperConfig, width: Array, open_margin: float = OPE
         out[:, k, 0, 1] = sign * (gap + ft / 2)
         out[:, k, 1] = [fl / 2, ft / 2, fw / 2]
     return out
+
+
+#: A thread of the hand test takes at least this many hands (a hand far from every piece costs
+#: well under a microsecond).
+HANDS_PER_THREAD = 512
 
 
 class ConvexSet:
@@ -80,7 +86,9 @@ def hands_free(
     boxes = gripper_boxes(gripper, np.broadcast_to(width, len(T_frame_tcp)), open_margin)
     out = np.ones((len(poses), len(T_frame_tcp)), dtype=np.bool_)
     if len(obstacles):
-        _hands_kernel(
+        run_chunked(
+            _hands_kernel,
+            out.size,
             np.ascontiguousarray(poses),
             T_frame_tcp,
             boxes,
@@ -91,11 +99,12 @@ def hands_free(
             obstacles.centre,
             obstacles.radius,
             out,
+            least=HANDS_PER_THREAD,
         )
     return out
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(nogil=True, cache=True)
 def _hands_kernel(  # noqa: PLR0912, PLR0913, PLR0917
     poses,
     grasps,
@@ -107,11 +116,13 @@ def _hands_kernel(  # noqa: PLR0912, PLR0913, PLR0917
     centre,
     radius,  # pragma: no cover
     out,
+    start,
+    stop,
 ):
-    m, g, K = poses.shape[0], grasps.shape[0], centre.shape[0]
-    for flat in numba.prange(m * g):
+    g, K = grasps.shape[0], centre.shape[0]
+    T = np.empty((4, 4))  # T_world_tcp, made once per chunk
+    for flat in range(start, stop):
         i, j = flat // g, flat % g
-        T = np.empty((4, 4))  # T_world_tcp
         for r in range(4):
             for c in range(4):
                 T[r, c] = (

@@ -11,6 +11,7 @@ import numpy as np
 from ..config import check_fields
 from ..errors import DualasmError
 from ..geometry import Array, rotation_angle
+from ..threads import run_chunked
 from ._chain import ArmChain, chain_tcp_jacobian
 from ._robot import Robot
 
@@ -112,7 +113,7 @@ def solve_ik(
         int(config.best_of),
         int(config.stall),
     )
-    _ik_kernel(T, qa0, robot.full_q(seeds), restarts, arm, settings, qa, attempts)
+    run_chunked(_ik_kernel, n, T, qa0, robot.full_q(seeds), restarts, arm, settings, qa, attempts)
     q = seeds.copy()
     q[:, chain.columns] = qa
     reached = robot.tcp(q, side)
@@ -197,87 +198,87 @@ def _dls_step(J, e, lam, A, y, dq):  # pragma: no cover
         dq[k] = v
 
 
-@numba.njit(parallel=True, cache=True)
-def _ik_kernel(targets, qa0, qfull, restarts, arm, settings, out, attempts):  # pragma: no cover
-    """``out[b]``, ``attempts[b]``: target b solved as :func:`_ik_one` does."""
-    for b in numba.prange(qa0.shape[0]):
-        attempts[b] = _ik_one(targets[b], qa0[b], qfull[b], restarts[b], arm, settings, out[b])
-
-
-@numba.njit(cache=True)
-def _ik_one(target, qa0, qfull, restarts, arm, settings, out):  # pragma: no cover  # noqa: PLR0912, PLR0915
-    """Solve one target from its seed ``qa0`` and then its ``restarts``; the solution (or the last
-    iterate) goes to ``out``; returns the attempts made. ``arm``: the chain's arrays and joint
-    limits (as :func:`solve_ik` packs them); ``settings``: the :class:`IkConfig` numbers."""
+@numba.njit(nogil=True, cache=True)
+def _ik_kernel(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917
+    targets, qa0s, qfulls, restarts, arm, settings, out, attempts, start, stop
+):  # pragma: no cover
+    """Targets ``start <= b < stop``: each solved from its seed ``qa0s[b]`` and then its
+    ``restarts[b]``; the solution (or the last iterate) goes to ``out[b]``, the attempts made to
+    ``attempts[b]``. ``arm``: the chain's arrays and joint limits (as :func:`solve_ik` packs
+    them); ``settings``: the :class:`IkConfig` numbers. One function, not a loop calling a
+    per-target one: each level of calls is optimised again inside its caller, which the first
+    plan after installing waits for."""
     origin, axis, kind, full_col, var, T_flange_tcp, lo, hi = arm
     pos_tol, rot_tol, max_iter, w, max_step, null_gain, best_of, stall = settings
-    dof = qa0.shape[0]
-    T = np.empty((4, 4))
+    dof = qa0s.shape[1]
+    T = np.empty((4, 4))  # scratch, made once per chunk
     J = np.empty((6, dof))
     work = np.empty((3, 4, 4))
     A = np.empty((6, 6))
     e, y, Jp = np.empty(6), np.empty(6), np.empty(6)
     dq, dq2, pull, q = np.empty(dof), np.empty(dof), np.empty(dof), np.empty(dof)
     best = np.empty(dof)
-    best_dist = np.inf
-    found = 0
-    attempts = restarts.shape[0] + 1
-    for attempt in range(restarts.shape[0] + 1):
-        for k in range(dof):  # element by element: slice assignments cost seconds of compilation
-            q[k] = qa0[k] if attempt == 0 else restarts[attempt - 1, k]
-        converged = False
-        mark = np.inf  # the squared error at the last check for a stall
-        for it in range(max_iter):
-            chain_tcp_jacobian(q, qfull, origin, axis, kind, full_col, var, T_flange_tcp, T, J, work)
-            _error(target, T, w, e)
-            perr = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
-            rerr = np.sqrt(e[3] ** 2 + e[4] ** 2 + e[5] ** 2) / w
-            if perr < 0.5 * pos_tol and rerr < 0.5 * rot_tol:
-                converged = True
-                break
-            for k in range(dof):
-                J[3, k] *= w
-                J[4, k] *= w
-                J[5, k] *= w
-            lam = 0.0
-            for i in range(6):
-                lam += e[i] * e[i]
-            if stall > 0 and it % stall == 0:
-                if lam > 0.25 * mark:  # the error has not halved since the last check: stuck
+    for b in range(start, stop):
+        target, qa0, qfull = targets[b], qa0s[b], qfulls[b]
+        best_dist = np.inf
+        found = 0
+        used = restarts.shape[1] + 1
+        for attempt in range(restarts.shape[1] + 1):
+            for k in range(dof):  # element by element: slice assignments cost seconds of compilation
+                q[k] = qa0[k] if attempt == 0 else restarts[b, attempt - 1, k]
+            converged = False
+            mark = np.inf  # the squared error at the last check for a stall
+            for it in range(max_iter):
+                chain_tcp_jacobian(q, qfull, origin, axis, kind, full_col, var, T_flange_tcp, T, J, work)
+                _error(target, T, w, e)
+                perr = np.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
+                rerr = np.sqrt(e[3] ** 2 + e[4] ** 2 + e[5] ** 2) / w
+                if perr < 0.5 * pos_tol and rerr < 0.5 * rot_tol:
+                    converged = True
                     break
-                mark = lam
-            lam += 1e-6
-            _dls_step(J, e, lam, A, y, dq)
-            if null_gain > 0.0 and dof > 6:  # pull towards the seed without moving the tool
                 for k in range(dof):
-                    pull[k] = null_gain * (qa0[k] - q[k])
+                    J[3, k] *= w
+                    J[4, k] *= w
+                    J[5, k] *= w
+                lam = 0.0
                 for i in range(6):
-                    v = 0.0
+                    lam += e[i] * e[i]
+                if stall > 0 and it % stall == 0:
+                    if lam > 0.25 * mark:  # the error has not halved since the last check: stuck
+                        break
+                    mark = lam
+                lam += 1e-6
+                _dls_step(J, e, lam, A, y, dq)
+                if null_gain > 0.0 and dof > 6:  # pull towards the seed without moving the tool
                     for k in range(dof):
-                        v += J[i, k] * pull[k]
-                    Jp[i] = v
-                _dls_step(J, Jp, lam, A, y, dq2)
+                        pull[k] = null_gain * (qa0[k] - q[k])
+                    for i in range(6):
+                        v = 0.0
+                        for k in range(dof):
+                            v += J[i, k] * pull[k]
+                        Jp[i] = v
+                    _dls_step(J, Jp, lam, A, y, dq2)
+                    for k in range(dof):
+                        dq[k] += pull[k] - dq2[k]
+                step = 0.0
                 for k in range(dof):
-                    dq[k] += pull[k] - dq2[k]
-            step = 0.0
+                    step = max(step, abs(dq[k]))
+                scale = max_step / step if step > max_step else 1.0
+                for k in range(dof):
+                    q[k] = min(max(q[k] + scale * dq[k], lo[k]), hi[k])
+            if not converged:
+                continue
+            dist = 0.0
             for k in range(dof):
-                step = max(step, abs(dq[k]))
-            scale = max_step / step if step > max_step else 1.0
-            for k in range(dof):
-                q[k] = min(max(q[k] + scale * dq[k], lo[k]), hi[k])
-        if not converged:
-            continue
-        dist = 0.0
+                dist += (q[k] - qa0[k]) ** 2
+            if dist < best_dist:
+                best_dist = dist
+                for k in range(dof):
+                    best[k] = q[k]
+            found += 1
+            used = attempt + 1
+            if found >= best_of:
+                break
         for k in range(dof):
-            dist += (q[k] - qa0[k]) ** 2
-        if dist < best_dist:
-            best_dist = dist
-            for k in range(dof):
-                best[k] = q[k]
-        found += 1
-        attempts = attempt + 1
-        if found >= best_of:
-            break
-    for k in range(dof):
-        out[k] = best[k] if found > 0 else q[k]
-    return attempts
+            out[b, k] = best[k] if found > 0 else q[k]
+        attempts[b] = used
