@@ -19,3 +19,15 @@ def test_the_background_process_compiles_the_kernel_into_the_cache(monkeypatch, 
     assert process.wait(timeout=300) == 0
     assert list(tmp_path.rglob("_fast._free_kernel-*.nbi"))
     assert list(tmp_path.rglob("_fast._free_kernel-*.nbc"))
+
+
+def test_a_compilation_still_running_when_the_plan_ends_is_stopped():
+    import subprocess
+    import sys
+
+    process = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    with warmup.finished(process):
+        assert process.poll() is None  # still running while the plan runs
+    assert process.poll() is not None  # stopped when it ended
+    with warmup.finished(None):  # nothing was started: nothing to stop
+        pass

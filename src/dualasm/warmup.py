@@ -9,10 +9,12 @@ none. Whichever process compiles it first, the kernel and so the plan are the sa
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import subprocess
 import sys
+from collections.abc import Iterator
 
 log = logging.getLogger(__name__)
 
@@ -39,6 +41,19 @@ def start(robot: str) -> subprocess.Popen | None:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
+
+
+@contextlib.contextmanager
+def finished(process: subprocess.Popen | None) -> Iterator[None]:
+    """Stop the background compilation when the block ends, if it still runs: by then this
+    process has compiled (and cached) the kernel itself, or never needed it. numba writes its
+    cache file whole, so a stopped compilation leaves none half-written."""
+    try:
+        yield
+    finally:
+        if process is not None and process.poll() is None:
+            process.terminate()
+            process.wait()
 
 
 def compile_collision_kernel(robot_source: str) -> None:

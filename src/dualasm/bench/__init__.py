@@ -42,6 +42,7 @@ if TYPE_CHECKING:
     from ._peers import number as number
     from ._peers import write_peers as write_peers
     from ._plan import bench_plan as bench_plan
+    from ._plan import time_commands as time_commands
     from ._rrt import bench_rrt as bench_rrt
     from ._scale import SCALE_DEFAULT_TASKS as SCALE_DEFAULT_TASKS
     from ._scale import SCALE_QUICK_TASKS as SCALE_QUICK_TASKS
@@ -75,6 +76,7 @@ _WHERE = {
     "number": "_peers",
     "write_peers": "_peers",
     "bench_plan": "_plan",
+    "time_commands": "_plan",
     "bench_rrt": "_rrt",
     "SCALE_DEFAULT_TASKS": "_scale",
     "SCALE_QUICK_TASKS": "_scale",

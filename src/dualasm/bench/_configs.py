@@ -130,6 +130,16 @@ class PlanBench:
     """Seeds, as 0-9 or 0,3,5."""
     check: bool = False
     """Re-check every solved plan with the exact checker (slower)."""
+    commands: int = 0
+    """Also run the whole `dualasm plan TASK` command (first seed, default flags) this many times
+    per task, each in a process of its own with the user's caches: its wall time [s], imports
+    and writing the bundle included."""
+    cold: int = 0
+    """Also run it this many times per task with empty caches (numba's compiled kernels and
+    dualasm's), as the first plan after installing: its planning and command time [s]."""
+
+    def __post_init__(self) -> None:
+        check_fields(self, non_negative=("commands", "cold"))
 
 
 @dataclass(frozen=True)

@@ -1,15 +1,22 @@
 """``dualasm bench plan``: the whole planner on built-in tasks over a range of seeds: solved
 plans, median wall time, time per process (the first step and the later ones, as in the
-paper's tables), and optionally every bundle re-checked with the exact checker."""
+paper's tables), and optionally every bundle re-checked with the exact checker; the whole
+``dualasm plan`` command timed from outside, warm and as the first plan after installing."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
+from ..errors import DualasmError
 from ..plan import check_plan
 from ..planner import PlanConfig, plan_task
 from ..robot import Robot
@@ -107,3 +114,41 @@ def bench_plan(
         float(np.median([r.motion_s for r in rows if r.status == "solved"] or [0.0])),
         float(np.median([r.arm_motion_s for r in rows if r.status == "solved"] or [0.0])),
     )
+
+
+class CommandRun(NamedTuple):
+    """One ``dualasm plan`` command, timed from outside its process."""
+
+    command_s: float
+    """The whole command [s]: the interpreter's start, imports, loading, planning, the bundle."""
+    plan_s: float
+    """The planning inside it [s] (the bundle's own wall time)."""
+    status: str
+
+
+def time_commands(task: str, seed: int, runs: int, *, cold: bool) -> list[CommandRun]:
+    """Run ``dualasm plan TASK --seed SEED`` ``runs`` times, each in a process of its own, with the
+    default flags. ``cold``: each with empty caches (numba's compiled kernels and dualasm's), as
+    the first plan after installing; otherwise with the user's, as every later one."""
+    from ..plan import read_bundle
+
+    out = []
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory(prefix="dualasm-bench-") as tmp:
+            env = dict(os.environ)
+            if cold:
+                env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba")
+                env["DUALASM_CACHE"] = str(Path(tmp) / "cache")
+            bundle = Path(tmp) / "bundle"
+            command = [sys.executable, "-m", "dualasm", "plan", task, "--seed", str(seed)]
+            command += ["--out", str(bundle)]
+            t = time.perf_counter()
+            done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
+            wall = time.perf_counter() - t
+            if done.returncode not in (0, 1) or not (bundle / "plan.json").is_file():
+                tail = (done.stderr or done.stdout).strip().splitlines()[-1:] or ["no output"]
+                said = f"`{' '.join(command[1:])}` exited {done.returncode}: {tail[0]}"
+                raise DualasmError(f"bench plan: {said}")
+            plan = read_bundle(bundle)
+            out.append(CommandRun(wall, plan.stats.wall_s, plan.status))
+    return out

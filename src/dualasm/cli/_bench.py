@@ -139,6 +139,10 @@ def _rrt(config: c.RrtBench, args, console) -> None:
 
 #: Medians on a 2-core machine, busy or not, that `bench plan` prints beside its own [s].
 PLAN_TARGETS = {"rings": 0.5, "blocks": 1.5}
+#: ... the whole warm `dualasm plan` command's, quiet [s] ...
+COMMAND_TARGETS = {"rings": 1.2, "blocks": 2.5}
+#: ... and the first plan's after installing, its planning [s].
+COLD_TARGET_S = 8.0
 
 
 def _plan(config: c.PlanBench, args, console) -> None:
@@ -166,6 +170,35 @@ def _plan(config: c.PlanBench, args, console) -> None:
         )
         for label, per in (("step 1", r.first_median), ("later steps", r.later_median)):
             console.print(f"  {label:<12} " + ", ".join(f"{k} {v:.3f} s" for k, v in per.items()))
+        _commands(name, chosen[0], config, console)
+
+
+def _spread(values: list[float]) -> str:
+    import numpy as np
+
+    return f"median {np.median(values):.2f} s, p90 {np.percentile(values, 90):.2f} s"
+
+
+def _commands(name: str, seed: int, config: c.PlanBench, console) -> None:
+    """The whole `dualasm plan` command, warm and cold, as `--commands` and `--cold` ask."""
+    from ..bench import time_commands
+
+    if config.commands:
+        with console.status(f"{name}: timing the plan command ({config.commands} runs)"):
+            runs = time_commands(name, seed, config.commands, cold=False)
+        target = f" (target {COMMAND_TARGETS[name]:g} s)" if name in COMMAND_TARGETS else ""
+        console.print(
+            f"  command      `dualasm plan {name}` {_spread([r.command_s for r in runs])}{target}, "
+            f"planning {_spread([r.plan_s for r in runs])} ({len(runs)} runs, warm caches)"
+        )
+    if config.cold:
+        with console.status(f"{name}: the first plan after installing ({config.cold} runs, empty caches)"):
+            runs = time_commands(name, seed, config.cold, cold=True)
+        console.print(
+            f"  first plan   planning {_spread([r.plan_s for r in runs])} (target {COLD_TARGET_S:g} s), "
+            f"command {_spread([r.command_s for r in runs])} ({len(runs)} runs, empty caches: every "
+            "kernel compiled)"
+        )
 
 
 def _scale(config: c.ScaleBench, args, console) -> None:

@@ -122,7 +122,7 @@ def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
     from ..plan import check_out_folder, task_inputs, write_bundle
     from ..robot import Robot
     from ..threads import fit_to_load
-    from ..warmup import start
+    from ..warmup import finished, start
     from ..workflows import plan_product, write_verdict
 
     task = open_task(args)
@@ -130,8 +130,8 @@ def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
     check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
     robot = Robot.load(task.robot)
     fit_to_load()  # the cores other processes leave free: faster on a busy machine, the same plan
-    start(task.robot)  # the first run after installing: the collision kernel compiled alongside
-    with console.status(f"planning {task.name} (seed {args.seed})") as status:
+    warming = start(task.robot)  # the first run after installing: the collision kernel compiled alongside
+    with console.status(f"planning {task.name} (seed {args.seed})") as status, finished(warming):
 
         def progress(text: str) -> None:
             stop_if_interrupted()
