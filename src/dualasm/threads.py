@@ -54,11 +54,6 @@ def fit_to_load() -> int:
     return n
 
 
-#: Each kernel thread takes this many chunks of a batch, one after another: targets differ in
-#: cost (IK restarts), so smaller chunks keep the threads equally busy to the end.
-CHUNKS_PER_THREAD = 8
-
-
 @functools.cache
 def _pool() -> ThreadPoolExecutor:
     """The threads beside the caller's (made once, at the first batch that needs them)."""
@@ -68,10 +63,13 @@ def _pool() -> ThreadPoolExecutor:
     return ThreadPoolExecutor(max_workers=max(1, cores - 1), thread_name_prefix="dualasm-kernel")
 
 
-def run_chunked(kernel: Callable[..., None], n: int, *args: object, least: int = 1) -> None:
+def run_chunked(kernel: Callable[..., None], n: int, *args: object, least: int = 1, chunks: int = 1) -> None:
     """Run ``kernel(*args, start, stop)`` over the items ``0 .. n - 1`` of a batch, in chunks, on
     as many threads as the compiled kernels use (:func:`fit_to_load`), each thread given at least
-    ``least`` items (fewer threads for a small batch of cheap items). ``kernel`` is compiled with
+    ``least`` items (fewer threads for a small batch of cheap items), in ``chunks`` calls one
+    after another (more where items differ in cost, so the threads stay equally busy to the end).
+    Handing work to a thread costs about 0.1 ms: for many small batches of items that cost
+    microseconds, a ``parallel=True`` loop starts its threads faster. ``kernel`` is compiled with
     ``nogil=True`` and writes item ``i``'s result to its own place, so the split changes only the
     speed, never a result. A serial kernel compiles in about half the time a ``parallel=True``
     one takes (measured: the collision kernel 6.4 s against 12.3 s), and the first plan after
@@ -82,7 +80,7 @@ def run_chunked(kernel: Callable[..., None], n: int, *args: object, least: int =
     if lanes <= 1:
         kernel(*args, 0, n)
         return
-    size = max(1, -(-n // (lanes * CHUNKS_PER_THREAD)))
+    size = max(least, -(-n // (lanes * chunks)))
     starts = iter(range(0, n, size))  # shared: each lane takes the next chunk (next() holds the GIL)
 
     def lane() -> None:

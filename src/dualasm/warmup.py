@@ -3,18 +3,18 @@
 On a fresh install every compiled kernel is compiled once, before the first plan can use it
 (numba caches it on disk after). The collision kernel is the last a plan needs and the longest
 to compile, so `start` hands it to a background process at the start of ``dualasm plan``: on a
-2-core machine the first plan waits about 6 s less. The process runs at a lower priority, so on
-a busy machine it takes no time from the plan; later runs find the kernel cached and start
-none. Whichever process compiles it first, the kernel and so the plan are the same."""
+2-core machine the first plan waits about 6 s less. The process then compiles the kernel's
+parallel loop, which the first plan does without (it checks on Python threads) and later runs
+use; ``dualasm plan`` waits for it before it exits. The process runs at a lower priority, so on
+a busy machine it takes no time from the plan; later runs find both cached and start none.
+Whichever process compiles a kernel, it and so the plan are the same."""
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import os
 import subprocess
 import sys
-from collections.abc import Iterator
 
 log = logging.getLogger(__name__)
 
@@ -43,27 +43,14 @@ def start(robot: str) -> subprocess.Popen | None:
     )
 
 
-@contextlib.contextmanager
-def finished(process: subprocess.Popen | None) -> Iterator[None]:
-    """Stop the background compilation when the block ends, if it still runs: by then this
-    process has compiled (and cached) the kernel itself, or never needed it. numba writes its
-    cache file whole, so a stopped compilation leaves none half-written."""
-    try:
-        yield
-    finally:
-        if process is not None and process.poll() is None:
-            process.terminate()
-            process.wait()
-
-
 def compile_collision_kernel(robot_source: str) -> None:
     """Check one configuration of ``robot_source``: this compiles (and caches) the kernel with the
     argument types every plan uses."""
-    from .collision import FastChecker, SphereModel
+    from .collision import FastChecker, SphereModel, compile_kernels
     from .robot import Robot
 
     robot = Robot.load(robot_source)
-    FastChecker(robot, SphereModel.for_robot(robot)).collision_free(robot.home[None])
+    compile_kernels(FastChecker(robot, SphereModel.for_robot(robot)))
 
 
 if __name__ == "__main__":

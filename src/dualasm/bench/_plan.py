@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..collision import FastChecker, SphereModel, compile_kernels
 from ..errors import DualasmError
 from ..plan import check_plan
 from ..planner import PlanConfig, plan_task
@@ -72,6 +73,7 @@ def bench_plan(
     """Plan ``task`` once per seed (after one untimed warm-up plan, so compiled kernels are
     loaded); returns per-seed rows and medians."""
     robot = Robot.load(task.robot)
+    compile_kernels(FastChecker(robot, SphereModel.for_robot(robot)))  # both forms, as after a first run
     plan_task(task, robot, seed=seeds[0], config=config)  # warm-up: kernels, caches
     rows = []
     for seed in seeds:

@@ -122,7 +122,7 @@ def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
     from ..plan import check_out_folder, task_inputs, write_bundle
     from ..robot import Robot
     from ..threads import fit_to_load
-    from ..warmup import finished, start
+    from ..warmup import start
     from ..workflows import plan_product, write_verdict
 
     task = open_task(args)
@@ -131,7 +131,7 @@ def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
     robot = Robot.load(task.robot)
     fit_to_load()  # the cores other processes leave free: faster on a busy machine, the same plan
     warming = start(task.robot)  # the first run after installing: the collision kernel compiled alongside
-    with console.status(f"planning {task.name} (seed {args.seed})") as status, finished(warming):
+    with console.status(f"planning {task.name} (seed {args.seed})") as status:
 
         def progress(text: str) -> None:
             stop_if_interrupted()
@@ -145,6 +145,9 @@ def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
         status.update(f"writing the bundle to {args.out}")
         path = write_bundle(outcome.plan, args.out, force=args.force)
     print_plan_summary(Console(), outcome.plan, path)
+    if warming is not None and warming.poll() is None:  # the first run after installing
+        with console.status("compiling the collision kernel's parallel loop for the runs after this one"):
+            warming.wait()
     if outcome.verdict is not None:
         verify = write_verdict(outcome.verdict, path.parent)
         Console().print(f"physics: {outcome.verdict.summary()}; {verify}")

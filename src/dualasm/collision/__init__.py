@@ -3,6 +3,7 @@
 from ._exact import ExactChecker as ExactChecker
 from ._exact import exact_hands_free as exact_hands_free
 from ._fast import FastChecker as FastChecker
+from ._fast import compile_kernels as compile_kernels
 from ._fast import gripper_links as gripper_links
 from ._fast import hand_links as hand_links
 from ._fast import interpolate as interpolate

@@ -3,9 +3,8 @@ the exact geometry (given its margin). Links and carried parts are covered by sp
 with convex geometry (boxes, cylinders) and carried parts are also kept as convex pieces, and
 obstacles are convex pieces. A pair is free when one side's spheres clear the other's pieces,
 or else when their pieces are separated by a face normal; pairs without pieces are checked
-sphere against sphere. A batch of configurations is checked by one compiled kernel (in chunks on
-the kernel threads: :func:`~dualasm.threads.run_chunked`), with a bounding-sphere broad phase per
-link."""
+sphere against sphere. A batch of configurations is checked in one compiled call, a slice per
+kernel thread, with a bounding-sphere broad phase per link."""
 
 from __future__ import annotations
 
@@ -28,8 +27,8 @@ from ._model import SphereModel
 from ._world import Attachment, Obstacle
 
 #: A thread of the collision check takes at least this many configurations (one costs
-#: microseconds: a small batch is not worth a second thread).
-FREE_PER_THREAD = 32
+#: microseconds: a smaller batch is not worth a second thread).
+FREE_PER_THREAD = 4
 
 #: Sphere, piece and pair tables of recent sets of carried parts: (model, parts and hands,
 #: skipped links) -> (weak references to the model and the parts, tables).
@@ -280,12 +279,11 @@ class FastChecker:
                 T_flange_load = T_flange_tcp[None] @ T_tcp_load
             Ts = np.concatenate([Ts, Ts[:, self._flange] @ T_flange_load], axis=1)
         out = np.empty(len(Ts), dtype=np.bool_)
-        run_chunked(
-            _free_kernel,
-            len(Ts),
-            *(Ts, self.spheres, self.pieces, self._world_pieces, self.pairs, self.margin, out),
-            least=FREE_PER_THREAD,
-        )
+        args = (Ts, self.spheres, self.pieces, self._world_pieces, self.pairs, self.margin, out)
+        if _parallel_cached():
+            _free_batch(*args, max(1, min(numba.get_num_threads(), len(Ts) // FREE_PER_THREAD)))
+        else:  # the first run after installing: the serial kernel on Python threads
+            run_chunked(_free_kernel, len(Ts), *args, least=FREE_PER_THREAD)
         return out
 
     def valid(
@@ -455,7 +453,7 @@ def _spheres_apart(W, GW, S, ga, gb, margin):  # pragma: no cover
     return True
 
 
-@numba.njit(nogil=True, cache=True)
+@numba.njit(cache=True)
 def _free_kernel(Ts, S, P, world, pairs, margin, out, start, stop):  # pragma: no cover  # noqa: PLR0912, PLR0913, PLR0917
     """``out[b]`` for ``start <= b < stop``: configuration b (link poses ``Ts[b]``, carried parts
     as extra links) is free of self-collision (``pairs``) and of the world's pieces."""
@@ -509,10 +507,44 @@ def _free_kernel(Ts, S, P, world, pairs, margin, out, start, stop):  # pragma: n
         out[b] = free
 
 
-def kernel_cached() -> bool:
-    """Has the collision kernel a compiled version in numba's disk cache (of this source)?
-    ``False`` where that cannot be told."""
+@numba.njit(parallel=True, cache=True)
+def _free_batch(Ts, S, P, world, pairs, margin, out, k):  # pragma: no cover
+    """Every configuration of a batch: :func:`_free_kernel` over ``k`` slices, one per kernel
+    thread. The parallel loop is kept to that call: numba compiles a ``parallel=True`` loop's body
+    once more for its threads, and the first plan after installing waits for that (the whole
+    check as the loop's body took 12.3 s to compile, the check and this loop 9.9 s). Numba's own
+    threads start in microseconds, where the planner's many small batches (an edge of a path)
+    would wait about 0.1 ms for a Python thread."""
+    n = Ts.shape[0]
+    for c in numba.prange(k):
+        _free_kernel(Ts, S, P, world, pairs, margin, out, c * n // k, (c + 1) * n // k)
+
+
+def _cached(kernel) -> bool:
     try:  # numba has no public query for its disk cache
-        return bool(_free_kernel._cache._cache_file._load_index())  # pyright: ignore[reportAttributeAccessIssue]
+        return bool(kernel._cache._cache_file._load_index())
     except Exception:  # any failure: not known to be cached
         return False
+
+
+@functools.cache
+def _parallel_cached() -> bool:
+    """Is the parallel loop compiled already (asked once per process)? Until it is, this
+    process checks on Python threads, which start slower but need no compiling; both give the
+    same answers. The background compilation of the first run makes it for the runs after."""
+    return _cached(_free_batch)
+
+
+def kernel_cached() -> bool:
+    """Has the collision kernel, both its forms, a compiled version in numba's disk cache (of
+    this source)? ``False`` where that cannot be told."""
+    return _cached(_free_kernel) and _cached(_free_batch)
+
+
+def compile_kernels(checker: FastChecker) -> None:
+    """Compile (and cache) both forms of the collision kernel with the types every plan uses."""
+    q = checker.robot.home[None]
+    Ts = checker.robot.fk(q, checker.opening)
+    args = (Ts, checker.spheres, checker.pieces, checker._world_pieces, checker.pairs, checker.margin)
+    _free_kernel(*args, np.empty(1, dtype=np.bool_), 0, 1)
+    _free_batch(*args, np.empty(1, dtype=np.bool_), 1)

@@ -15,6 +15,9 @@ from ..threads import run_chunked
 from ._chain import ArmChain, chain_tcp_jacobian
 from ._robot import Robot
 
+#: Chunks per thread of a batch of targets (see :func:`~dualasm.threads.run_chunked`).
+IK_CHUNKS = 8
+
 
 @dataclass(frozen=True)
 class IkConfig:
@@ -113,7 +116,9 @@ def solve_ik(
         int(config.best_of),
         int(config.stall),
     )
-    run_chunked(_ik_kernel, n, T, qa0, robot.full_q(seeds), restarts, arm, settings, qa, attempts)
+    qfull = robot.full_q(seeds)
+    # targets differ in cost (restarts): each thread takes several chunks in turn
+    run_chunked(_ik_kernel, n, T, qa0, qfull, restarts, arm, settings, qa, attempts, chunks=IK_CHUNKS)
     q = seeds.copy()
     q[:, chain.columns] = qa
     reached = robot.tcp(q, side)

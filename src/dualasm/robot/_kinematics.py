@@ -10,13 +10,8 @@ import numpy as np
 
 from ..errors import DualasmError, did_you_mean
 from ..geometry import Array
-from ..threads import run_chunked
 
 FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
-#: A thread of the forward kinematics takes at least this many configurations (one costs about
-#: a microsecond: fewer are not worth a thread).
-FK_PER_THREAD = 256
-
 _TYPES = {"fixed": FIXED, "revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
 
 
@@ -134,12 +129,8 @@ class KinematicTree:
                 f"fk: q has {q.shape[1]} columns; expected {len(self.joints)} ({', '.join(self.joints)})"
             )
         out = np.empty((q.shape[0], len(self.links), 4, 4))
-        run_chunked(
-            _fk_kernel,
-            len(q),
-            *(q, self.parent, self.origin, self.axis, self.kind, self.q_index, self.q_scale, self.q_offset),
-            out,
-            least=FK_PER_THREAD,
+        _fk_kernel(
+            q, self.parent, self.origin, self.axis, self.kind, self.q_index, self.q_scale, self.q_offset, out
         )
         return out
 
@@ -200,14 +191,12 @@ def compose(A, B, out):  # pragma: no cover
     out[3, 3] = 1.0
 
 
-@numba.njit(nogil=True, cache=True)
-def _fk_kernel(  # noqa: PLR0913, PLR0917
-    q, parent, origin, axis, kind, q_index, q_scale, q_offset, out, start, stop
-):  # pragma: no cover
-    n_links = parent.shape[0]
-    local = np.empty((4, 4))  # made once per chunk
-    for b in range(start, stop):
+@numba.njit(parallel=True, fastmath=False, cache=True)
+def _fk_kernel(q, parent, origin, axis, kind, q_index, q_scale, q_offset, out):  # pragma: no cover  # noqa: PLR0913, PLR0917
+    n, n_links = q.shape[0], parent.shape[0]
+    for b in numba.prange(n):
         copy_pose(origin[0], out[b, 0])
+        local = np.empty((4, 4))
         for i in range(1, n_links):
             v = q_scale[i] * q[b, q_index[i]] + q_offset[i] if kind[i] != 0 else 0.0
             joint_local(origin[i], axis[i], kind[i], v, local)
