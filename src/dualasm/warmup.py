@@ -5,7 +5,7 @@ On a fresh install every compiled kernel is compiled once, before the first plan
 to compile, so `start` hands it to a background process at the start of ``dualasm plan``: on a
 2-core machine the first plan waits about 6 s less. The process then compiles the kernel's
 parallel loop, which the first plan does without (it checks on Python threads) and later runs
-use; ``dualasm plan`` waits for it before it exits. The process runs at a lower priority, so on
+use; it carries on after ``dualasm plan`` has exited. The process runs at a lower priority, so on
 a busy machine it takes no time from the plan; later runs find both cached and start none.
 Whichever process compiles a kernel, it and so the plan are the same."""
 

@@ -5,7 +5,9 @@ paper's tables), and optionally every bundle re-checked with the exact checker; 
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -128,6 +130,24 @@ class CommandRun(NamedTuple):
     status: str
 
 
+#: How many times, 0.1 s apart, a timed command's left-over processes are waited for.
+GROUP_POLLS = 1200
+
+
+def _wait_for_group(pgid: int) -> None:
+    """Wait until no process of group ``pgid`` (a command run in a session of its own, and what
+    it left running: the first run's background compilation) is left, at most
+    :data:`GROUP_POLLS` polls; then end what still runs."""
+    for _ in range(GROUP_POLLS):
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(pgid, signal.SIGTERM)
+
+
 def time_commands(task: str, seed: int, runs: int, *, cold: bool) -> list[CommandRun]:
     """Run ``dualasm plan TASK --seed SEED`` ``runs`` times, each in a process of its own, with the
     default flags. ``cold``: each with empty caches (numba's compiled kernels and dualasm's), as
@@ -145,10 +165,15 @@ def time_commands(task: str, seed: int, runs: int, *, cold: bool) -> list[Comman
             command = [sys.executable, "-m", "dualasm", "plan", task, "--seed", str(seed)]
             command += ["--out", str(bundle)]
             t = time.perf_counter()
-            done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
+            pipe = subprocess.PIPE
+            with subprocess.Popen(
+                command, env=env, stdout=pipe, stderr=pipe, text=True, start_new_session=True
+            ) as done:
+                stdout, stderr = done.communicate()
             wall = time.perf_counter() - t
+            _wait_for_group(done.pid)  # a compilation it left running must not slow the next run
             if done.returncode not in (0, 1) or not (bundle / "plan.json").is_file():
-                tail = (done.stderr or done.stdout).strip().splitlines()[-1:] or ["no output"]
+                tail = (stderr or stdout).strip().splitlines()[-1:] or ["no output"]
                 said = f"`{' '.join(command[1:])}` exited {done.returncode}: {tail[0]}"
                 raise DualasmError(f"bench plan: {said}")
             plan = read_bundle(bundle)

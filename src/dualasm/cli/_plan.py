@@ -130,7 +130,7 @@ def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
     check_out_folder(args.out, force=args.force, inputs=task_inputs(task))  # before any planning
     robot = Robot.load(task.robot)
     fit_to_load()  # the cores other processes leave free: faster on a busy machine, the same plan
-    warming = start(task.robot)  # the first run after installing: the collision kernel compiled alongside
+    start(task.robot)  # the first run after installing: the collision kernel compiled alongside
     with console.status(f"planning {task.name} (seed {args.seed})") as status:
 
         def progress(text: str) -> None:
@@ -145,9 +145,6 @@ def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
         status.update(f"writing the bundle to {args.out}")
         path = write_bundle(outcome.plan, args.out, force=args.force)
     print_plan_summary(Console(), outcome.plan, path)
-    if warming is not None and warming.poll() is None:  # the first run after installing
-        with console.status("compiling the collision kernel's parallel loop for the runs after this one"):
-            warming.wait()
     if outcome.verdict is not None:
         verify = write_verdict(outcome.verdict, path.parent)
         Console().print(f"physics: {outcome.verdict.summary()}; {verify}")
