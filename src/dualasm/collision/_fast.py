@@ -542,9 +542,10 @@ def kernel_cached() -> bool:
 
 
 def compile_kernels(checker: FastChecker) -> None:
-    """Compile (and cache) both forms of the collision kernel with the types every plan uses."""
-    q = checker.robot.home[None]
-    Ts = checker.robot.fk(q, checker.opening)
+    """Compile (and cache) both forms of the collision kernel with the types every plan uses
+    (the serial one first: a first plan waits for it). The link poses are placeholders, not the
+    robot's forward kinematics, whose own compiling would hold the kernel back."""
+    Ts = np.tile(np.eye(4), (1, len(checker.robot.links), 1, 1))
     args = (Ts, checker.spheres, checker.pieces, checker._world_pieces, checker.pairs, checker.margin)
     _free_kernel(*args, np.empty(1, dtype=np.bool_), 0, 1)
     _free_batch(*args, np.empty(1, dtype=np.bool_), 1)
