@@ -44,7 +44,7 @@ def start(robot: str) -> subprocess.Popen | None:
 
 
 def compile_collision_kernel(robot_source: str) -> None:
-    """Check one configuration of ``robot_source``: this compiles (and caches) the kernel with the
+    """Compile (and cache) both forms of the collision kernel for ``robot_source`` with the
     argument types every plan uses."""
     from .collision import FastChecker, SphereModel, compile_kernels
     from .robot import Robot

@@ -453,7 +453,7 @@ def _spheres_apart(W, GW, S, ga, gb, margin):  # pragma: no cover
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(nogil=True, cache=True)  # nogil: a first run calls it on Python threads
 def _free_kernel(Ts, S, P, world, pairs, margin, out, start, stop):  # pragma: no cover  # noqa: PLR0912, PLR0913, PLR0917
     """``out[b]`` for ``start <= b < stop``: configuration b (link poses ``Ts[b]``, carried parts
     as extra links) is free of self-collision (``pairs``) and of the world's pieces."""
