@@ -68,11 +68,15 @@ class Served:
 SAME_PX = 10
 #: Hidden in screenshots: the panel and the notifications drawn over the canvas.
 OVERLAYS = ".mantine-Notifications-root, .mantine-Paper-root { visibility: hidden !important; }"
+#: How long one screenshot may wait for the canvas to hold still [ms].
+SHOT_TIMEOUT_MS = 90_000
 
 
 def canvas(page) -> np.ndarray:
     """``(h, w, 3) int`` what the 3D canvas shows."""
-    shot = page.locator("canvas").first.screenshot(style=OVERLAYS)
+    # software rendering on a loaded machine can take seconds a frame: Playwright waits for two
+    # frames with the canvas in place before each shot
+    shot = page.locator("canvas").first.screenshot(style=OVERLAYS, timeout=SHOT_TIMEOUT_MS)
     return imageio.imread(io.BytesIO(shot)).astype(int)[..., :3]
 
 
