@@ -6,8 +6,12 @@ Two tests, the cheap one first. Locally, where the parts touch: a direction with
 component along the outward normal of a face of the moving part within :data:`CONTACT_M` of
 the other is blocked (vectorised over every direction and contact face). Globally, for what is
 left: the moving part, inset by :data:`TOUCH_M` (its surface moved inwards along the vertex
-normals), is swept by conservative advancement against the other part's exact mesh (coal BVH),
-each advance the distance coal measures and at least :data:`MIN_ADVANCE_M`. Part ``j`` moving
+normals), is advanced against the other part's exact mesh (coal BVH), each advance the distance
+coal measures and at least :data:`MIN_ADVANCE_M`, for at most :data:`ADVANCES` steps (most sweeps
+end there: the parts meet at once, or the way is wide open); the rest of the way is one test of
+the volume it sweeps (:mod:`._sweep`), halved down to :data:`MIN_ADVANCE_M` when it meets the
+other, so that a part sliding along faces near it costs a few queries, not one per half
+millimetre. Part ``j`` moving
 along ``-d`` meets ``i`` exactly when ``i`` moving along ``d`` meets ``j``, so each unordered
 pair is swept once (the candidate directions come in antipodal pairs)."""
 
@@ -23,6 +27,7 @@ from ..cache import cache_dir, content_key, save_arrays
 from ..geometry import Array, directions
 from ..parts import interference
 from ._product import Product
+from ._sweep import Swept, sweep_meets
 
 #: The moving part is inset by this much, so faces in contact slide past each other [m].
 TOUCH_M = 2e-4
@@ -30,6 +35,11 @@ TOUCH_M = 2e-4
 CONTACT_M = 2e-3
 #: The smallest advance of a sweep [m]: walls thinner than this can be passed through.
 MIN_ADVANCE_M = 5e-4
+#: Steps of conservative advancement before the rest of a sweep is tested as one swept volume.
+ADVANCES = 6
+#: Travel is measured to :data:`MIN_ADVANCE_M` this far [m]; beyond, only that a part runs into
+#: another farther on (more than a seat's slack: :data:`SEAT_SLACK_M`).
+TRAVEL_EXACT_M = 1e-2
 #: Contact faces' normals are binned to these directions (642, about 8° apart): one candidate per bin.
 NORMAL_BINS = "icosphere3"
 #: At most this many contact normals (the largest contact areas) become candidates per part.
@@ -65,6 +75,7 @@ class _Meshes:
         self.meshes = product.meshes
         self.exact = [_bvh(m.vertices, m.faces) for m in product.meshes]
         self._insets: dict[tuple[int, float], object] = {}
+        self._swept: dict[tuple[int, float], Swept] = {}
         self.bounds = np.array([m.bounds for m in product.meshes])  # (n, 2, 3)
         self._identity = coal.Transform3s()
 
@@ -75,6 +86,15 @@ class _Meshes:
             m = self.meshes[part]
             self._insets[key] = _bvh(m.vertices - by * m.vertex_normals, m.faces)
         return self._insets[key]
+
+    def swept(self, part: int, inset: float = 0.0) -> Swept:
+        """``part`` inset by ``inset`` [m] (0: exact), to be swept (made once)."""
+        key = (part, round(inset, 9))
+        if key not in self._swept:
+            m = self.meshes[part]
+            v = np.asarray(m.vertices) - inset * m.vertex_normals if inset else np.asarray(m.vertices)
+            self._swept[key] = Swept(v, np.asarray(m.faces, dtype=np.int64))
+        return self._swept[key]
 
     def distance(self, moving: int, offset: Array, still: int, inset: float = TOUCH_M) -> float:
         """Distance [m] from the ``moving`` part, inset by ``inset`` [m] and moved by ``offset``, to
@@ -205,8 +225,8 @@ def sweep_blocked(meshes: _Meshes, moving: int, still: int, d: Array) -> bool:
 def _swept_into(
     meshes: _Meshes, moving: int, still: int, d: Array, length: float, inset: float = TOUCH_M
 ) -> bool:
-    """Conservative advancement of the ``moving`` part, inset by ``inset`` [m], along ``d`` for
-    ``length`` [m]: whether it runs into ``still``."""
+    """Whether the ``moving`` part, inset by ``inset`` [m], runs into ``still`` on its way
+    ``length`` [m] along ``d`` (:func:`_travel`)."""
     return bool(np.isfinite(_travel(meshes, moving, still, d, length, inset)))
 
 
@@ -214,14 +234,34 @@ def _travel(
     meshes: _Meshes, moving: int, still: int, d: Array, length: float, inset: float = TOUCH_M
 ) -> float:
     """How far [m] the ``moving`` part, inset by ``inset`` [m], goes along ``d`` before it runs
-    into ``still`` (conservative advancement, within ``length``; ``inf``: it does not)."""
-    s = 0.0
-    while s <= length:  # a positive distance between the surfaces: no face crosses another
+    into ``still`` (to :data:`MIN_ADVANCE_M` within :data:`TRAVEL_EXACT_M`; beyond it, at most
+    ``length``; ``inf``: it does not within ``length``)."""
+    s = clear = 0.0
+    for _ in range(ADVANCES):  # a positive distance between the surfaces: no face crosses another
+        if s > length:
+            return float("inf")
         gap = meshes.distance(moving, s * d, still, inset)
         if gap <= 0.0:
             return s
+        clear = s
         s += max(gap, MIN_ADVANCE_M)
-    return float("inf")
+    if s > length:
+        return float("inf")
+    part, model = meshes.swept(moving, inset), meshes.inset(moving, inset)
+    other, other_model = meshes.swept(still), meshes.exact[still]
+
+    def meets(lo: float, hi: float, at_end: bool = True) -> bool:
+        return sweep_meets(part, model, other, other_model, d, lo, hi, at_end=at_end)
+
+    if not meets(clear, length, at_end=False):  # past ``still`` at ``length``
+        return float("inf")
+    if clear >= TRAVEL_EXACT_M or not meets(clear, TRAVEL_EXACT_M):
+        return length  # it runs into ``still`` farther on
+    lo, hi = clear, TRAVEL_EXACT_M  # clear at lo, meets it by hi
+    while hi - lo > MIN_ADVANCE_M:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if meets(lo, mid) else (mid, hi)
+    return hi
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,7 +277,8 @@ class BlockingGraph:
     """``(n, n) bool``: parts in contact."""
     travel: np.ndarray | None = None
     """``(n, n, d)``: how far [m] part ``i`` moves along ``directions[k]`` before it runs into
-    ``j`` (``inf``: never; 0: at once)."""
+    ``j`` (``inf``: never; 0: at once), to :data:`MIN_ADVANCE_M` up to :data:`TRAVEL_EXACT_M`; a
+    value beyond that only says it runs into ``j`` farther on."""
 
     def free(self, part: int, present: list[int] | np.ndarray) -> np.ndarray:
         """``(d,) bool``: directions along which ``part`` leaves the parts ``present``."""
@@ -250,6 +291,8 @@ class BlockingGraph:
         """``(d,) bool``: directions along which ``part`` moves more than ``slack`` [m] before it
         touches a part ``present`` (free to leave, or to drop into a gap: either way not held);
         without travel distances, :meth:`free`."""
+        if slack >= TRAVEL_EXACT_M:
+            raise ValueError(f"slack {slack} m: travel is measured only within {TRAVEL_EXACT_M} m")
         others = [j for j in present if j != part]
         if self.travel is None or not others:
             return self.free(part, present)
@@ -272,7 +315,7 @@ class BlockingGraph:
 SEAT_SLACK_M = 3e-3
 
 #: Bumped when the blocking test or its settings change (cached graphs are then recomputed).
-GRAPH_VERSION = 4  # 3: pairs that interfere swept past their depth; 4: travel distances
+GRAPH_VERSION = 5  # 3: pairs that interfere swept past their depth; 4: travel distances; 5: swept volumes
 
 
 def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: bool = True) -> BlockingGraph:
