@@ -2,6 +2,8 @@
 plate leaves upwards (a half-space of directions), a peg in a blind hole only along its axis;
 the local contact test never blocks what the exact sweep finds free."""
 
+import re
+
 import numpy as np
 import pytest
 import trimesh
@@ -61,7 +63,7 @@ def test_blocking_is_symmetric_under_negation(graph):
 
 
 def test_the_local_test_blocks_nothing_the_sweep_finds_free(product, graph):
-    meshes = _Meshes(product)
+    meshes = _Meshes(product.meshes)
     dirs = graph.directions
     for i, j in ((1, 0), (2, 0), (0, 2)):
         swept = np.array([sweep_blocked(meshes, i, j, d) for d in dirs])
@@ -157,3 +159,18 @@ def test_free_cones_of_the_blocks_task_and_the_filter_they_make(nextage):
     assert 0 < len(coned) < len(single) and np.all(np.isin(coned, single))
     tilt = lambda poses: np.degrees(np.arccos(space.T_world_asm[poses][:, 2, 2]))  # noqa: E731
     assert tilt(coned).max() < 20.0 and tilt(single).max() > 90.0
+
+
+def test_the_graph_is_the_same_swept_in_two_processes(product, monkeypatch, caplog):
+    import logging
+
+    from dualasm.precedence import _pool
+
+    monkeypatch.setattr(_pool, "LEAST_SWEEPS", 1)  # this small product's sweeps shared too
+    one = blocking_graph(product, sphere="icosphere1", use_cache=False, processes=1)
+    with caplog.at_level(logging.INFO, logger=_pool.__name__):
+        two = blocking_graph(product, sphere="icosphere1", use_cache=False, processes=2)
+    shared = re.search(r"(\d+) here, (\d+) in 1 more processes", caplog.text)
+    assert shared and int(shared[2]) > 0  # the worker took some
+    assert np.array_equal(one.travel, two.travel) and np.array_equal(one.blocks, two.blocks)
+    assert np.isfinite(one.travel).any() and np.isinf(one.travel).any()

@@ -80,7 +80,7 @@ def test_a_fin_thinner_than_an_advance_blocks_a_blade_sliding_along_its_base():
     base = trimesh.boolean.union([box((0.2, 0.04, 0.01), (0, 0, -0.005)), fin], engine="manifold")
     blade = box((0.0005, 0.02, 0.01), (-0.08, 0, 0.005))  # 0.5 mm thick along x, on the base
     product = Product(("base", "blade"), (base, blade), (), "m")
-    meshes = _Meshes(product)
+    meshes = _Meshes(product.meshes)
     d = np.array([1.0, 0.0, 0.0])
     travel = _travel(meshes, 1, 0, d, 0.2)
     assert np.isfinite(travel) and travel > TRAVEL_EXACT_M  # it runs into the fin, far on
@@ -109,7 +109,7 @@ def test_a_shaft_sliding_in_its_bore_stops_at_its_shoulder():
         ],
         engine="manifold",
     )
-    meshes = _Meshes(Product(("housing", "shaft"), (housing, shaft), (), "m"))
+    meshes = _Meshes((housing, shaft))
     travel = _travel(meshes, 1, 0, np.array([0.0, 0.0, -1.0]), 0.1)
     assert 0.006 <= travel <= 0.006 + MIN_ADVANCE_M + 2e-4  # the inset lets it go 0.2 mm farther
     assert np.isinf(_travel(meshes, 1, 0, np.array([0.0, 0.0, 1.0]), 0.1))  # out the way it came

@@ -17,6 +17,7 @@ pair is swept once (the candidate directions come in antipodal pairs)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import coal  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
@@ -26,6 +27,7 @@ import trimesh
 from ..cache import cache_dir, content_key, save_arrays
 from ..geometry import Array, directions
 from ..parts import interference
+from ._pool import Sweep, processes_free, travels
 from ._product import Product
 from ._sweep import Swept, sweep_meets
 
@@ -71,12 +73,12 @@ def _at(offset: Array):
 class _Meshes:
     """Every part as coal sees it: exact, and inset (the moving copy)."""
 
-    def __init__(self, product: Product):
-        self.meshes = product.meshes
-        self.exact = [_bvh(m.vertices, m.faces) for m in product.meshes]
+    def __init__(self, meshes: Sequence[trimesh.Trimesh]):
+        self.meshes = meshes
+        self.exact = [_bvh(m.vertices, m.faces) for m in meshes]
         self._insets: dict[tuple[int, float], object] = {}
         self._swept: dict[tuple[int, float], Swept] = {}
-        self.bounds = np.array([m.bounds for m in product.meshes])  # (n, 2, 3)
+        self.bounds = np.array([m.bounds for m in meshes])  # (n, 2, 3)
         self._identity = coal.Transform3s()
 
     def inset(self, part: int, by: float = TOUCH_M):
@@ -110,7 +112,7 @@ class _Meshes:
 
 def contacts(product: Product, meshes: _Meshes | None = None, tolerance: float = CONTACT_M) -> np.ndarray:
     """``(n, n) bool``: parts within ``tolerance`` [m] of each other in the assembled product."""
-    meshes = meshes or _Meshes(product)
+    meshes = meshes or _Meshes(product.meshes)
     n = len(product)
     out = np.zeros((n, n), dtype=bool)
     b = meshes.bounds
@@ -122,24 +124,46 @@ def contacts(product: Product, meshes: _Meshes | None = None, tolerance: float =
 
 
 def contact_faces(
-    product: Product, i: int, j: int, tolerance: float = CONTACT_M, facing: bool = False
+    product: Product,
+    i: int,
+    j: int,
+    tolerance: float = CONTACT_M,
+    facing: bool = False,
+    *,
+    memo: dict | None = None,
 ) -> np.ndarray:
     """``(f,) bool``: faces of part ``i`` whose centres lie within ``tolerance`` [m] of part ``j``;
     with ``facing``, only those that face ``j`` there (the nearest point of ``j`` lies along the
-    face's outward normal, or on the face itself)."""
+    face's outward normal, or on the face itself). ``memo`` keeps the nearest points found for
+    each pair (within :data:`CONTACT_M`), for other tolerances up to that."""
+    key = (i, j)
+    if memo is None or key not in memo:
+        found = _nearest(product, i, j, max(tolerance, CONTACT_M))
+        if memo is not None:
+            memo[key] = found
+    else:
+        found = memo[key]
     mesh = product.meshes[i]
-    b = product.meshes[j].bounds
-    centres = mesh.triangles_center
-    near = np.flatnonzero(np.all((centres >= b[0] - tolerance) & (centres <= b[1] + tolerance), axis=1))
-    out = np.zeros(len(centres), dtype=bool)
-    if len(near):
-        closest, dist, _ = trimesh.proximity.closest_point(product.meshes[j], centres[near])
-        ok = dist <= tolerance
-        if facing:
-            along = np.einsum("ij,ij->i", closest - centres[near], mesh.face_normals[near])
-            ok &= (dist < 1e-5) | (along >= FACING_COS * dist)
-        out[near] = ok
+    near, closest, dist = found
+    out = np.zeros(len(mesh.faces), dtype=bool)
+    ok = dist <= tolerance
+    if facing:
+        along = np.einsum("ij,ij->i", closest - mesh.triangles_center[near], mesh.face_normals[near])
+        ok &= (dist < 1e-5) | (along >= FACING_COS * dist)
+    out[near] = ok
     return out
+
+
+def _nearest(product: Product, i: int, j: int, tolerance: float) -> tuple[np.ndarray, Array, Array]:
+    """The faces of part ``i`` whose centres lie within ``tolerance`` [m] of part ``j``'s box, the
+    nearest point of ``j`` to each centre and its distance [m]."""
+    centres = product.meshes[i].triangles_center
+    b = product.meshes[j].bounds
+    near = np.flatnonzero(np.all((centres >= b[0] - tolerance) & (centres <= b[1] + tolerance), axis=1))
+    if not len(near):
+        return near, np.zeros((0, 3)), np.zeros(0)
+    closest, dist, _ = trimesh.proximity.closest_point(product.meshes[j], centres[near])
+    return near, closest, dist
 
 
 def contact_normals(product: Product, i: int, faces: np.ndarray) -> Array:
@@ -318,10 +342,14 @@ SEAT_SLACK_M = 3e-3
 GRAPH_VERSION = 5  # 3: pairs that interfere swept past their depth; 4: travel distances; 5: swept volumes
 
 
-def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: bool = True) -> BlockingGraph:
+def blocking_graph(
+    product: Product, sphere: str = "icosphere2", *, use_cache: bool = True, processes: int | None = 1
+) -> BlockingGraph:
     """The directional blocking graph of ``product`` over ±axes, every part's contact normals and
     the vertices of ``sphere`` (see :func:`candidate_directions`); computed once per product
-    (its meshes' content), ``sphere`` and settings, then read from the cache folder."""
+    (its meshes' content), ``sphere`` and settings, then read from the cache folder. Its sweeps
+    run in ``processes`` processes (``None``: as many as the cores other tasks leave free); the
+    graph is the same with any number."""
     settings = f"{sphere} {TOUCH_M} {CONTACT_M} {MIN_ADVANCE_M} {LOCAL_M} {LOCAL_COS} v{GRAPH_VERSION}"
     key = content_key(
         settings, *(a for m in product.meshes for a in (np.asarray(m.vertices), np.asarray(m.faces)))
@@ -332,7 +360,7 @@ def blocking_graph(product: Product, sphere: str = "icosphere2", *, use_cache: b
             return BlockingGraph(
                 product.names, data["directions"], data["blocks"], data["contacts"], data["travel"]
             )
-    graph = _compute(product, sphere)
+    graph = _compute(product, sphere, processes_free() if processes is None else processes)
     if use_cache:
         save_arrays(
             path,
@@ -353,29 +381,43 @@ def _inset_for(product: Product, i: int, j: int) -> float:
     return TOUCH_M if found is None or found.depth <= TOUCH_M / 2 else found.depth + TOUCH_M
 
 
-def _compute(product: Product, sphere: str) -> BlockingGraph:
-    meshes = _Meshes(product)
+def _compute(product: Product, sphere: str, processes: int) -> BlockingGraph:
+    meshes = _Meshes(product.meshes)
     touching = contacts(product, meshes)
     n = len(product)
     normals = []  # candidates: the normals of every part's faces near another part
+    memo: dict = {}
     for i in range(n):
-        near = [contact_faces(product, i, int(j)) for j in np.flatnonzero(touching[i])]
+        near = [contact_faces(product, i, int(j), memo=memo) for j in np.flatnonzero(touching[i])]
         normals.append(contact_normals(product, i, np.any(near, axis=0)) if near else np.zeros((0, 3)))
     dirs = candidate_directions(np.vstack([*normals, np.zeros((0, 3))]), sphere)
     anti = antipodes(dirs)
     travel = np.full((n, n, len(dirs)), np.inf)
+    sweeps: list[Sweep] = []
+    at: list[tuple[int, int, int]] = []
     for i in range(n):
         for j in range(i + 1, n):
             local = np.zeros(len(dirs), dtype=bool)
             if touching[i, j]:  # i moving along d runs into j; or j moving along -d runs into i
-                own = product.meshes[i].face_normals[contact_faces(product, i, j, LOCAL_M, facing=True)]
-                theirs = product.meshes[j].face_normals[contact_faces(product, j, i, LOCAL_M, facing=True)]
+                faces = lambda a, b: contact_faces(product, a, b, LOCAL_M, True, memo=memo)  # noqa: E731
+                own = product.meshes[i].face_normals[faces(i, j)]
+                theirs = product.meshes[j].face_normals[faces(j, i)]
                 local = locally_blocked(own, dirs) | locally_blocked(theirs, -dirs)
             bm, bs = meshes.bounds[i], meshes.bounds[j]
             lengths = _clear_lengths(bm, bs, dirs)
             travel[i, j, local] = 0.0
             inset = _inset_for(product, i, j) if touching[i, j] else TOUCH_M
             for k in np.flatnonzero(~local & _swept_boxes_meet(bm, bs, dirs, lengths)):
-                travel[i, j, k] = _travel(meshes, i, j, dirs[k], float(lengths[k]), inset)
+                sweeps.append((i, j, dirs[k], float(lengths[k]), inset))
+                at.append((i, j, int(k)))
+    found = travels(product.meshes, sweeps, _sweep_chunk, _Meshes, processes)
+    for (i, j, k), value in zip(at, found, strict=True):
+        travel[i, j, k] = value
+    for i in range(n):
+        for j in range(i + 1, n):
             travel[j, i] = travel[i, j, anti]
     return BlockingGraph(product.names, dirs, np.isfinite(travel), touching, travel)
+
+
+def _sweep_chunk(meshes: _Meshes, sweeps: list[Sweep]) -> list[float]:
+    return [_travel(meshes, i, j, d, length, inset) for i, j, d, length, inset in sweeps]

@@ -345,7 +345,8 @@ def _draft(
     for note in product.notes:
         say(note)
     doing(f"blocking graph of {len(product)} parts")
-    graph = blocking_graph(product, sphere=options.directions)
+    # its sweeps in processes of their own, unless the decomposition's workers have the cores
+    graph = blocking_graph(product, sphere=options.directions, processes=None if early is None else 1)
     orders = assembly_orders(
         product, graph, base=base, threshold_deg=threshold_of(options), limit=ORDERS_LISTED, cones=True
     )

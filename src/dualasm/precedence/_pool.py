@@ -1,0 +1,82 @@
+"""The sweeps of a blocking graph shared with worker processes (coal keeps Python's lock while it
+measures, so threads would take turns): the sweeps cut into interleaved chunks, queued for the
+workers, and taken from the back of the queue by this process too, until none is left. Each
+sweep is computed alone, so the travel found is the same with any number of workers."""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import trimesh
+
+from ..threads import others_running, threads_for
+
+#: One sweep: (moving part, still part, unit direction, length [m], inset [m]).
+Sweep = tuple[int, int, np.ndarray, float, float]
+#: Fewer sweeps than this are not worth starting a process for (about a second to start).
+LEAST_SWEEPS = 200
+#: Chunks per process: the sweeps of one pair differ in cost by 100x, so many small chunks.
+CHUNKS_PER_PROCESS = 24
+
+log = logging.getLogger(__name__)
+_worker: dict[str, object] = {}  # a worker's meshes, made once as it starts
+
+
+def processes_free() -> int:
+    """The processes the sweeps may use: the cores other tasks leave free now (at least one)."""
+    return threads_for(os.cpu_count() or 1, others_running())
+
+
+def travels(
+    meshes: Sequence[trimesh.Trimesh],
+    sweeps: list[Sweep],
+    run: Callable[[object, list[Sweep]], list[float]],
+    make: Callable[[Sequence[trimesh.Trimesh]], object],
+    processes: int = 1,
+) -> list[float]:
+    """``run(make(meshes), chunk)`` over every chunk of ``sweeps``, in ``processes`` processes
+    (this one among them), in order."""
+    if processes <= 1 or len(sweeps) < LEAST_SWEEPS:
+        return run(make(meshes), sweeps)
+    n = min(len(sweeps), CHUNKS_PER_PROCESS * processes)
+    chunks = [sweeps[c::n] for c in range(n)]
+    arrays = [(np.asarray(m.vertices), np.asarray(m.faces), np.asarray(m.vertex_normals)) for m in meshes]
+    found: list[list[float] | None] = [None] * n
+    context = multiprocessing.get_context("spawn")  # never a fork of this process's threads
+    with ProcessPoolExecutor(
+        processes - 1, mp_context=context, initializer=_start, initargs=(arrays, make)
+    ) as pool:
+        futures = [pool.submit(_run_chunk, run, chunk) for chunk in chunks]
+        here = make(meshes)
+        for c in reversed(range(n)):  # the workers take chunks from the front, this one from the back
+            if futures[c].cancel():
+                found[c] = run(here, chunks[c])
+        here_count = sum(v is not None for v in found)
+        for c, future in enumerate(futures):
+            if found[c] is None:
+                found[c] = future.result()
+    log.info(
+        "%d sweeps in %d chunks: %d here, %d in %d more processes",
+        len(sweeps),
+        n,
+        here_count,
+        n - here_count,
+        processes - 1,
+    )
+    out = [0.0] * len(sweeps)
+    for c, values in enumerate(found):
+        out[c::n] = values
+    return out
+
+
+def _start(arrays, make) -> None:
+    _worker["meshes"] = make([trimesh.Trimesh(v, f, vertex_normals=vn, process=False) for v, f, vn in arrays])
+
+
+def _run_chunk(run, chunk: list[Sweep]) -> list[float]:
+    return run(_worker["meshes"], chunk)
