@@ -2,8 +2,6 @@
 plate leaves upwards (a half-space of directions), a peg in a blind hole only along its axis;
 the local contact test never blocks what the exact sweep finds free."""
 
-import re
-
 import numpy as np
 import pytest
 import trimesh
@@ -161,16 +159,26 @@ def test_free_cones_of_the_blocks_task_and_the_filter_they_make(nextage):
     assert tilt(coned).max() < 20.0 and tilt(single).max() > 90.0
 
 
-def test_the_graph_is_the_same_swept_in_two_processes(product, monkeypatch, caplog):
-    import logging
-
+def test_the_graph_is_the_same_swept_in_two_processes(product, monkeypatch):
     from dualasm.precedence import _pool
 
     monkeypatch.setattr(_pool, "LEAST_SWEEPS", 1)  # this small product's sweeps shared too
     one = blocking_graph(product, sphere="icosphere1", use_cache=False, processes=1)
-    with caplog.at_level(logging.INFO, logger=_pool.__name__):
-        two = blocking_graph(product, sphere="icosphere1", use_cache=False, processes=2)
-    shared = re.search(r"(\d+) here, (\d+) in 1 more processes", caplog.text)
-    assert shared and int(shared[2]) > 0  # the worker took some
+    two = blocking_graph(product, sphere="icosphere1", use_cache=False, processes=2)
     assert np.array_equal(one.travel, two.travel) and np.array_equal(one.blocks, two.blocks)
     assert np.isfinite(one.travel).any() and np.isinf(one.travel).any()
+
+
+def test_a_worker_rebuilds_the_meshes_and_sweeps_them_alike(product):
+    """What a worker process does, here: the meshes rebuilt from their arrays (vertex normals
+    given: the inset moves along them) sweep to the same travel."""
+    from dualasm.precedence import _pool
+    from dualasm.precedence._blocking import _sweep_chunk
+
+    d = candidate_directions(None, "icosphere1")
+    sweeps = [(i, j, d[k], 0.1, 2e-4) for i, j in ((1, 0), (2, 0), (0, 2), (1, 2)) for k in range(len(d))]
+    arrays = [(m.vertices, m.faces, m.vertex_normals) for m in product.meshes]
+    _pool._start(arrays, _Meshes)
+    worker = _pool._run_chunk(_sweep_chunk, sweeps)
+    here = _sweep_chunk(_Meshes(product.meshes), sweeps)
+    assert worker == here and np.isfinite(here).any() and np.isinf(here).any()

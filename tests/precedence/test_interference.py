@@ -90,3 +90,42 @@ def test_read_product_notes_nothing_for_parts_that_only_touch(tmp_path):
     write_meshes(cad, {"plate": _plate_with_hole(0.0124), "peg": box((0.012, 0.012, 0.04), (0.03, 0, 0.006))})
     product = read_product([cad])
     assert not any("interference" in n for n in product.notes)
+
+
+def test_a_pair_is_measured_once_where_it_is(monkeypatch):
+    """The same two shapes at the same place are measured once per process; moved by a
+    micrometre, anew."""
+    from dualasm.parts import _interference
+
+    calls = []
+    real = _interference._measure
+    monkeypatch.setattr(_interference, "_measure", lambda *a: calls.append(1) or real(*a))
+    monkeypatch.setattr(_interference, "_measured", _interference.Memo(8))
+    plate, peg = _plate_with_hole(0.012), box((0.0124, 0.0124, 0.04), (0.03, 0, 0.006))
+    first = interference(plate, peg)
+    assert interference(plate.copy(), peg.copy()) == first and len(calls) == 1
+    moved = peg.copy()
+    moved.apply_translation([1e-6, 0.0, 0.0])
+    assert interference(plate, moved) is not None and len(calls) == 2
+
+
+def test_a_task_read_again_keeps_its_parts(tmp_path, monkeypatch):
+    """A command reloads the task file it wrote: each part (its resting faces found once) is
+    the one read before, unless its file changed."""
+    cad = tmp_path / "cad"
+    write_meshes(
+        cad, {"plate": _plate_with_hole(0.012), "peg": box((0.0124, 0.0124, 0.04), (0.03, 0, 0.006))}
+    )
+    out = tmp_path / "fit.toml"
+    from dualasm.cli import main as run
+
+    assert run(["init", str(cad), "--out", str(out), "--directions", "icosphere1", "--trials", "0"]) == 0
+    first, again = load_task(out), load_task(out)
+    assert all(a.part is b.part for a, b in zip(first.parts, again.parts, strict=True))
+    peg_file = next(p.part.source for p in first.parts if p.name == "peg")
+    mesh = trimesh.load(peg_file)
+    mesh.apply_translation([0.0, 0.0, 1e-6])
+    mesh.export(peg_file)
+    changed = load_task(out)
+    assert changed.part("peg").part is not first.part("peg").part
+    assert changed.part("plate").part is first.part("plate").part

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
+from ..cache import Memo, content_key
 from ..errors import DualasmError
 from ..geometry import Array
 
@@ -40,10 +41,20 @@ class Interference:
 
 
 def interference(a: trimesh.Trimesh, b: trimesh.Trimesh) -> Interference | None:
-    """How two closed meshes in one frame interfere (``None``: they do not)."""
+    """How two closed meshes in one frame interfere (``None``: they do not); measured once per
+    pair of shapes where they are (a command checks the same pair as it reads the product, sweeps
+    its blocking graph and loads the task it wrote)."""
     lo, hi = np.maximum(a.bounds[0], b.bounds[0]), np.minimum(a.bounds[1], b.bounds[1])
     if np.any(hi <= lo):
         return None
+    key = content_key(*(np.asarray(x) for m in (a, b) for x in (m.vertices, m.faces)))
+    return _measured.get(key, lambda: _measure(a, b, lo, hi))
+
+
+_measured: Memo[Interference | None] = Memo(256)
+
+
+def _measure(a: trimesh.Trimesh, b: trimesh.Trimesh, lo: Array, hi: Array) -> Interference | None:
     shared = trimesh.boolean.intersection([a, b], engine="manifold")
     with np.errstate(invalid="ignore"):  # touching parts leave a degenerate intersection
         volume = float(shared.volume) if len(shared.faces) else 0.0

@@ -35,7 +35,8 @@ from ._sweep import Swept, sweep_meets
 TOUCH_M = 2e-4
 #: Parts closer than this are in contact [m] (the Fabrica dataset's own tolerance, 2 mm).
 CONTACT_M = 2e-3
-#: The smallest advance of a sweep [m]: walls thinner than this can be passed through.
+#: The smallest advance of a sweep's first steps [m]: a wall thinner than this can be stepped over
+#: there (the swept volume that follows sees every wall).
 MIN_ADVANCE_M = 5e-4
 #: Steps of conservative advancement before the rest of a sweep is tested as one swept volume.
 ADVANCES = 6

@@ -8,14 +8,17 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from typing import TypeVar
 
 import numpy as np
 import trimesh
 
 from ..threads import others_running, threads_for
 
+M = TypeVar("M")
 #: One sweep: (moving part, still part, unit direction, length [m], inset [m]).
 Sweep = tuple[int, int, np.ndarray, float, float]
 #: Fewer sweeps than this are not worth starting a process for (about a second to start).
@@ -35,12 +38,13 @@ def processes_free() -> int:
 def travels(
     meshes: Sequence[trimesh.Trimesh],
     sweeps: list[Sweep],
-    run: Callable[[object, list[Sweep]], list[float]],
-    make: Callable[[Sequence[trimesh.Trimesh]], object],
+    run: Callable[[M, list[Sweep]], list[float]],
+    make: Callable[[Sequence[trimesh.Trimesh]], M],
     processes: int = 1,
 ) -> list[float]:
     """``run(make(meshes), chunk)`` over every chunk of ``sweeps``, in ``processes`` processes
-    (this one among them), in order."""
+    (this one among them), in order. A worker is given chunks only once it has started (about a
+    second), two at a time, so a small graph never waits for one."""
     if processes <= 1 or len(sweeps) < LEAST_SWEEPS:
         return run(make(meshes), sweeps)
     n = min(len(sweeps), CHUNKS_PER_PROCESS * processes)
@@ -48,30 +52,34 @@ def travels(
     arrays = [(np.asarray(m.vertices), np.asarray(m.faces), np.asarray(m.vertex_normals)) for m in meshes]
     found: list[list[float] | None] = [None] * n
     context = multiprocessing.get_context("spawn")  # never a fork of this process's threads
-    with ProcessPoolExecutor(
-        processes - 1, mp_context=context, initializer=_start, initargs=(arrays, make)
-    ) as pool:
-        futures = [pool.submit(_run_chunk, run, chunk) for chunk in chunks]
-        here = make(meshes)
-        for c in reversed(range(n)):  # the workers take chunks from the front, this one from the back
-            if futures[c].cancel():
+    pool = ProcessPoolExecutor(processes - 1, mp_context=context, initializer=_start, initargs=(arrays, make))
+    try:
+        started = [pool.submit(_started) for _ in range(processes - 1)]
+        here, todo, sent, elsewhere = make(meshes), deque(range(n)), {}, 0
+        while todo:
+            for future in [f for f in sent if f.done()]:
+                found[sent.pop(future)] = future.result()
+            while todo and len(sent) < 2 * sum(f.done() for f in started):
+                c = todo.popleft()  # the workers take chunks from the front, this one from the back
+                sent[pool.submit(_run_chunk, run, chunks[c])] = c
+                elsewhere += 1
+            if todo:
+                c = todo.pop()
                 found[c] = run(here, chunks[c])
-        here_count = sum(v is not None for v in found)
-        for c, future in enumerate(futures):
-            if found[c] is None:
-                found[c] = future.result()
-    log.info(
-        "%d sweeps in %d chunks: %d here, %d in %d more processes",
-        len(sweeps),
-        n,
-        here_count,
-        n - here_count,
-        processes - 1,
-    )
+        for future, c in sent.items():
+            found[c] = future.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    log.info("%d sweeps in %d chunks: %d in %d more processes", len(sweeps), n, elsewhere, processes - 1)
     out = [0.0] * len(sweeps)
     for c, values in enumerate(found):
+        assert values is not None  # every chunk computed here or in a worker
         out[c::n] = values
     return out
+
+
+def _started() -> bool:
+    return True
 
 
 def _start(arrays, make) -> None:

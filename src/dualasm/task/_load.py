@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from ..cache import Memo, content_key
 from ..errors import DualasmError, did_you_mean
 from ..files import builtin_task_files, read_toml
 from ..geometry import DIRECTION_SETS, tolerances
@@ -198,11 +199,20 @@ class _PartSpec:
     def part(self) -> Part:
         if self.built is not None:
             return self.built
-        assert self.mesh is not None and self.pieces is not None
+        mesh, pieces = self.mesh, self.pieces
+        assert mesh is not None and pieces is not None
         source = str(self.entry["mesh_file"])
-        return Part.from_trimesh(
-            self.name, self.mesh, self.pieces, mass=self.mass, density=self.density, source=source
+        shapes = (np.asarray(x) for m in (mesh, *pieces) for x in (m.vertices, m.faces))
+        key = content_key(f"{self.name} {self.mass!r} {self.density!r} {source}", *shapes)
+        return _parts.get(  # one Part, its resting faces found once, however often the file is read
+            key,
+            lambda: Part.from_trimesh(
+                self.name, mesh, pieces, mass=self.mass, density=self.density, source=source
+            ),
         )
+
+
+_parts: Memo[Part] = Memo(64)
 
 
 def _read_part(r: Reader, folder: Path, before: list[Reader]) -> _PartSpec:
