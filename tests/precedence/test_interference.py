@@ -129,3 +129,18 @@ def test_a_task_read_again_keeps_its_parts(tmp_path, monkeypatch):
     changed = load_task(out)
     assert changed.part("peg").part is not first.part("peg").part
     assert changed.part("plate").part is first.part("plate").part
+
+
+def test_planning_an_inited_task_finds_the_graph_init_made(tmp_path, monkeypatch):
+    from dualasm.precedence import _blocking, with_free_cones
+
+    monkeypatch.setenv("DUALASM_CACHE", str(tmp_path / "cache"))
+    cad = tmp_path / "cad"
+    write_meshes(
+        cad, {"plate": _plate_with_hole(0.012), "peg": box((0.0124, 0.0124, 0.04), (0.03, 0, 0.006))}
+    )
+    out = tmp_path / "fit.toml"
+    assert main(["init", str(cad), "--out", str(out), "--trials", "0"]) == 0
+    monkeypatch.setattr(_blocking, "_compute", lambda *a: pytest.fail("the graph swept again"))
+    task = with_free_cones(load_task(out))  # what plan does with a task from init
+    assert any(len(s.directions) for k in range(1, len(task.steps) + 1) for s in task.seated(k))

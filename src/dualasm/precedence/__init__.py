@@ -5,6 +5,7 @@ from ._blocking import BlockingGraph as BlockingGraph
 from ._blocking import blocking_graph as blocking_graph
 from ._blocking import candidate_directions as candidate_directions
 from ._blocking import contacts as contacts
+from ._blocking import keep_graph as keep_graph
 from ._fit import Overlap as Overlap
 from ._fit import piece_overlaps as piece_overlaps
 from ._order import AssemblyOrder as AssemblyOrder

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import coal  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
 import numpy as np
@@ -29,7 +30,7 @@ from ..geometry import Array, directions
 from ..parts import interference
 from ._pool import Sweep, processes_free, travels
 from ._product import Product
-from ._sweep import Swept, sweep_meets
+from ._sweep import Swept, bvh, sweep_meets
 
 #: The moving part is inset by this much, so faces in contact slide past each other [m].
 TOUCH_M = 2e-4
@@ -56,15 +57,6 @@ FACING_COS = 0.7
 LOCAL_COS = 0.1
 
 
-def _bvh(vertices: Array, faces: Array):
-    model = coal.BVHModelOBBRSS()
-    model.beginModel(len(faces), len(vertices))
-    model.addVertices(np.asarray(vertices, dtype=float))
-    model.addTriangles(np.asarray(faces, dtype=np.int64))
-    model.endModel()
-    return model
-
-
 def _at(offset: Array):
     T = coal.Transform3s()
     T.setTranslation(np.asarray(offset, dtype=float))
@@ -76,7 +68,7 @@ class _Meshes:
 
     def __init__(self, meshes: Sequence[trimesh.Trimesh]):
         self.meshes = meshes
-        self.exact = [_bvh(m.vertices, m.faces) for m in meshes]
+        self.exact = [bvh(m.vertices, m.faces) for m in meshes]
         self._insets: dict[tuple[int, float], object] = {}
         self._swept: dict[tuple[int, float], Swept] = {}
         self.bounds = np.array([m.bounds for m in meshes])  # (n, 2, 3)
@@ -87,7 +79,7 @@ class _Meshes:
         key = (part, round(by, 9))
         if key not in self._insets:
             m = self.meshes[part]
-            self._insets[key] = _bvh(m.vertices - by * m.vertex_normals, m.faces)
+            self._insets[key] = bvh(m.vertices - by * m.vertex_normals, m.faces)
         return self._insets[key]
 
     def swept(self, part: int, inset: float = 0.0) -> Swept:
@@ -351,11 +343,7 @@ def blocking_graph(
     (its meshes' content), ``sphere`` and settings, then read from the cache folder. Its sweeps
     run in ``processes`` processes (``None``: as many as the cores other tasks leave free); the
     graph is the same with any number."""
-    settings = f"{sphere} {TOUCH_M} {CONTACT_M} {MIN_ADVANCE_M} {LOCAL_M} {LOCAL_COS} v{GRAPH_VERSION}"
-    key = content_key(
-        settings, *(a for m in product.meshes for a in (np.asarray(m.vertices), np.asarray(m.faces)))
-    )
-    path = cache_dir() / f"blocking-{key}.npz"
+    path = _graph_file(product, sphere)
     if use_cache and path.is_file():
         with np.load(path, allow_pickle=False) as data:
             return BlockingGraph(
@@ -363,16 +351,37 @@ def blocking_graph(
             )
     graph = _compute(product, sphere, processes_free() if processes is None else processes)
     if use_cache:
-        save_arrays(
-            path,
-            {
-                "directions": graph.directions,
-                "blocks": graph.blocks,
-                "contacts": graph.contacts,
-                "travel": np.asarray(graph.travel),  # made by _compute, never None
-            },
-        )
+        _save(path, graph)
     return graph
+
+
+def keep_graph(product: Product, graph: BlockingGraph, sphere: str = "icosphere2") -> None:
+    """Keep ``graph`` in the cache folder as ``product``'s (the same parts, in its order and
+    frame), unless one is kept already: ``dualasm init`` keeps the graph it made for the task
+    it writes, so that planning the task finds it."""
+    path = _graph_file(product, sphere)
+    if not path.is_file() and graph.travel is not None:
+        _save(path, graph)
+
+
+def _graph_file(product: Product, sphere: str) -> Path:
+    settings = f"{sphere} {TOUCH_M} {CONTACT_M} {MIN_ADVANCE_M} {LOCAL_M} {LOCAL_COS} v{GRAPH_VERSION}"
+    key = content_key(
+        settings, *(a for m in product.meshes for a in (np.asarray(m.vertices), np.asarray(m.faces)))
+    )
+    return cache_dir() / f"blocking-{key}.npz"
+
+
+def _save(path: Path, graph: BlockingGraph) -> None:
+    save_arrays(
+        path,
+        {
+            "directions": graph.directions,
+            "blocks": graph.blocks,
+            "contacts": graph.contacts,
+            "travel": np.asarray(graph.travel),  # made by _compute, never None
+        },
+    )
 
 
 def _inset_for(product: Product, i: int, j: int) -> float:

@@ -56,17 +56,19 @@ class Swept:
         groups = trimesh.graph.connected_components(mesh.face_adjacency, nodes=np.arange(len(self.faces)))
         return self.vertices[[self.faces[g[0], 0] for g in groups]]
 
-    def silhouette(self, d: Array, lo: float, hi: float) -> coal.BVHModelOBBRSS:
+    def silhouette(self, d: Array, lo: float, hi: float) -> coal.BVHModelOBBRSS | None:
         """The quads the silhouette edges along ``d`` sweep from offset ``lo`` to ``hi`` (every
-        edge of an open seam is on it)."""
+        edge of an open seam is on it); ``None`` when there is none."""
         ahead = self.normals @ d > 0.0
         edges, faces = self._edges
         side = np.where(faces[:, 1] < 0, ~ahead[faces[:, 0]], ahead[faces[:, 1]])
         used, pairs = np.unique(edges[ahead[faces[:, 0]] != side], return_inverse=True)
+        if not len(used):
+            return None
         a, b = pairs.reshape(-1, 2).T  # the silhouette's edges, as indices into its own vertices
         n, v = len(used), self.vertices[used]
         quads = np.vstack([np.c_[a, b, b + n], np.c_[a, b + n, a + n]])
-        return _bvh(np.vstack([v + lo * d, v + hi * d]), quads)
+        return bvh(np.vstack([v + lo * d, v + hi * d]), quads)
 
     def segments_hit(self, points: Array, d: Array, lo: float, hi: float) -> bool:
         """Whether any of ``points``, moved back along ``d`` by ``lo`` to ``hi``, crosses a face
@@ -88,7 +90,8 @@ class Swept:
         return False
 
 
-def _bvh(vertices: Array, faces: np.ndarray) -> coal.BVHModelOBBRSS:
+def bvh(vertices: Array, faces: np.ndarray) -> coal.BVHModelOBBRSS:
+    """A coal BVH of a triangle mesh."""
     model = coal.BVHModelOBBRSS()
     model.beginModel(len(faces), len(vertices))
     model.addVertices(np.asarray(vertices, dtype=float))
@@ -117,7 +120,8 @@ def sweep_meets(
     ``moving`` is clear of ``still`` at ``hi`` too (past it)."""
     if hi <= lo:
         return False
-    if _collide(moving.silhouette(d, lo, hi), _IDENTITY, still_model):
+    quads = moving.silhouette(d, lo, hi)
+    if quads is not None and _collide(quads, _IDENTITY, still_model):
         return True
     if not at_end:  # the part at ``hi`` is known to be past the other
         return moving.segments_hit(still.components, d, lo, hi)

@@ -36,9 +36,11 @@ from ..precedence import (
     assembly_orders,
     blocking_graph,
     describe_directions,
+    keep_graph,
     piece_overlaps,
     read_product,
     seating_margin,
+    task_product,
     unseatable,
     with_free_cones,
 )
@@ -135,6 +137,7 @@ class _Draft:
         task = load_task(self.out)
         names = part_names(self.product)
         graph = self.graph.reordered([names.index(p.name) for p in task.parts], [p.name for p in task.parts])
+        keep_graph(task_product(task), graph, self.options.directions)  # planning the task finds it
         return with_free_cones(task, graph=graph)
 
     def write(self, rotations=None) -> None:
