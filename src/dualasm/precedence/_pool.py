@@ -11,6 +11,7 @@ import os
 from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from typing import TypeVar
 
 import numpy as np
@@ -44,38 +45,65 @@ def travels(
 ) -> list[float]:
     """``run(make(meshes), chunk)`` over every chunk of ``sweeps``, in ``processes`` processes
     (this one among them), in order. A worker is given chunks only once it has started (about a
-    second), two at a time, so a small graph never waits for one."""
+    second), two at a time, so a small graph never waits for one; where no worker can start, or
+    one dies, this process does its chunks."""
     if processes <= 1 or len(sweeps) < LEAST_SWEEPS:
         return run(make(meshes), sweeps)
     n = min(len(sweeps), CHUNKS_PER_PROCESS * processes)
     chunks = [sweeps[c::n] for c in range(n)]
+    here = make(meshes)
     arrays = [(np.asarray(m.vertices), np.asarray(m.faces), np.asarray(m.vertex_normals)) for m in meshes]
-    found: list[list[float] | None] = [None] * n
     context = multiprocessing.get_context("spawn")  # never a fork of this process's threads
-    pool = ProcessPoolExecutor(processes - 1, mp_context=context, initializer=_start, initargs=(arrays, make))
     try:
-        started = [pool.submit(_started) for _ in range(processes - 1)]
-        here, todo, sent, elsewhere = make(meshes), deque(range(n)), {}, 0
-        while todo:
-            for future in [f for f in sent if f.done()]:
-                found[sent.pop(future)] = future.result()
-            while todo and len(sent) < 2 * sum(f.done() for f in started):
-                c = todo.popleft()  # the workers take chunks from the front, this one from the back
-                sent[pool.submit(_run_chunk, run, chunks[c])] = c
-                elsewhere += 1
-            if todo:
-                c = todo.pop()
-                found[c] = run(here, chunks[c])
-        for future, c in sent.items():
-            found[c] = future.result()
+        pool = ProcessPoolExecutor(
+            processes - 1, mp_context=context, initializer=_start, initargs=(arrays, make)
+        )
+    except (OSError, NotImplementedError) as exc:  # no semaphores here (a sandbox without /dev/shm)
+        log.info("the sweeps in this process only: %s", exc)
+        return run(here, sweeps)
+    try:
+        found, elsewhere = _shared(pool, processes - 1, chunks, lambda c: run(here, chunks[c]), run)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
     log.info("%d sweeps in %d chunks: %d in %d more processes", len(sweeps), n, elsewhere, processes - 1)
     out = [0.0] * len(sweeps)
     for c, values in enumerate(found):
-        assert values is not None  # every chunk computed here or in a worker
         out[c::n] = values
     return out
+
+
+def _shared(pool: ProcessPoolExecutor, workers: int, chunks: list, local, run) -> tuple[list, int]:
+    """Every chunk's values (``local(c)`` computes chunk ``c`` here), and how many the workers
+    did: they take chunks from the front, this process from the back."""
+    found: list = [None] * len(chunks)
+    started = [pool.submit(_started) for _ in range(workers)]
+    todo, sent, elsewhere, broken = deque(range(len(chunks))), {}, 0, False
+    while todo:
+        for future in [f for f in sent if f.done()]:
+            c = sent.pop(future)
+            try:
+                found[c], elsewhere = future.result(), elsewhere + 1
+            except BrokenProcessPool:  # a worker died (memory, a signal): its chunk is done here
+                broken = True
+                todo.append(c)
+        broken = broken or any(f.done() and f.exception() is not None for f in started)
+        ready = sum(f.done() and f.exception() is None for f in started)
+        while not broken and todo and len(sent) < 2 * ready:
+            c = todo.popleft()
+            try:
+                sent[pool.submit(_run_chunk, run, chunks[c])] = c
+            except BrokenProcessPool:
+                broken = True
+                todo.appendleft(c)
+        if todo:
+            c = todo.pop()
+            found[c] = local(c)
+    for future, c in sent.items():
+        try:
+            found[c], elsewhere = future.result(), elsewhere + 1
+        except BrokenProcessPool:
+            found[c] = local(c)
+    return found, elsewhere
 
 
 def _started() -> bool:
