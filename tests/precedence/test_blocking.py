@@ -182,3 +182,29 @@ def test_a_worker_rebuilds_the_meshes_and_sweeps_them_alike(product):
     worker = _pool._run_chunk(_sweep_chunk, sweeps)
     here = _sweep_chunk(_Meshes(product.meshes), sweeps)
     assert worker == here and np.isfinite(here).any() and np.isinf(here).any()
+
+
+def test_a_chunk_whose_worker_died_is_done_here():
+    """The sharing loop with a pool whose worker starts, takes two chunks and dies: every chunk
+    is done, those two here again, and the workers are sent no more."""
+    from concurrent.futures import Future
+    from concurrent.futures.process import BrokenProcessPool
+
+    from dualasm.precedence import _pool
+
+    class DyingPool:
+        sent = 0
+
+        def submit(self, fn, *args):
+            future = Future()
+            if fn is _pool._started:
+                future.set_result(True)
+            else:
+                self.sent += 1
+                future.set_exception(BrokenProcessPool("a worker died"))
+            return future
+
+    pool, chunks = DyingPool(), [[k] for k in range(10)]
+    found, elsewhere = _pool._shared(pool, 1, chunks, lambda c: [float(chunks[c][0])], None)  # pyright: ignore[reportArgumentType]
+    assert found == [[float(k)] for k in range(10)] and elsewhere == 0
+    assert pool.sent == 2  # no chunk sent after the pool broke
