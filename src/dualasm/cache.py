@@ -52,9 +52,6 @@ class Memo(Generic[V]):
             self._kept.popitem(last=False)
         return value
 
-    def clear(self) -> None:
-        self._kept.clear()
-
 
 def save_arrays(path: Path, arrays: Mapping[str, np.ndarray], *, compressed: bool = False) -> None:
     """Write ``arrays`` to ``path`` (``.npz``) through a file of this process renamed into place,
