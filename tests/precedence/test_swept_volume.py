@@ -9,7 +9,7 @@ import trimesh
 
 from dualasm.precedence import Product
 from dualasm.precedence._blocking import MIN_ADVANCE_M, TRAVEL_EXACT_M, _Meshes, _travel, blocking_graph
-from dualasm.precedence._sweep import Swept, sweep_meets
+from dualasm.precedence._sweep import Swept, bvh, sweep_meets
 
 
 def box(size, centre) -> trimesh.Trimesh:
@@ -19,12 +19,7 @@ def box(size, centre) -> trimesh.Trimesh:
 
 
 def _bvh(mesh):
-    model = coal.BVHModelOBBRSS()
-    model.beginModel(len(mesh.faces), len(mesh.vertices))
-    model.addVertices(np.asarray(mesh.vertices, dtype=float))
-    model.addTriangles(np.asarray(mesh.faces, dtype=np.int64))
-    model.endModel()
-    return model
+    return bvh(mesh.vertices, mesh.faces)
 
 
 def _sampled(moving, still, d, lo, hi, step=2e-5) -> bool:
