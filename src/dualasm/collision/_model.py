@@ -182,7 +182,21 @@ def _convex_piece(shape) -> trimesh.Trimesh | None:
         return trimesh.creation.cylinder(r / np.cos(np.pi / sides), h, sections=sides)
     if shape.kind == "mesh" and shape.mesh.is_convex:
         return shape.mesh.copy()
+    if shape.kind == "mesh" and _hull_of(shape.mesh):
+        return shape.mesh.convex_hull  # the same solid, within what trimesh calls convex
     return None  # spheres are exact as spheres; concave meshes stay spheres
+
+
+#: A closed mesh whose convex hull is at most this much larger than it counts as convex (the
+#: Panda's collision meshes are their hulls, yet trimesh's strict test calls them concave).
+HULL_SLACK = 1e-3
+
+
+def _hull_of(mesh: trimesh.Trimesh) -> bool:
+    """Is a closed mesh its own convex hull, to :data:`HULL_SLACK` of its volume?"""
+    if not mesh.is_watertight or mesh.volume <= 0:
+        return False
+    return bool(mesh.convex_hull.volume <= mesh.volume * (1.0 + HULL_SLACK))
 
 
 def _disabled_pairs(robot: Robot, link, centre, radius) -> tuple[tuple[str, str, str], ...]:

@@ -77,9 +77,15 @@ def _robot_files(robot: Robot) -> tuple[str, str]:
     tools that read the URDF alone; the config names the robot's own file, which it mounts on."""
     if robot.config.source is None:
         raise DualasmError(f"robot {robot.config.name}: no config file to write into the bundle")
-    urdf = Path(robot.config.urdf)
+    urdf = Path(_urdf_name(robot))
     planned = f"{urdf.stem}.planned.urdf" if mount_key(robot.config) else urdf.name
     return f"robot/{planned}", f"robot/{Path(robot.config.source).stem}.toml"
+
+
+def _urdf_name(robot: Robot) -> str:
+    """The URDF's file name in the bundle: its own, or the robot's name where the config
+    composed it (a file in the cache)."""
+    return f"{robot.config.name}.urdf" if robot.config.composed else Path(robot.config.urdf).name
 
 
 def _write_robot(robot: Robot, folder: Path) -> None:
@@ -87,22 +93,23 @@ def _write_robot(robot: Robot, folder: Path) -> None:
     ``urdf`` key pointing at the copy, into ``folder``, with the URDF as planned where the config
     mounts a gripper (names of :func:`_robot_files`). A mesh named ``package://PKG/REST`` goes to
     ``PKG/REST`` beside the URDF, where it is looked for."""
-    src = Path(robot.config.urdf)
-    shutil.copyfile(src, folder / src.name)
+    src, name = Path(robot.config.urdf), _urdf_name(robot)
+    shutil.copyfile(src, folder / name)
     planned = Path(_robot_files(robot)[0]).name
-    if planned != src.name:
+    if planned != name:
         (folder / planned).write_text(robot_urdf_xml(robot.config), encoding="utf-8")
-    for name in sorted(set(re.findall(r'filename="([^"]+)"', src.read_text()))):
-        if name.startswith("package://"):
-            target = folder / name.removeprefix("package://")
-        elif "://" in name or Path(name).is_absolute():
+    for mesh in sorted(set(re.findall(r'filename="([^"]+)"', src.read_text()))):
+        if mesh.startswith("package://"):
+            target = folder / mesh.removeprefix("package://")
+        elif "://" in mesh or Path(mesh).is_absolute():
             continue
         else:
-            target = folder / name
+            target = folder / mesh
         target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(resolve_mesh(name, src), target)
+        shutil.copyfile(resolve_mesh(mesh, src), target)
     config = tomllib.loads(Path(str(robot.config.source)).read_text())
-    config["urdf"] = src.name
+    config.pop("compose", None)  # the bundle's URDF is the composed one
+    config["urdf"] = name
     (folder / Path(_robot_files(robot)[1]).name).write_text(tomli_w.dumps(config))
 
 

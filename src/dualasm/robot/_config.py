@@ -11,6 +11,7 @@ from ..errors import DualasmError, did_you_mean
 from ..files import read_toml
 from ..geometry import Array
 from ..toml_reader import Reader
+from ._compose import ArmSource, composed_urdf
 from ._urdf import finger_joint
 
 ARMS = ("left", "right")
@@ -74,13 +75,15 @@ class RobotConfig:
     fixed: dict[str, float]
     """Values of the URDF's other movable joints (head, fingers) [rad or m]; default 0."""
     source: Path | None = None
+    composed: bool = False
+    """``urdf`` was composed of single arms' URDFs by the config (``[compose]``), in the cache."""
 
     @classmethod
     def load(cls, name_or_path: str | Path) -> RobotConfig:
         path = resolve_robot(name_or_path)
         data = read_toml(path)
         top = Reader(path, "", data)
-        top.check_keys({"name", "urdf", "waist", "arms", "table", "fixed"})
+        top.check_keys({"name", "urdf", "compose", "waist", "arms", "table", "fixed"})
         waist = top.sub("waist", {})
         waist.check_keys({"joints", "home"})
         w_joints = tuple(waist.get("joints", list, []))
@@ -105,13 +108,14 @@ class RobotConfig:
                 fixed.setdefault(finger_joint(side), arm.gripper.stroke / 2)
         return cls(
             name=top.get("name", str, path.stem),
-            urdf=_urdf(top, path),
+            urdf=_composed(top, path) if "compose" in top.table else _urdf(top, path),
             waist=w_joints,
             waist_home=waist.vector("home", len(w_joints), [0.0] * len(w_joints)),
             arms=arms,
             table=table,
             fixed=fixed,
             source=path,
+            composed="compose" in top.table,
         )
 
 
@@ -120,6 +124,25 @@ class RobotConfig:
 PACKAGE_URL = "python-package://"
 #: The extra of dualasm that installs a robot description package.
 EXTRAS = {"example-robot-data": "baxter"}
+
+
+def _composed(r: Reader, path: Path) -> Path:
+    """The URDF of ``[compose.NAME]`` tables (each an arm's ``urdf``, the ``prefix`` of its
+    names and its ``base`` pose in the world), composed on one world link (``robot._compose``)."""
+    if "urdf" in r.table:
+        raise r.error("urdf", r.table["urdf"], "nothing beside [compose] (the composed URDF is the robot's)")
+    tables = r.sub("compose")
+    if not tables.table:
+        raise r.error("compose", {}, "one table per arm: urdf, prefix and base")
+    sources = []
+    for key in tables.table:
+        arm = tables.sub(key)
+        arm.check_keys({"urdf", "prefix", "base"})
+        sources.append(ArmSource(_urdf(arm, path), arm.get("prefix", str), arm.pose("base")))
+    prefixes = [s.prefix for s in sources]
+    if len(set(prefixes)) != len(prefixes):
+        raise tables.error(list(tables.table)[-1], prefixes, "a different prefix for each arm")
+    return composed_urdf(r.get("name", str, path.stem), sources)
 
 
 def _urdf(r: Reader, path: Path) -> Path:

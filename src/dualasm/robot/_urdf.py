@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import DualasmError
+from ._compose import mesh_sources
 
 if TYPE_CHECKING:
     from ._config import GripperConfig, RobotConfig
@@ -211,15 +212,18 @@ def _mount_joints(
 
 
 def resolve_mesh(filename: str, urdf_path: Path) -> Path:
-    """A mesh path from a URDF: ``package://pkg/rest`` is searched for upwards from the URDF."""
+    """A mesh path from a URDF: ``package://pkg/rest`` is searched for upwards from the URDF
+    (and from the URDFs a composed one was made from)."""
     if filename.startswith("file://"):
         return Path(filename[7:])
     if filename.startswith("package://"):
         package, _, rest = filename[10:].partition("/")
-        for folder in urdf_path.resolve().parents:
-            for candidate in (folder / package / rest, folder / rest):
-                if candidate.is_file():
-                    return candidate
+        # a composed URDF's meshes are where the arms' own URDFs find them
+        for source in (urdf_path, *mesh_sources(urdf_path)):
+            for folder in source.resolve().parents:
+                for candidate in (folder / package / rest, folder / rest):
+                    if candidate.is_file():
+                        return candidate
         raise DualasmError(f"{urdf_path}: mesh {filename} not found above the URDF")
     path = Path(filename)
     return path if path.is_absolute() else urdf_path.parent / path
