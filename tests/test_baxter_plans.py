@@ -59,6 +59,9 @@ def test_the_bundle_urdf_is_the_robot_as_planned(built_bundle):
         assert links[f"dualasm_{side}_palm"].collisions, side
         for name in plan.robot.config.arms[side].gripper.replaces:  # kept as links, without geometry
             assert not links[name].collisions and not links[name].visuals, name
+    # the second finger follows the first, as it does in the plan
+    mimic = {j.name: j.mimic for j in urdf.robot.joints}["dualasm_left_finger2_joint"]
+    assert mimic is not None and mimic.joint == "dualasm_left_finger1_joint"
     # the palm's frame is the TCP the plan used
     joint = next(j for j in urdf.robot.joints if j.child == "dualasm_left_palm")
     assert np.allclose(joint.origin, plan.robot.arm("left").T_flange_tcp)

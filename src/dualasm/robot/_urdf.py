@@ -94,10 +94,32 @@ def robot_urdf_xml(config: RobotConfig) -> str:
     level = quiet.level
     quiet.setLevel(logging.ERROR)
     try:
-        xml = robot_urdf(config).write_xml_string()  # bytes from yourdfpy
-        return xml.decode() if isinstance(xml, bytes) else xml
+        urdf = robot_urdf(config)
+        xml = urdf.write_xml_string()  # bytes from yourdfpy
     finally:
         quiet.setLevel(level)
+    return _with_mimics(xml.decode() if isinstance(xml, bytes) else xml, urdf.robot.joints)
+
+
+def _with_mimics(xml: str, joints: list) -> str:
+    """``xml`` with each mimic joint's ``<mimic>`` element, which yourdfpy's writer leaves out."""
+    import xml.etree.ElementTree as ET
+
+    mimics = {j.name: j.mimic for j in joints if j.mimic is not None}
+    if not mimics:
+        return xml
+    root = ET.fromstring(xml)
+    for joint in root.iter("joint"):
+        m = mimics.get(joint.get("name", ""))
+        if m is not None and joint.find("mimic") is None:
+            ET.SubElement(
+                joint,
+                "mimic",
+                joint=m.joint,
+                multiplier=repr(float(m.multiplier)),
+                offset=repr(float(m.offset)),
+            )
+    return ET.tostring(root, encoding="unicode", xml_declaration=True)
 
 
 def robot_urdf_with_meshes(config: RobotConfig) -> Any:
