@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-#: The modules the extras bring (viz, export, bench, ray, baxter) and the browser driver.
+#: The modules the extras bring (viz, export, bench, ray, robots) and the browser driver.
 OPTIONAL = ("imageio", "imageio_ffmpeg", "viser", "rosbags", "pinocchio", "matplotlib", "ray", "playwright")
 
 HIDDEN_RUN = (

@@ -22,7 +22,7 @@ EXTRAS = {
     "matplotlib": "bench",
     "matplotlib.pyplot": "bench",
     "ray": "ray",
-    "example_robot_data": "baxter",
+    "example_robot_data": "robots",
 }
 
 

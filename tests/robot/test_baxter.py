@@ -67,8 +67,8 @@ def test_the_fingers_open_to_the_jaw_width_and_the_tcp_lies_between_them(baxter,
     assert np.allclose(approach, [0, 0, 1])  # the TCP's x, the approach, is the hand's z
 
 
-@pytest.mark.parametrize("name", ["baxter", "baxter-electric"])
-def test_without_the_package_a_builtin_baxter_names_its_extra(monkeypatch, name):
+@pytest.mark.parametrize("name", ["baxter", "baxter-electric", "panda-pair"])
+def test_without_the_package_a_builtin_robot_names_its_extra(monkeypatch, name):
     from importlib import metadata
 
     real = metadata.distribution
@@ -79,5 +79,5 @@ def test_without_the_package_a_builtin_baxter_names_its_extra(monkeypatch, name)
         return real(package)
 
     monkeypatch.setattr("dualasm.robot._config.metadata.distribution", distribution)
-    with pytest.raises(DualasmError, match=re.escape('for this robot: pip install "dualasm[baxter]")')):
+    with pytest.raises(DualasmError, match=re.escape('for the built-in robots: pip install "dualasm[robots]")')):
         Robot.load(name)

@@ -123,7 +123,7 @@ class RobotConfig:
 #: distribution NAME (a robot description package, e.g. example-robot-data), wherever pip put it.
 PACKAGE_URL = "python-package://"
 #: The extra of dualasm that installs a robot description package.
-EXTRAS = {"example-robot-data": "baxter"}
+EXTRAS = {"example-robot-data": "robots"}
 
 
 def _composed(r: Reader, path: Path) -> Path:
@@ -154,7 +154,7 @@ def _urdf(r: Reader, path: Path) -> Path:
     try:
         dist = metadata.distribution(name)
     except metadata.PackageNotFoundError:
-        extra = f'; for this robot: pip install "dualasm[{EXTRAS[name]}]"' if name in EXTRAS else ""
+        extra = f'; for the built-in robots: pip install "dualasm[{EXTRAS[name]}]"' if name in EXTRAS else ""
         raise r.error(
             "urdf", value, f"the Python package {name!r} installed (pip install {name}{extra})"
         ) from None
