@@ -47,3 +47,45 @@ def test_a_bolt_the_right_way_up_needs_no_regrasp(nextage):
     parts = tuple(replace(p, T_table_start=up) if p.name == "bolt" else p for p in task.parts)
     _, hops, _ = _regrasps(replace(task, parts=parts), nextage)
     assert hops == []
+
+
+def _crowded(task):
+    """``regrasp`` with the washer 45 mm from the bolt along x and y: the bolt lying on its shank
+    (66 mm long, 50 mm across the head) meets the washer's box at the bolt's spot at every yaw."""
+    from dataclasses import replace
+
+    washer = task.part("washer").T_table_start.copy()
+    washer[:2, 3] = task.part("bolt").T_table_start[:2, 3] + [-0.045, 0.045]
+    parts = tuple(replace(p, T_table_start=washer) if p.name == "washer" else p for p in task.parts)
+    return replace(task, parts=parts)
+
+
+def test_a_bolt_crowded_at_its_spot_is_turned_over_at_another(nextage, tmp_path, capsys):
+    from dataclasses import replace
+
+    from dualasm.cli import main
+    from dualasm.plan import write_bundle
+    from dualasm.planner import PlanConfig
+
+    task = _crowded(load_task("regrasp"))
+    own_spot = replace(PlanConfig().for_task(task), regrasp=RegraspConfig(spots=0))
+    alone = plan_task(task, nextage, seed=0, config=own_spot)
+    assert alone.status == "failed" and "no regrasp through the stable placements" in alone.reason
+    layout, hops, stuck = _regrasps(task, nextage)
+    assert [h.part for h in hops] == ["bolt"] and not stuck
+    start, end = hops[0].T_from, hops[-1].T_to
+    assert end[2, 2] < 0.0  # turned over
+    bolt, washer = task.part("bolt").part, task.part("washer").part
+    com = [(T[:3, :3] @ bolt.com + T[:3, 3])[:2] for T in (start, end)]
+    assert np.linalg.norm(com[1] - com[0]) > 0.01  # at another spot
+    lying = bolt.mesh.vertices @ end[:3, :3].T + end[:3, 3]
+    there = washer.mesh.vertices + layout["washer"][:3, 3]
+    apart = np.maximum(there.min(axis=0) - lying.max(axis=0), lying.min(axis=0) - there.max(axis=0))
+    assert apart[:2].max() >= RegraspConfig().clearance  # clear of the washer
+    plan = plan_task(task, nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    assert plan.stats.counts.regrasps == ("bolt",)
+    write_bundle(plan, tmp_path / "crowded")
+    assert main(["check", str(tmp_path / "crowded")]) == 0
+    assert main(["verify", str(tmp_path / "crowded")]) == 0
+    assert "2 of 2 seats kept" in capsys.readouterr().out

@@ -109,8 +109,8 @@ class SequenceConfig:
 
 @dataclass(frozen=True)
 class RegraspConfig:
-    """Setting a part down on another face when no grasp that works in the assembly can be
-    taken where it starts."""
+    """Setting a part down on another face (at its spot, else at another free spot of the
+    table) when no grasp that works in the assembly can be taken where it starts."""
 
     yaws_deg: tuple[float, ...] = (0.0, 90.0, 180.0, 270.0)
     """Turns about the vertical tried for a new placement [deg]."""
@@ -118,9 +118,13 @@ class RegraspConfig:
     """Grasps sampled to decide whether a part can be taken where it rests."""
     clearance: float = 0.01
     """A set-down part keeps this clear of the others' bounding boxes [m]."""
+    spots: int = 16
+    """Other table spots tried after the part's own, nearest first (0: its own spot only)."""
+    spot_step: float = 0.04
+    """Spacing of the grid of table spots [m]."""
 
     def __post_init__(self) -> None:
-        check_fields(self, positive=("sample",), non_negative=("clearance",))
+        check_fields(self, positive=("sample", "spot_step"), non_negative=("clearance", "spots"))
         if not self.yaws_deg:
             raise config_error("yaws_deg", self.yaws_deg, "at least one angle")
 

@@ -1,7 +1,9 @@
 """Regrasp through stable placements: when no grasp that works in the assembly can be taken
 at a part's start pose, a hand picks the part with a grasp the start allows, sets it down on
-another face at the same spot (a hop along the regrasp graph), and so on until the part rests
-where a grasp that works in the assembly can be taken."""
+another face (a hop along the regrasp graph), and so on until the part rests where a grasp that
+works in the assembly can be taken. The hops stay at the part's spot; where none works there
+(the other face's footprint meets a neighbour, or no arm reaches it), the first hop carries the
+part to another free spot of the table, the nearest first, and the rest are made there."""
 
 from __future__ import annotations
 
@@ -86,34 +88,62 @@ def _hops_for(
     setting: Setting, name: str, in_asm, rng, lift: float, config: RegraspConfig
 ) -> list[Hop] | None:
     """The hops to the first placement (most stable first, each of the yaws) from which the part
-    can be taken for the assembly, along a shortest path of the regrasp graph."""
-    h = setting.table_height
+    can be taken for the assembly, along a shortest path of the regrasp graph: at the part's own
+    spot, else at the nearest other free spot where that works (the part moved there, on the
+    same face if it can be taken so)."""
     part = setting.task.part(name).part
     placements = setting.ga.placements[name]
     graph = regrasp_graph(placements)
     T_start = setting.layout[name]
-    here = nearest_placement(placements, T_start)
     others = [_bounds(p.part, setting.layout[p.name]) for p in setting.task.parts if p.name != name]
-    for target in np.argsort(-placements.margin):
-        if target == here or not nx.has_path(graph, here, int(target)):
-            continue
-        path = nx.shortest_path(graph, here, int(target))
-        for yaw in np.radians(config.yaws_deg):
-            poses = [_resting(part, placements.T_table_part[b], T_start, yaw, h) for b in path[1:]]
-            if any(_overlaps(_bounds(part, T), others, config.clearance) for T in poses):
-                continue
-            if not _takeable(setting, name, poses[-1], in_asm, rng, config):
-                continue
-            hops, T_from = [], T_start
-            for T_to in poses:
-                hop = _hop(setting, name, T_from, T_to, rng, lift)
-                if hop is None:
-                    break
-                hops.append(hop)
-                T_from = T_to
-            else:
-                return hops
+    own = (T_start[:3, :3] @ part.com + T_start[:3, 3])[:2]
+    for k, spot in enumerate(_spots(setting, own, config)):
+        for path in _paths(graph, placements, nearest_placement(placements, T_start), moved=k > 0):
+            for yaw in np.radians(config.yaws_deg):
+                h = setting.table_height
+                poses = [_resting(part, placements.T_table_part[b], spot, yaw, h) for b in path]
+                if any(_overlaps(_bounds(part, T), others, config.clearance) for T in poses):
+                    continue
+                if not _takeable(setting, name, poses[-1], in_asm, rng, config):
+                    continue
+                hops = _hops_along(setting, name, poses, rng, lift)
+                if hops is not None:
+                    return hops
     return None
+
+
+def _paths(graph: nx.Graph, placements, here: int, *, moved: bool) -> list[list[int]]:
+    """The placements a part goes through from placement ``here`` to each other one it can
+    reach in the regrasp ``graph`` (most stable first, ``here`` left out), by shortest paths; with
+    ``moved`` (to another spot), first ``here`` itself."""
+    paths = [[here]] if moved else []
+    for target in np.argsort(-placements.margin):
+        if target != here and nx.has_path(graph, here, int(target)):
+            paths.append(nx.shortest_path(graph, here, int(target))[1:])
+    return paths
+
+
+def _hops_along(setting: Setting, name: str, poses: list[Array], rng, lift: float) -> list[Hop] | None:
+    """A hop from where the part rests to each of ``poses`` in turn, or ``None``."""
+    hops, T_from = [], setting.layout[name]
+    for T_to in poses:
+        hop = _hop(setting, name, T_from, T_to, rng, lift)
+        if hop is None:
+            return None
+        hops.append(hop)
+        T_from = T_to
+    return hops
+
+
+def _spots(setting: Setting, own: Array, config: RegraspConfig) -> list[Array]:
+    """Where a part's centre of mass may come to rest ``(2,)`` [m]: its own spot ``own``, then
+    the nearest :attr:`RegraspConfig.spots` cells of a grid over the table."""
+    table = setting.robot.config.table
+    lo, hi = table.center - table.size / 2, table.center + table.size / 2
+    xs, ys = (np.arange(a + config.spot_step / 2, b, config.spot_step) for a, b in zip(lo, hi, strict=True))
+    cells = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
+    order = np.argsort(np.linalg.norm(cells - own, axis=1), kind="stable")
+    return [own, *cells[order][: config.spots]]
 
 
 def _hop(setting: Setting, name: str, T_from: Array, T_to: Array, rng, lift: float) -> Hop | None:
@@ -140,13 +170,12 @@ def _hop(setting: Setting, name: str, T_from: Array, T_to: Array, rng, lift: flo
     return None
 
 
-def _resting(part, T_table_part: Array, T_start: Array, yaw: float, table_height: float) -> Array:
-    """Placement ``T_table_part`` turned by ``yaw`` with the centre of mass above the start's."""
+def _resting(part, T_table_part: Array, spot: Array, yaw: float, table_height: float) -> Array:
+    """Placement ``T_table_part`` turned by ``yaw`` with the centre of mass above ``spot (2,)``."""
     T = T_table_part.copy()
     T[:3, :3] = rot_z(yaw) @ T[:3, :3]
-    com_start = T_start[:3, :3] @ part.com + T_start[:3, 3]
     com = T[:3, :3] @ part.com
-    T[:2, 3] = com_start[:2] - com[:2]
+    T[:2, 3] = spot - com[:2]
     T[2, 3] += table_height
     return T
 
