@@ -87,3 +87,27 @@ def test_the_fitted_pin_falls_through_its_hole_in_physics(hull_task):
 
     (result,) = probe_task(hull_task, ProbeConfig(axes=1))
     assert "leaves its seat before gravity turns" in result.note, result
+
+
+def test_fitted_pieces_are_kept_in_the_cache_by_what_they_depend_on(hull_task, monkeypatch, tmp_path):
+    from dualasm.precedence import _refit
+
+    monkeypatch.setenv("DUALASM_CACHE", str(tmp_path))
+    fresh = fitted_pieces(hull_task, use_cache=False)
+    first = fitted_pieces(hull_task)
+    assert len(list(tmp_path.glob("fitted-*.npz"))) == 1
+    calls = []
+    monkeypatch.setattr(_refit, "_fitted", lambda *a: calls.append(a) or fresh)
+    again = fitted_pieces(hull_task)
+    assert not calls  # read back, not fitted
+    for pieces in (first, again):
+        assert list(pieces) == list(fresh)
+        for name in fresh:
+            assert len(pieces[name]) == len(fresh[name])
+            for a, b in zip(pieces[name], fresh[name], strict=True):
+                assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
+    # the pin seated 1 mm lower: other pieces, fitted again
+    step = dataclasses.replace(hull_task.steps[0], T_asm_part=hull_task.steps[0].T_asm_part.copy())
+    step.T_asm_part[2, 3] -= 1e-3
+    fitted_pieces(dataclasses.replace(hull_task, steps=(step,)))
+    assert len(calls) == 1 and len(list(tmp_path.glob("fitted-*.npz"))) == 2

@@ -10,11 +10,13 @@ mates (a tight fit becomes a slip fit, which holds less, never more)."""
 from __future__ import annotations
 
 import itertools
+import zipfile
 
 import coal  # pyright: ignore[reportMissingImports]  # compiled, found via a .pth
 import numpy as np
 import trimesh
 
+from ..cache import cache_dir, content_key, save_arrays
 from ..geometry import Array
 from ..task import Task
 from ._fit import depth_inside, surfaces
@@ -30,13 +32,66 @@ APART_ROUNDS = 3
 Pieces = dict[str, list[trimesh.Trimesh]]
 
 
-def fitted_pieces(task: Task, clearance: float = CLEARANCE_M) -> Pieces:
+def fitted_pieces(task: Task, clearance: float = CLEARANCE_M, *, use_cache: bool = True) -> Pieces:
     """Each part's convex pieces (its own frame) fitted to its mates at the assembled pose:
     split where they come nearer than ``clearance`` [m] to another part or reach into it, along
     the plane tangent to the mate's surface at the deepest point, moved ``clearance`` off it (a
     half whose middle lies inside another part is dropped; at most :data:`MAX_SPLITS` deep, then
     cut, the mate's side dropped); then every two parts' pieces that still come that near are
-    cut apart across their penetration normal."""
+    cut apart across their penetration normal. Kept in the cache by what they depend on (the
+    parts' meshes, pieces and assembled poses): 2-9 s on the Fabrica assemblies, every verify."""
+    if not use_cache:
+        return _fitted(task, clearance)
+    path = cache_dir() / f"fitted-{_fit_key(task, clearance)}.npz"
+    if path.is_file():
+        try:
+            return _read(path, task)
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+            pass  # a file from elsewhere: fitted again, and written over
+    out = _fitted(task, clearance)
+    save_arrays(path, _arrays(out))
+    return out
+
+
+#: The fitting's version, in its cache key: raise it when the fitting changes.
+FIT_VERSION = 1
+
+
+def _fit_key(task: Task, clearance: float) -> str:
+    parts = []
+    for p in sorted(task.parts, key=lambda q: q.name):
+        mesh = p.part.mesh
+        parts += [p.name, np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64)]
+        parts += [np.asarray(task.T_asm_part(p.name), float)]
+        parts += [np.asarray(piece.vertices, float) for piece in p.part.pieces]
+    return content_key(f"{FIT_VERSION} {MAX_SPLITS} {MAX_CUTS} {APART_ROUNDS} {clearance!r}", *parts)
+
+
+def _arrays(pieces: Pieces) -> dict[str, np.ndarray]:
+    """The pieces as arrays: ``names`` (the parts in order), per part ``i`` and piece ``k`` its
+    vertices ``v{i}_{k}`` and faces ``f{i}_{k}``, and the pieces per part ``count``."""
+    names = list(pieces)
+    out = {"names": np.array(names, dtype=str), "count": np.array([len(pieces[n]) for n in names])}
+    for i, name in enumerate(names):
+        for k, m in enumerate(pieces[name]):
+            out[f"v{i}_{k}"] = np.asarray(m.vertices, float)
+            out[f"f{i}_{k}"] = np.asarray(m.faces, np.int64)
+    return out
+
+
+def _read(path, task: Task) -> Pieces:
+    """The pieces :func:`_arrays` wrote (``KeyError`` when they are not every part's)."""
+    with np.load(path, allow_pickle=False) as data:
+        names, count = data["names"].tolist(), data["count"].tolist()
+        if sorted(names) != sorted(p.name for p in task.parts):
+            raise KeyError(path)
+        return {
+            name: [trimesh.Trimesh(data[f"v{i}_{k}"], data[f"f{i}_{k}"], process=False) for k in range(n)]
+            for i, (name, n) in enumerate(zip(names, count, strict=True))
+        }
+
+
+def _fitted(task: Task, clearance: float) -> Pieces:
     around = surfaces(task, corners=True)
     out: Pieces = {}
     for p in task.parts:
