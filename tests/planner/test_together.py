@@ -66,3 +66,34 @@ def test_pieces_keep_each_arm_on_its_own_path(wheel, nextage):
         merged = np.vstack([s.q[:, cols] for s in both.segments])
         nearest, _ = cKDTree(alone).query(merged, p=np.inf)
         assert nearest.max() <= one.max_joint_step + 1e-9
+
+
+def test_the_sub_assembly_sets_off_while_the_other_hand_goes_home(nextage):
+    """A later step's carry of the sub-assembly starts once the other hand has backed off the
+    part it placed, while that hand still goes home (wheel, seed 2): pieces of that hand's way
+    home (the transit after its retreat, in the same step) with the holding arm carrying. No
+    retreat runs while the sub-assembly moves, and the plan passes the exact check."""
+    task = load_task("wheel")
+    plan = plan_task(task, nextage, seed=2)
+    assert plan.status == "solved", plan.reason
+    base, segs = task.base.name, plan.segments
+
+    def carrying(piece):  # the other arm moves the sub-assembly along this piece
+        return (
+            piece.also == "transfer" and base in piece.attached["left" if piece.arm == "right" else "right"]
+        )
+
+    backed_off = {(s.arm, s.step): s.times[-1] for s in segs if s.kind == "retreat"}
+    home = [
+        s
+        for s in segs
+        if s.kind == "transit"
+        and s.times[0] >= backed_off.get((s.arm, s.step), np.inf) - 1e-9
+        and carrying(s)
+    ]
+    assert home, "no carry while the other hand goes home"
+    assert not any(s.kind == "retreat" and carrying(s) for s in segs)
+    report = check_plan(plan)
+    assert report.ok, report.findings
+    one = plan_task(task, nextage, seed=2, config=PlanConfig(both_arms=False).for_task(task))
+    assert plan.motion_s == pytest.approx(one.motion_s, abs=1e-6)

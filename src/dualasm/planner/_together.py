@@ -4,9 +4,11 @@ starts as early as its own arm allows, while the other arm still moves: at the e
 few start times at which the two arms and what they carry stay apart (the robot's sphere
 model, as the search checks), the fetching arm misses each part the other arm has yet to take
 off the table, and never before the other arm's last release (the fetch was planned with
-those parts where the other arm left them). Everything else waits for all before it, as
-planned. The segments are then cut wherever either arm's segment starts or ends;
-each piece holds both arms' joints, with the other arm's kind in ``also``."""
+those parts where the other arm left them). So does each carry of the sub-assembly to the next
+step's assembly pose, never before the other hand has backed off the part it placed (its
+retreat is a straight move off that part): while that hand goes home. Everything else waits
+for all before it, as planned. The segments are then cut wherever either arm's segment starts
+or ends; each piece holds both arms' joints, with the other arm's kind in ``also``."""
 
 from __future__ import annotations
 
@@ -31,12 +33,19 @@ STARTS = tuple(np.linspace(0.0, 1.0, 9))
 
 @dataclass(frozen=True)
 class _Block:
-    """Consecutive segments of one arm: a fetch, or a run that waits for all before it."""
+    """Consecutive segments of one arm: a fetch, a carry of the sub-assembly to the next step's
+    pose, or a run that waits for all before it."""
 
     arm: str
     segments: tuple[tuple[int, Segment], ...]
     """With each segment's index in the plan."""
     fetch: bool
+    carry: bool = False
+
+    @property
+    def early(self) -> bool:
+        """May it start before all before it have ended?"""
+        return self.fetch or self.carry
 
     @property
     def duration(self) -> float:
@@ -70,9 +79,9 @@ def together(plan: Plan, robot: Robot, model: SphereModel) -> Plan:
     for block in blocks:
         latest = max((start + b.duration for b, start in placed), default=0.0)
         start = latest
-        if block.fetch:
+        if block.early:
             other = _timeline(placed, other_arm(block.arm))
-            lo = max(own_end[block.arm], _last_release(other))
+            lo = max(own_end[block.arm], _last_release(other) if block.fetch else _last_retreat(other))
             for share in STARTS:
                 tau = lo + share * (latest - lo)
                 if tau >= latest or _clear(block.at(tau), other, checks, latest):
@@ -92,16 +101,24 @@ def _moves_shared_joints(plan: Plan, robot: Robot) -> bool:
 
 def _blocks(plan: Plan) -> list[_Block]:
     """The plan's segments as blocks: an arm's run of segments opens with a fetch when its
-    first segments are fetch kinds (assembly steps only, not a regrasp before them)."""
+    first segments are fetch kinds (assembly steps only, not a regrasp before them), with a
+    carry when it is the transfer of the sub-assembly that opens a later step."""
     blocks: list[_Block] = []
+    base = plan.task.base.name
     for k, seg in enumerate(plan.segments):
         last = blocks[-1] if blocks else None
         same_run = last is not None and last.arm == seg.arm
         fetch = seg.step >= 1 and seg.kind in FETCH and (last is None or not same_run or last.fetch)
-        if last is not None and same_run and last.fetch == fetch:
+        carry = (
+            seg.step >= 2
+            and seg.kind is Kind.TRANSFER
+            and base in seg.attached[seg.arm]
+            and (last is None or not same_run or last.carry)
+        )
+        if last is not None and same_run and (last.fetch, last.carry) == (fetch, carry):
             blocks[-1] = replace(last, segments=(*last.segments, (k, seg)))
         else:
-            blocks.append(_Block(seg.arm, ((k, seg),), fetch))
+            blocks.append(_Block(seg.arm, ((k, seg),), fetch, carry))
     return blocks
 
 
@@ -112,6 +129,11 @@ def _timeline(placed: list[tuple[_Block, float]], arm: str) -> list[tuple[int, S
 def _last_release(timeline: list[tuple[int, Segment]]) -> float:
     """When the arm last let a part go (0 if never)."""
     return max((float(s.times[0]) for _, s in timeline if s.kind is Kind.RELEASE), default=0.0)
+
+
+def _last_retreat(timeline: list[tuple[int, Segment]]) -> float:
+    """When the arm last finished backing off a released part (0 if never)."""
+    return max((float(s.times[-1]) for _, s in timeline if s.kind is Kind.RETREAT), default=0.0)
 
 
 def _pick_ups(plan: Plan, timeline: list[tuple[int, Segment]]) -> list[tuple[float, str, Array]]:
@@ -155,7 +177,7 @@ def _joints(seg: Segment, columns: np.ndarray, t: Array) -> Array:
 def _clear(
     block: list[tuple[int, Segment]], other: list[tuple[int, Segment]], checks: _Checks, until: float
 ) -> bool:
-    """Whether the fetch ``block`` (shifted) and the other arm's timeline keep the two arms and
+    """Whether the fetch or carry ``block`` (shifted) and the other arm's timeline keep the two arms and
     what they carry apart, at every waypoint of either from the fetch's start to its end or to
     ``until`` (where the plan had it start), whichever is later: the other arm's motions before
     then were planned with this arm where it was before the fetch, not where it now waits."""
