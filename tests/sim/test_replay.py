@@ -49,6 +49,43 @@ def test_a_closed_hand_holds_its_part_at_the_planned_grip(nextage):
     assert world.part_poses()["base"][2, 3] < expected[2, 3] - 0.05
 
 
+def test_a_part_waiting_on_the_table_rests_out_of_its_contact_until_its_hand_takes_it(plans):
+    """A part not yet taken is held where it starts and does not touch the table (it still
+    touches parts); the replay lets it go when a hand closes on it. rings: ring2 waits for
+    the whole first step."""
+    from dualasm.sim import ReplayConfig
+    from dualasm.sim._replay import _Replay
+
+    plan = plans["rings", True]
+    run = _Replay(plan, ReplayConfig())
+    world, m, d = run.world, run.model, run.data
+    start = plan.task.T_world_start("ring2", plan.robot.config.table.height)
+    first = next(
+        j for j, s in enumerate(plan.segments) if any("ring2" in g for g in plan.gripped(s).values())
+    )
+    taken = int(np.flatnonzero(run.seg_of == first)[0])  # the physics step that enters that segment
+    table = m.geom("table").id
+    ring2 = set(world.geoms["ring2"].tolist())
+
+    def touching_table(body_geoms):
+        return any(
+            {int(c.geom1), int(c.geom2)} & body_geoms and table in (c.geom1, c.geom2)
+            for c in d.contact[: d.ncon]
+        )
+
+    for k in range(taken):
+        run.step(k)
+        assert not touching_table(ring2), k
+    assert np.linalg.norm(world.part_poses()["ring2"][:3, 3] - start[:3, 3]) < 2e-4  # where it started
+    assert "ring2" in run.resting
+    run.step(taken)
+    assert "ring2" not in run.resting and not d.eq_active[world.rest_weld["ring2"]]
+    assert set(m.geom_conaffinity[world.geoms["ring2"]].tolist()) == set(
+        m.geom_conaffinity[world.geoms["base"]].tolist()
+    )
+    assert not run.resting  # ring2 is the last part taken
+
+
 def test_handles_pass_through_every_waypoint_and_move_between_them():
     rng = np.random.default_rng(0)
     T = np.stack(

@@ -38,6 +38,10 @@ class World:
     seat_weld: dict[str, int]
     """Part -> equality id of a weld keeping it on its seat on the base (parts whose seat the
     pieces cannot show, see :func:`build_world`)."""
+    rest_weld: dict[str, int]
+    """Part -> equality id of a weld keeping it where it rests on the table (see :meth:`rest`)."""
+    geoms: dict[str, np.ndarray]
+    """Part name -> the ids of its pieces' geoms."""
 
     def part_poses(self) -> dict[str, Array]:
         """Part name -> ``T_world_part`` now."""
@@ -66,12 +70,26 @@ class World:
         """Keep ``part`` at ``T_base_part`` on the base from now on."""
         self._weld(self.seat_weld[part], T_base_part)
 
+    def rest(self, part: str, T_world_part: Array | None) -> None:
+        """Hold ``part`` still at ``T_world_part`` on the table, out of contact with the table
+        (still in contact with the other parts), or (``None``) let it go. A part that waits on the
+        table for its hand is not judged, and its contacts with the table were most of the
+        simulation's (61 of 140 on rings)."""
+        self._weld(self.rest_weld[part], T_world_part)
+        bits = (PART, PART) if T_world_part is not None else (PART | TABLE, PART | TABLE)
+        self.model.geom_contype[self.geoms[part]], self.model.geom_conaffinity[self.geoms[part]] = bits
+
     def _weld(self, e: int, T_tcp_part: Array | None) -> None:
         if T_tcp_part is None:
             self.data.eq_active[e] = 0
             return
         self.model.eq_data[e] = weld_data(T_tcp_part, len(self.model.eq_data[e]))
         self.data.eq_active[e] = 1
+
+
+#: Contact bits: a part touches the table and the other parts (both bits), the table only parts
+#: with the table's bit; a part held at rest touches only parts (see :meth:`World.rest`).
+PART, TABLE = 1, 2
 
 
 def weld_data(T_1_2: Array, size: int) -> Array:
@@ -113,6 +131,8 @@ def add_part_body(mj: Any, spec: Any, parent: Any, task: Task, name: str, fricti
             solref=list(CONTACT_SOLREF),
             density=0.0,
             group=1,
+            contype=PART | TABLE,
+            conaffinity=PART | TABLE,
         )
     return b
 
@@ -128,6 +148,8 @@ def _add_table_and_parts(mj: Any, spec: Any, task: Task, table: Any, friction: f
         friction=[friction, 0.005, 0.0001],
         solref=list(CONTACT_SOLREF),
         rgba=[0.55, 0.5, 0.45, 1.0],
+        contype=TABLE,
+        conaffinity=TABLE,
     )
     h = table.height
     for p in task.parts:
@@ -157,6 +179,8 @@ def _add_welds(mj: Any, spec: Any, task: Task, unseen: list[tuple[str, str]]) ->
         spec.worldbody.add_body(name=f"handle_{arm}", mocap=True)
         for p in task.parts:
             weld(f"weld_{arm}_{p.name}", f"handle_{arm}", f"part_{p.name}")
+    for p in task.parts:
+        weld(f"rest_{p.name}", "world", f"part_{p.name}")
     for part, mate in unseen:
         spec.add_exclude(bodyname1=f"part_{part}", bodyname2=f"part_{mate}")
     seats = sorted({part for part, _ in unseen})
@@ -201,4 +225,6 @@ def build_world(
         handle={arm: int(model.body(f"handle_{arm}").mocapid[0]) for arm in ARMS},
         weld={(arm, n): model.equality(f"weld_{arm}_{n}").id for arm in ARMS for n in names},
         seat_weld={n: model.equality(f"seat_{n}").id for n in seats},
+        rest_weld={n: model.equality(f"rest_{n}").id for n in names},
+        geoms={n: np.flatnonzero(model.geom_bodyid == model.body(f"part_{n}").id) for n in names},
     )

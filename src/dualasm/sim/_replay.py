@@ -234,6 +234,10 @@ class _Replay:
         self.coms = {n: np.asarray(task.part(n).part.com, dtype=float) for n in self.seats}
         self._track()
         self.current, self.tracked = -1, []
+        h = plan.robot.config.table.height
+        self.resting = {p.name for p in task.parts}  # held still until a hand takes them
+        for name in self.resting:
+            self.world.rest(name, task.T_world_start(name, h))
 
     def _unverifiable(self, overlaps: dict[tuple[str, str], float]) -> list[tuple[str, str]]:
         """Each seat's deepest overlap recorded; the pairs deeper than allowed (their seats not judged)."""
@@ -273,6 +277,9 @@ class _Replay:
         for arm in ARMS:
             for name in world.body:
                 world.hold(arm, name, hold[arm].get(name))
+                if name in hold[arm] and name in self.resting:
+                    self.resting.discard(name)
+                    world.rest(name, None)
         for name in set(self.plan.seated(seg)) - set(self.tracked):
             if name in world.seat_weld:  # its seat cannot be shown: kept there, not judged
                 world.fix_to_seat(name, self.T_asm[name])
