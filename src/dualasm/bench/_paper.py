@@ -3,7 +3,8 @@
 
 - Tables 2, 4 and 6: plans over seeds at every grasp density × number of assembly positions.
   The density is the approach directions about each closing axis, in multiples of 8 (the
-  default), so each denser set holds the one before it: more grasps, not other grasps (13
+  default), so each denser set holds the one before it: more grasps, not other grasps (all of
+  them: the planner's cap of grasps per part, ``--max-grasps``, is off here; 13
   directions, say, lack the 45 deg approach that ``blocks`` needs to be held by its handle);
   1 to 5 times the default spans the paper's 1 to 3.3 times;
 - Table 3: both selection orders, as they come and when the first nine plans are rejected at
@@ -99,7 +100,8 @@ def plan_cell(task: str, seed: int, **knobs) -> dict:
     config = replace(
         config,
         space=replace(config.space, positions=positions, orientations=orientations, spins=spins),
-        grasps=replace(config.grasps, approaches=approaches),
+        # the paper's densities, every grasp they give (the cap per part would flatten the sweep)
+        grasps=replace(config.grasps, approaches=approaches, max_grasps=0),
         select=replace(config.select, order=order, first_poses=(first_pose,) if first_pose >= 0 else ()),
         attempts=config.attempts + reject_first,  # a rejection spends a round
     )
