@@ -244,3 +244,32 @@ def test_projection_lands_inside_a_cone_constraint(blocks, rng):
     assert np.degrees(np.arccos(np.clip(-world[:, 2], -1, 1))).min() > 70.0
     # the tray within 20 deg of level, give or take the cone's sampling (directions ~15 deg apart)
     assert np.degrees(np.arccos(R[:, 2, 2])).max() < 20.0 + 15.0
+
+
+def test_a_straight_move_asks_coal_before_refusing_a_waypoint(
+    nextage, model, rng, task_scene, random_configurations
+):
+    """The fast checker's spheres call some free configurations colliding; for a straight move
+    (``confirm``) coal is asked again, so such a waypoint passes, and a colliding one still does
+    not. (A dense grasp set on ``blocks`` lost two whole rounds of the search to a retreat refused
+    this way: coal found no contact there.)"""
+    from dualasm.collision import ExactChecker, FastChecker
+    from dualasm.motion._checks import ArmCheck
+
+    obstacles, attached = task_scene("blocks", rng)
+    fast = FastChecker(nextage, model, obstacles, attached)
+    q = random_configurations(3000, rng)
+    f = fast.collision_free(q)
+    pieces = ExactChecker(nextage, model, obstacles, attached).collision_free(q)
+    meshes = ExactChecker(nextage, model, obstacles, attached, surfaces=True).collision_free(q)
+    wrongly = np.flatnonzero(~f & pieces & meshes)
+    hits = np.flatnonzero(~pieces)
+    assert len(wrongly) and len(hits)
+    for side in ("left", "right"):  # the arm's joints move, the other's stay at each q
+        cols = nextage.arm_columns[side]
+        for rows, expected in ((wrongly, 0), (hits, 2)):
+            for k in rows[:5]:
+                plain = ArmCheck(fast, side, q[k])
+                confirmed = ArmCheck(fast, side, q[k], confirm=True)
+                assert plain(q[k, cols][None])[0] == 2
+                assert confirmed(q[k, cols][None])[0] == expected, (side, k)

@@ -70,29 +70,26 @@ def test_pieces_keep_each_arm_on_its_own_path(wheel, nextage):
 
 def test_the_sub_assembly_sets_off_while_the_other_hand_goes_home(nextage):
     """A later step's carry of the sub-assembly starts once the other hand has backed off the
-    part it placed, while that hand still goes home (wheel, seed 2): pieces of that hand's way
-    home (the transit after its retreat, in the same step) with the holding arm carrying. No
-    retreat runs while the sub-assembly moves, and the plan passes the exact check."""
+    part it placed, while that hand still goes home (wheel, seed 2): pieces named by the carry
+    in which the other arm moves towards home. No retreat runs while the sub-assembly moves,
+    and the plan passes the exact check."""
     task = load_task("wheel")
     plan = plan_task(task, nextage, seed=2)
     assert plan.status == "solved", plan.reason
-    base, segs = task.base.name, plan.segments
+    base, segs, robot = task.base.name, plan.segments, nextage
+    home = robot.home
 
-    def carrying(piece):  # the other arm moves the sub-assembly along this piece
-        return (
-            piece.also == "transfer" and base in piece.attached["left" if piece.arm == "right" else "right"]
-        )
+    def homeward(piece):  # the other arm ends the piece nearer home than it began it
+        cols = robot.arm_columns["left" if piece.arm == "right" else "right"]
+        start, end = (np.abs(q[cols] - home[cols]).max() for q in (piece.q[0], piece.q[-1]))
+        return end < start - 1e-3
 
-    backed_off = {(s.arm, s.step): s.times[-1] for s in segs if s.kind == "retreat"}
-    home = [
-        s
-        for s in segs
-        if s.kind == "transit"
-        and s.times[0] >= backed_off.get((s.arm, s.step), np.inf) - 1e-9
-        and carrying(s)
-    ]
-    assert home, "no carry while the other hand goes home"
-    assert not any(s.kind == "retreat" and carrying(s) for s in segs)
+    carries = [s for s in segs if s.kind == "transfer" and s.step >= 2 and base in s.attached[s.arm]]
+    assert any(s.also == "transit" and homeward(s) for s in carries), (
+        "no carry while the other hand goes home"
+    )
+    assert all(s.gravity is not None for s in carries)  # under the gravity constraint, as planned
+    assert not any(s.kind == "retreat" and s.also == "transfer" for s in segs)
     report = check_plan(plan)
     assert report.ok, report.findings
     one = plan_task(task, nextage, seed=2, config=PlanConfig(both_arms=False).for_task(task))

@@ -213,7 +213,7 @@ class Mover:
         t = time.perf_counter()
         checker = self.checker(state, skip_loads, tuple(sorted(gripper_links(self.robot, arm))))
         hand = (self.robot.arm(arm).gripper, self.hand_scene(state, arm, skip_loads), state.opening[arm])
-        check = ArmCheck(checker, arm, state.q, hand=hand)
+        check = ArmCheck(checker, arm, state.q, hand=hand, confirm=True)
         r = linear_move(
             self.robot,
             arm,

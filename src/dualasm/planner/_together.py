@@ -240,9 +240,12 @@ def _openings(hands: dict[str, Segment]) -> dict[str, float]:
 
 def _pieces(placed: list[tuple[_Block, float]], robot: Robot) -> list[Segment]:
     """The placed blocks as one sequence of segments: cut wherever either arm's segment starts
-    or ends; a still segment (jaws closing or opening) at its instant, between the pieces."""
+    or ends; a still segment (jaws closing or opening) at its instant, between the pieces. A
+    piece is named by the segment that began first, but where the sub-assembly's carry runs
+    (its step's choice moves the parts a replay judges)."""
     lines = {arm: _timeline(placed, arm) for arm in ARMS}
     fetched = {k for b, _ in placed if b.fetch for k, _ in b.segments}
+    carried = {k for b, _ in placed if b.carry for k, _ in b.segments}
     every = sorted(
         (s for line in lines.values() for s in line), key=lambda ks: (float(ks[1].times[0]), ks[0])
     )
@@ -266,6 +269,8 @@ def _pieces(placed: list[tuple[_Block, float]], robot: Robot) -> list[Segment]:
         if not active:
             continue
         first, also = active[0], (active[1] if len(active) > 1 else None)
+        if also is not None and also[0] in carried:  # the sub-assembly's carry names its pieces
+            first, also = also, first
         inner = np.unique(np.concatenate([s.times[(s.times > t0) & (s.times < t1)] for _, s in active]))
         ts = _apart(np.concatenate([[t0], inner, [t1]]))
         out.append(_piece(lines, fetched, first, also, ts, robot))
