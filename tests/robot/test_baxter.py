@@ -79,5 +79,6 @@ def test_without_the_package_a_builtin_robot_names_its_extra(monkeypatch, name):
         return real(package)
 
     monkeypatch.setattr("dualasm.robot._config.metadata.distribution", distribution)
-    with pytest.raises(DualasmError, match=re.escape('for the built-in robots: pip install "dualasm[robots]")')):
+    expected = 'for the built-in robots: pip install "dualasm[robots]")'
+    with pytest.raises(DualasmError, match=re.escape(expected)):
         Robot.load(name)

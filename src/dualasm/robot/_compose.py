@@ -62,8 +62,8 @@ def composed_xml(name: str, sources: list[ArmSource]) -> str:
             arm = ET.parse(s.urdf).getroot()
         except (OSError, ET.ParseError) as exc:
             raise DualasmError(f"{s.urdf}: could not read URDF ({exc})") from exc
-        links = {e.get("name") for e in arm.iter("link") if e.get("name")}
-        children = {c.get("link") for j in arm.iter("joint") if (c := j.find("child")) is not None}
+        links = {e.get("name", "") for e in arm.iter("link")} - {""}
+        children = {c.get("link", "") for j in arm.iter("joint") if (c := j.find("child")) is not None}
         roots = sorted(links - children)
         if len(roots) != 1:
             raise DualasmError(f"{s.urdf}: expected one root link to fix at the base pose, found {roots}")
@@ -75,7 +75,7 @@ def composed_xml(name: str, sources: list[ArmSource]) -> str:
         for element in arm:
             _prefix(element, s.prefix)
             robot.append(element)
-    names = [e.get("name") for e in robot if e.tag in ("link", "joint")]
+    names = [e.get("name", "") for e in robot if e.tag in ("link", "joint")]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise DualasmError(f"robot {name}: the arms' prefixes leave names twice: {twice[:5]}")
