@@ -1,25 +1,12 @@
-"""`rings` and `blocks` on Baxter (dualasm's gripper on its flanges): planned, passed by the exact
-re-check and by the physics replay, and drawn (its own meshes and the mounted boxes) both
-headless and in the viewer's page."""
+"""`rings` and `blocks` on Baxter (dualasm's gripper on its flanges), drawn (its own meshes and
+the mounted boxes) both headless and in the viewer's page, and its bundle's URDF as planned
+(planned, checked and replayed: `test_robot_plans.py`)."""
 
 import numpy as np
-import pytest
 
-from dualasm.cli import main
 from dualasm.plan import read_bundle
 from dualasm.viz import Scene, key_waypoints
 from dualasm.viz._poses import waypoints
-
-
-@pytest.mark.parametrize("name", ["rings-baxter", "blocks-baxter"])
-def test_planned_checked_and_replayed_on_baxter(built_bundle, name, capsys):
-    plan, folder = built_bundle(name)
-    assert plan.robot.config.name == "baxter" and plan.robot.dof == 14
-    assert main(["check", str(folder)]) == 0
-    assert "the bundle passes every check" in capsys.readouterr().out
-    assert main(["verify", str(folder)]) == 0
-    out = capsys.readouterr().out
-    assert "passed" in out and f"{len(plan.task.steps)} of {len(plan.task.steps)} seats kept" in out
 
 
 def test_the_render_draws_baxter_and_its_mounted_grippers(built_bundle):

@@ -1,25 +1,11 @@
-"""`rings` and `fabrica-beam` on two Panda arms with their own hands (`panda-pair`): planned,
-passed by the exact re-check and by the physics replay; the bundle carries the composed URDF and
-its meshes, and its config loads the same robot without the arms' own URDFs."""
+"""`rings` and `fabrica-beam` on two Panda arms with their own hands (`panda-pair`): the bundle
+carries the composed URDF and its meshes, its config loads the same robot without the arms' own
+URDFs, and both arms are drawn (planned, checked and replayed: `test_robot_plans.py`)."""
 
 import json
 
-import pytest
-
-from dualasm.cli import main
 from dualasm.robot import Robot
 from dualasm.viz import Scene, key_waypoints
-
-
-@pytest.mark.parametrize("name", ["rings-panda", "fabrica-beam-panda"])
-def test_planned_checked_and_replayed_on_two_pandas(built_bundle, name, capsys):
-    plan, folder = built_bundle(name)
-    assert plan.robot.config.name == "panda-pair" and plan.robot.dof == 14
-    assert main(["check", str(folder)]) == 0
-    assert "the bundle passes every check" in capsys.readouterr().out
-    assert main(["verify", str(folder)]) == 0
-    out = capsys.readouterr().out
-    assert "passed" in out and f"{len(plan.task.steps)} of {len(plan.task.steps)} seats kept" in out
 
 
 def test_the_bundle_holds_the_composed_robot(built_bundle):
