@@ -174,10 +174,10 @@ def print_plan_summary(console, plan, path) -> None:
         steps.add_row(
             str(s.index),
             s.added,
-            s.holding_arm,
+            "the table" if s.on_table else s.holding_arm,
             s.assembling_arm,
-            str(s.pose),
-            f"{s.hold_grasp}, {s.add_grasp}",
+            "on the table" if s.on_table else str(s.pose),
+            f"-, {s.add_grasp}" if s.on_table else f"{s.hold_grasp}, {s.add_grasp}",
         )
     stats = plan.stats
     times = Table("process [s]", "step 1", "later steps", "total", title="time per process")
@@ -196,6 +196,10 @@ def print_plan_summary(console, plan, path) -> None:
         f"(after the gravity filter, per step: {list(n.assembly_poses_per_step)}); "
         f"poses tried {n.poses_tried}, pairs tried {n.pairs_tried}, rounds {n.attempts}"
     )
+    if n.on_table and plan.solved:
+        console.print(
+            f"the sub-assembly rests on the table where the base starts (no hand can hold it: {n.on_table})"
+        )
     if n.regrasps:
         turned = ", ".join(
             f"{p} ({k} placement{'s' if k > 1 else ''})" for p, k in Counter(n.regrasps).items()

@@ -27,3 +27,6 @@ POSE_POS_TOL = 1e-4
 POSE_ROT_TOL = 1e-3
 #: A joint's speed between two waypoints may exceed its velocity limit by this share (rounding).
 SPEED_RTOL = 1e-6
+#: A part whose lowest point is within this of the table top stands on the table: the table
+#: blocks its free directions that point down [m].
+TABLE_SUPPORT = 5e-4

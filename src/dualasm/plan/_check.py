@@ -193,12 +193,16 @@ class _Walk:
 
     def _gravity(self, seg: Segment, index: int) -> None:
         """Every part seated on the base while the base is carried, under the gravity it feels
-        (g minus its acceleration as the hand moves it)."""
-        for loose in self.plan.felt_loose(index):
+        (g minus its acceleration as the hand moves it); while the sub-assembly rests on the
+        table, every part seated on it, by the free directions the table does not block."""
+        plan = self.plan
+        resting = plan.on_table[index] if plan.on_table else []
+        on_table = plan.resting_loose(self.world[plan.task.base.name], resting) if resting else []
+        for loose in [*plan.felt_loose(index), *on_table]:
             self.report.count("gravity", len(seg.q))
             bad = np.flatnonzero(~(loose.angle_deg > loose.threshold_deg))
             if len(bad):
-                i = int(bad[0])
+                i = int(bad[0]) if len(loose.angle_deg) == len(seg.q) else 0
                 self.report.find(
                     "gravity",
                     f"{seg.name}[{i}]",

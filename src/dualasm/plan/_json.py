@@ -111,6 +111,10 @@ def _step_json(s: PlanStep) -> dict:
     }
     if s.pose is not None:
         out["choice"] = {"pose": s.pose, "hold_grasp": s.hold_grasp, "add_grasp": s.add_grasp}
+    elif s.add_grasp is not None:
+        out["choice"] = {"add_grasp": s.add_grasp}
+    if s.on_table:
+        out["held_by"] = "table"
     return out | {"counts": _plain(asdict(s.counts))}
 
 
@@ -128,6 +132,7 @@ def _step_of(entry: dict) -> PlanStep:
         hold_grasp=choice.get("hold_grasp"),
         add_grasp=choice.get("add_grasp"),
         counts=_step_counts(entry.get("counts") or {}),
+        on_table=entry.get("held_by") == "table",
     )
 
 

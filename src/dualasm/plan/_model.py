@@ -9,12 +9,13 @@ import hashlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
+from functools import cached_property
 from typing import Literal, NamedTuple
 
 import numpy as np
 
-from ..geometry import Array
-from ..gravity import FELT_WINDOW_S, GRAVITY, felt_gravity
+from ..geometry import Array, invert
+from ..gravity import FELT_WINDOW_S, GRAVITY, felt_gravity, table_blocks
 from ..robot import ARMS, Robot
 from ..task import Task
 from ._stats import PlanStats, StepCounts
@@ -143,6 +144,9 @@ class PlanStep:
     """Index of the holding grasp (the grasp set followed by its flipped copy)."""
     add_grasp: int | None = None
     counts: StepCounts = field(default_factory=StepCounts)
+    on_table: bool = False
+    """The sub-assembly rests on the table through the step (the table holds it, where the base
+    rests); ``holding_arm`` is then the arm that does not insert, and stays still."""
 
     @property
     def assembling_arm(self) -> str:
@@ -213,7 +217,8 @@ class Plan:
         h = hashlib.sha256(f"{self.status}|{self.reason}".encode())
         for s in self.steps:
             picked = () if s.pose is None else (s.pose, s.hold_grasp, s.add_grasp)
-            h.update(f"{s.index}|{s.holding_arm}|solved|{picked}".encode())
+            table = f"|table{s.add_grasp}" if s.on_table else ""
+            h.update(f"{s.index}|{s.holding_arm}|solved|{picked}{table}".encode())
         for seg in self.segments:
             h.update(seg.name.encode() + (f"+{seg.also}".encode() if seg.also else b""))
             h.update(np.ascontiguousarray(seg.q).tobytes())
@@ -315,12 +320,52 @@ class Plan:
         return out
 
     def seated(self, seg: Segment) -> list[str]:
-        """The parts seated on the sub-assembly in ``seg``: carried with the base, not gripped."""
+        """The parts seated on the sub-assembly in ``seg``: carried with the base, not gripped;
+        or, while the sub-assembly rests on the table, released onto it (:meth:`on_table`)."""
         base = self.task.base.name
         for arm in ARMS:
             if base in seg.attached[arm]:
                 return [n for n in seg.attached[arm] if n != base]
-        return []
+        index = next((i for i, s in enumerate(self.segments) if s is seg), None)
+        return self.on_table[index] if index is not None and self.on_table else []
+
+    @cached_property
+    def on_table(self) -> list[list[str]]:
+        """Per segment, the parts seated on the sub-assembly as it rests on the table: the
+        parts of the steps the table holds (:attr:`PlanStep.on_table`) that a hand has carried
+        and let go, while no hand carries the base (empty for plans in which a hand always
+        holds the sub-assembly)."""
+        table = [s.added for s in self.steps if s.on_table]
+        if not table:
+            return []
+        base, seen, out = self.task.base.name, set(), []
+        for seg in self.segments:
+            now = {n for side in ARMS for n in seg.attached[side]}
+            out.append([] if base in now else [n for n in table if n in seen and n not in now])
+            seen |= now
+        return out
+
+    def resting_loose(self, T_world_base: Array, seated: list[str]) -> list[LooseParts]:
+        """The parts ``seated`` on the sub-assembly as it rests on the table, the base at
+        ``T_world_base``: each with the angle [deg] ``(1,)`` to gravity of its free direction
+        nearest gravity among those the table does not block (:func:`table_blocks`), its
+        threshold, and that direction in the world ``(1, 3)``."""
+        placed = sum(s.part in seated for s in self.task.steps)
+        T_base_asm = invert(self.task.T_asm_part(self.task.base.name))
+        out = []
+        for s in self.task.seated(placed):
+            if s.part not in seated:
+                continue
+            T_world_part = T_world_base @ T_base_asm @ self.task.T_asm_part(s.part)
+            world = (T_world_base[:3, :3] @ T_base_asm[:3, :3] @ s.directions.T).T  # (k, 3)
+            mesh = self.task.part(s.part).part.mesh
+            free = ~table_blocks(world, mesh.vertices, T_world_part, self.table_height)
+            if not free.any():
+                continue
+            angles = np.degrees(np.arccos(np.clip(world[free] @ GRAVITY, -1.0, 1.0)))
+            w = int(np.argmin(angles))
+            out.append(LooseParts(s.part, angles[w : w + 1], s.threshold_deg, world[free][w][None]))
+        return out
 
     def allowed_contacts(self, seg: Segment) -> frozenset[frozenset[str]]:
         """The pairs of names (parts, ``table``, ``{arm} hand``) that may touch in ``seg``: what
@@ -334,7 +379,7 @@ class Plan:
             elif step is None:
                 continue
             elif contact is Contact.ADDED_SEAT:
-                seat = seg.attached[step.holding_arm]
+                seat = step.held if step.on_table else seg.attached[step.holding_arm]
                 out |= {frozenset((step.added, n)) for n in seat if n != step.added}
             elif contact is Contact.ADDED_HAND:
                 out.add(frozenset((step.added, f"{step.assembling_arm} hand")))

@@ -108,6 +108,7 @@ SCHEMA = {
                     "held": {"type": "array", "items": {"type": "string"}},
                     "holding_arm": _side,
                     "assembling_arm": _side,
+                    "held_by": {"enum": ["table"]},
                     "T_world_asm": _pose,
                     "removal": {"type": "array", "items": _vec3, "minItems": 1},
                     "threshold_deg": {"type": "number", "minimum": 0, "maximum": 180},

@@ -43,6 +43,8 @@ class PlanCounts:
     """Rounds of choice and motion."""
     regrasps: tuple[str, ...] = ()
     """The part of each regrasp, in order."""
+    on_table: str = ""
+    """Why the sub-assembly rests on the table (empty: a hand holds it): no hand could hold it."""
 
 
 @dataclass(frozen=True)

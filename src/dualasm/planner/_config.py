@@ -144,6 +144,10 @@ class PlanConfig:
     """Successive waypoints differ by at most this in every joint [rad]."""
     acceleration: float = 1.0
     """Joint acceleration limit for timing [rad/s^2]."""
+    table: bool = True
+    """When no hand can hold the sub-assembly for every step, keep it on the table where the
+    base rests and insert the parts onto it there (without it: a hand holds it, as the paper
+    plans, or the plan fails)."""
     both_arms: bool = True
     """Both arms at once: an arm fetches its next part while the other still moves, where the two
     stay apart (without it: one arm at a time, as the paper plans)."""

@@ -98,10 +98,11 @@ class Mover:
     def checker(
         self, state: WorldState, skip_loads: tuple[str, ...] = (), skip_links: Sequence[int] = ()
     ) -> FastChecker:
-        """The table, the parts lying on it and the parts the hands carry (but ``skip_loads``)."""
+        """The table, the parts lying on it and the parts the hands carry (but ``skip_loads``,
+        carried or lying)."""
         part = lambda n: self.task.part(n).part  # noqa: E731
         obstacles = [Obstacle.table(self.robot.config.table)]
-        obstacles += [Obstacle.part(part(n), T, n) for n, T in state.on_table.items()]
+        obstacles += [Obstacle.part(part(n), T, n) for n, T in state.on_table.items() if n not in skip_loads]
         loads = [
             Attachment(side, part(n), T)
             for side, parts in state.attached.items()
@@ -118,7 +119,8 @@ class Mover:
         parts on it and the parts the other hand carries (where they are now)."""
         pieces = list(Obstacle.table(self.robot.config.table).pieces)
         for n, T in state.on_table.items():
-            pieces += Obstacle.part(self.task.part(n).part, T).pieces
+            if n not in skip_loads:
+                pieces += Obstacle.part(self.task.part(n).part, T).pieces
         other = other_arm(arm)
         T_tcp = state.tcp(self.robot, other)
         for n, T in state.attached[other].items():

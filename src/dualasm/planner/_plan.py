@@ -27,6 +27,7 @@ from ._select import Exclusions, Memory, StepChoice, select_all
 from ._sequence import build_segments
 from ._start import check_clear_of_robot
 from ._state import Motion, WorldState
+from ._table import TABLE, select_on_table
 from ._timing import steadied, timed_segments
 from ._together import together
 
@@ -87,6 +88,7 @@ def plan_of(
             continue
         s = task.steps[c.step - 1]
         ch = c.chosen
+        table = c.on_table
         steps.append(
             PlanStep(
                 s.index,
@@ -96,10 +98,11 @@ def plan_of(
                 ch.T_world_asm,
                 s.removal[None],
                 s.threshold_deg,
-                ch.pose,
-                ch.hold_grasp,
+                None if table else ch.pose,
+                None if table else ch.hold_grasp,
                 ch.add_grasp,
                 c.counts,
+                on_table=table,
             )
         )
     h = robot.config.table.height
@@ -139,11 +142,11 @@ def plan_task(
     task = _ready(task, robot, say)
     config = config or PlanConfig().for_task(task)
     # independent streams: the choices, the regrasps and the motions
-    select_rng, regrasp_rng, motion_rng = np.random.default_rng(seed).spawn(3)
+    select_rng, regrasp_rng, motion_rng, table_rng = np.random.default_rng(seed).spawn(4)
     tally = _Tally()
     deadline = tally.t0 + config.time_limit
     unseated = unseatable(task)  # no assembly pose could keep some step's loose parts seated
-    if unseated:
+    if unseated and not config.table:
         return plan_of(task, robot, seed, config, [], [], tally.stats(), unseated[0])
     setting, model = _setting(task, robot, config, tally, say)
     mover = Mover(task, robot, model, config.sequence, motion_rng, deadline)
@@ -160,7 +163,9 @@ def plan_task(
         say("judging the plan")
         return judge(solved(choices, motion))
 
-    search = _Search(setting, mover, config, (select_rng, regrasp_rng), deadline, tally, say)
+    search = _Search(setting, mover, config, (select_rng, regrasp_rng, table_rng), deadline, tally, say)
+    if unseated:  # no hand can keep them seated: only the table may
+        search.held_reason, search.on_table = unseated[0], True
     choices, motion, reason = search.run(accept)
     if motion is None:
         return plan_of(task, robot, seed, config, choices, [], tally.stats(), reason)
@@ -215,7 +220,8 @@ class _Search:
         self, setting: Setting, mover: Mover, config: PlanConfig, streams, deadline: float, tally, say
     ):
         self.setting, self.mover, self.config = setting, mover, config
-        self.rng, self.regrasp_rng = streams  # the random streams of the choices and of the regrasps
+        # the random streams of the choices, of the regrasps and of the table-held choices
+        self.rng, self.regrasp_rng, self.table_rng = streams
         self.deadline, self.tally, self.say = deadline, tally, say
         self.start = WorldState.at_start(setting.task, setting.robot)
         self.hops: list[Hop] = []
@@ -226,6 +232,11 @@ class _Search:
         self.exclude, self.memory = Exclusions(), Memory(IkCache(setting.robot), {})
         self.choices: list[StepChoice] = []
         self.reason = "no attempt"
+        self.on_table = False
+        """Every hand-held choice failed: the sub-assembly rests on the table (``held_reason``
+        says why no hand could hold it)."""
+        self.held_reason = ""
+        self.held_choices: list[StepChoice] = []
 
     def run(self, accept: Callable[[list[StepChoice], Motion], tuple[int, str] | None]) -> Outcome:
         """Rounds until one plans (``accept``: the judge of a plan whose motions succeed;
@@ -241,6 +252,8 @@ class _Search:
         (``self.reason`` saying why this round failed)."""
         config, say, tally = self.config, self.say, self.tally
         tally.count(attempts=tally.counts.attempts + 1)
+        if self.on_table:
+            return self._table_round(attempt, accept)
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
         self.choices = choices = select_all(
             self.setting,
@@ -264,7 +277,23 @@ class _Search:
             log.info("round %d: %s; choosing again", attempt + 1, last.reason)
             return None  # the pick-ups' IK restarts differ in the next round
         if last is None or not last.solved:
-            return choices, None, _unsolved(last, self.stuck)
+            if not config.table:
+                return choices, None, _unsolved(last, self.stuck)
+            self.on_table, self.held_reason, self.held_choices = True, _unsolved(last, self.stuck), choices
+            return self._table_round(attempt, accept)
+        return self._move(attempt, accept)
+
+    def _table_round(self, attempt: int, accept) -> Outcome | None:
+        """A round with the sub-assembly on the table where the base rests (no hand could hold
+        it for every step)."""
+        self.say(f"no hand can hold the sub-assembly: choosing with it on the table (round {attempt + 1})")
+        self.tally.count(on_table=self.held_reason)
+        t = time.perf_counter()
+        self.choices = choices = select_on_table(self.setting, rng=self.table_rng, exclude=self.exclude)
+        self.tally.first["ik"] += time.perf_counter() - t
+        if not choices[-1].solved:
+            reason = f"{self.held_reason}; on the table: {choices[-1].reason}"
+            return self.held_choices or choices, None, reason
         return self._move(attempt, accept)
 
     def _move(self, attempt: int, accept) -> Outcome | None:
@@ -317,6 +346,9 @@ class _Search:
         log.info("round %d: step %d rejected: %s", attempt + 1, step, self.reason)
         c = self.choices[step - 1]
         assert c.chosen is not None
+        if c.on_table:
+            self.exclude = self.exclude.adding(add=[(TABLE, c.step, c.chosen.add_grasp)])
+            return None
         picked = (c.holding_arm, c.step, c.chosen.pose, c.chosen.hold_grasp, c.chosen.add_grasp)
         self.exclude = self.exclude.adding(pairs=[picked])
         return None
@@ -338,6 +370,8 @@ def _exclude_after(failed: Motion, choices: list[StepChoice], exclude: Exclusion
     c = choices[failed.step - 1]
     assert c.chosen is not None
     arm, ch = c.holding_arm, c.chosen
+    if c.on_table:  # the inserting arm's grasp of the step's part
+        return exclude.adding(add=[(TABLE, c.step, ch.add_grasp)])
     if failed.step == 1 and failed.arm == arm:
         return exclude.adding(hold=[(arm, ch.hold_grasp)])
     if failed.kind in ("transit", "approach", "lift") and failed.arm != arm:

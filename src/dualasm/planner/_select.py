@@ -75,6 +75,9 @@ class StepChoice:
     retry: bool = False
     """Failed after trying every pose: another round (other IK restarts at the pick-ups) may
     find what this one missed."""
+    on_table: bool = False
+    """The sub-assembly rests on the table through the step: ``holding_arm`` is the arm that
+    does not insert (``chosen.pose`` and ``chosen.hold_grasp`` are -1)."""
 
     @property
     def solved(self) -> bool:

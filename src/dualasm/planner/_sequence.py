@@ -128,6 +128,35 @@ def step_moves(
     ]
 
 
+def table_step_moves(m: Mover, c: StepChoice, grasps: dict[str, GraspSet]) -> list[Move]:
+    """The motions of a step the table holds: the inserting arm fetches the part, carries it
+    over its seat on the resting sub-assembly, inserts it, lets it go there and goes home."""
+    assert c.chosen is not None
+    ch: Chosen = c.chosen
+    task, robot = m.task, m.robot
+    step, adder = task.steps[c.step - 1], other_arm(c.holding_arm)
+    g = grasps[step.part]
+    width = float(g.width[ch.add_grasp])
+
+    def seated(s: WorldState) -> Array:
+        return ch.T_world_asm @ task.T_asm_part(step.part) @ invert(s.attached[adder][step.part])
+
+    def retreat(s: WorldState) -> Array:
+        T = s.tcp(robot, adder)
+        T[:3, 3] += ch.T_world_asm[:3, :3] @ step.removal * step.insert_distance
+        return T
+
+    return [
+        *fetch(m, adder, step.part, g.T_part_tcp[ch.add_grasp], width, ch.q_pre_add, c.step),
+        lambda s: m.transit(s, adder, ch.q_assembly, c.step, Kind.TRANSFER),
+        lambda s: m.line(s, adder, seated(s), c.step, Kind.INSERT, skip_loads=(step.part,), precise=True),
+        lambda s: m.still(s, adder, c.step, Kind.RELEASE),
+        lambda s: s.set_down(robot, adder, step.part).opened(adder, width + 2 * OPEN_MARGIN),
+        lambda s: m.line(s, adder, retreat(s), c.step, Kind.RETREAT, skip_loads=(step.part,)),
+        lambda s: m.transit(s, adder, robot.home, c.step, Kind.TRANSIT),
+    ]
+
+
 def build_segments(
     m: Mover,
     start: WorldState,
@@ -145,5 +174,5 @@ def build_segments(
     moves: list[Move] = [move for hop in hops for move in regrasp_moves(m, hop, grasps[hop.part], select)]
     holder = choices[0].holding_arm
     for c in choices:
-        moves += step_moves(m, c, holder, grasps, gravity)
+        moves += table_step_moves(m, c, grasps) if c.on_table else step_moves(m, c, holder, grasps, gravity)
     return chain(start, moves)

@@ -235,7 +235,8 @@ class _Replay:
         self._track()
         self.current, self.tracked = -1, []
         h = plan.robot.config.table.height
-        self.resting = {p.name for p in task.parts}  # held still until a hand takes them
+        # held still until a hand takes them; but a base the table holds, which rests free
+        self.resting = {p.name for p in task.parts} - ({self.base} if plan.on_table else set())
         for name in self.resting:
             self.world.rest(name, task.T_world_start(name, h))
 

@@ -7,3 +7,4 @@ from ._assembly import halton as halton
 from ._assembly import positions as positions
 from ._ga import GASpace as GASpace
 from ._ga import part_grasp_config as part_grasp_config
+from ._ga import table_slab as table_slab
