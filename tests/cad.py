@@ -32,3 +32,14 @@ def pin_through_plate(pin_centre=(0.03, 0, -0.01)) -> dict[str, trimesh.Trimesh]
         engine="manifold",
     )
     return {"plate": plate, "pin": box((0.012, 0.012, 0.04), pin_centre)}
+
+
+def peg_in_pocket() -> dict[str, trimesh.Trimesh]:
+    """A 12 cm square plate, 12 mm thick (wider than any gripper opens, so no hand can take it
+    where it lies), with a blind square pocket 8 mm deep (0.2 mm clearance), and a 3 cm peg in
+    it."""
+    plate = trimesh.boolean.difference(
+        [box((0.12, 0.12, 0.012), (0, 0, -0.006)), box((0.0124, 0.0124, 0.016), (0.02, 0, 0.0))],
+        engine="manifold",
+    )
+    return {"plate": plate, "peg": box((0.012, 0.012, 0.03), (0.02, 0, 0.007))}

@@ -209,14 +209,15 @@ def test_blocks_plans_with_denser_grasps_that_hold_the_default_ones(nextage):
 
 def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):
     from dualasm.bench import _scale
-    from dualasm.planner import _select, plan_task
+    from dualasm.planner import PlanConfig, _select, plan_task
 
     monkeypatch.setattr(_scale, "PLATE_SPACE", {})  # the default positions, where
     task = _scale.synthetic_task("plate", 6)  # step 1 has no pose for both hands: every round fails
-    once = plan_task(task, nextage, seed=0)
+    held = PlanConfig(table=False)  # the hands' search alone (the table would be tried after it)
+    once = plan_task(task, nextage, seed=0, config=held)
     counter = iter(range(10**6))
     monkeypatch.setattr(_select, "_search_key", lambda *a: str(next(counter)))  # never the same
-    every = plan_task(task, nextage, seed=0)
+    every = plan_task(task, nextage, seed=0, config=held)
     assert once.status == every.status == "failed"
     # the second round met the first one's search again and stopped, with the same failure
     assert once.reason.endswith("(a further round would search the same again)")

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, gripper_links, hands_free
 from ..geometry import Array, invert
+from ..geometry.tolerances import CONTACT
 from ..gravity import GRAVITY, table_blocks
 from ..plan import StepCounts
 from ..robot import ARMS, solve_ik
@@ -120,16 +121,26 @@ def _step_on_table(
     T_seat = T_world_asm @ task.T_asm_part(part)
     T_pre = T_seat.copy()
     T_pre[:3, 3] += T_world_asm[:3, :3] @ step.removal * step.insert_distance
+
+    def fail(why: str, counts: StepCounts | None = None) -> StepChoice:
+        return StepChoice("failed", f"{adder} arm: {why}", k, other_arm(adder), counts=counts or StepCounts())
+
+    low = _lowest(task.part(part).part.mesh.vertices, T_world_asm @ step.inserting(config.along))
+    if low < setting.table_height - CONTACT:
+        return fail(
+            f"{part} would reach {1e3 * (setting.table_height - low):.1f} mm into the table on its way in"
+        )
     ok = setting.free_at_start(part) & setting.free_in_assembly(part, [*placed, part])
     ok &= _clear_on_table(setting, part, T_world_asm @ step.inserting(config.along))
     ok[sorted(g for g in banned if g < len(ok))] = False
     counts = StepCounts(add_grasps=int(ok.sum()))
-    fail = lambda why: StepChoice("failed", f"{adder} arm: {why}", k, other_arm(adder), counts=counts)  # noqa: E731
     if not ok.any():
-        return fail(f"no grasp of {part} clear of the table and the parts at its start and on its seat")
+        return fail(
+            f"no grasp of {part} clear of the table and the parts at its start and on its seat", counts
+        )
     picks = pick_ups(setting, adder, part, rng.permutation(np.flatnonzero(ok)), rng)
     if not len(picks.idx):
-        return fail(f"no grasp of {part} it can reach where it rests")
+        return fail(f"no grasp of {part} it can reach where it rests", counts)
     Ts = grasps.T_part_tcp[picks.idx]
     ins = solve_ik(robot, adder, T_seat @ Ts, rng=rng, config=config.seat_ik)
     pre = solve_ik(robot, adder, T_pre @ Ts, rng=rng, seed=ins.q, config=config.screen_ik)
@@ -138,7 +149,7 @@ def _step_on_table(
     if len(rows):
         rows = rows[_clear_at_seat(setting, adder, part, picks.idx[rows], pre.q[rows], ins.q[rows])]
     if not len(rows):
-        return fail(f"no grasp of {part} it picks up also reaches its seat on the table, arm clear")
+        return fail(f"no grasp of {part} it picks up also reaches its seat on the table, arm clear", counts)
     r = int(rows[0])
     chosen = Chosen(
         pose=-1,
@@ -151,6 +162,11 @@ def _step_on_table(
         q_pre_add=picks.q_pre[r],
     )
     return StepChoice("solved", "", k, other_arm(adder), chosen, counts, on_table=True)
+
+
+def _lowest(vertices: Array, T_world_part: Array) -> float:
+    """The lowest world z of ``vertices (n, 3)`` at any of the poses ``T_world_part (m, 4, 4)``."""
+    return float((vertices @ T_world_part[:, 2, :3].T + T_world_part[:, 2, 3]).min())
 
 
 def _clear_on_table(setting: Setting, part: str, T_world_part: Array) -> np.ndarray:
