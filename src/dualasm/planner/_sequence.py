@@ -4,7 +4,7 @@ other arm fetches the next part, inserts it, releases it and goes home. One arm 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
@@ -103,29 +103,13 @@ def step_moves(
             )
 
         moves.append(transfer)
-    g = grasps[step.part]
-    width = float(g.width[ch.add_grasp])
 
     def seated(s: WorldState) -> Array:
-        """Where the adding hand is with the part seated on the sub-assembly as it is held."""
-        T_seat = s.tcp(robot, holder) @ s.attached[holder][base] @ task.T_asm_part(step.part)
-        return T_seat @ invert(s.attached[adder][step.part])
+        """The part seated on the sub-assembly as it is held."""
+        return s.tcp(robot, holder) @ s.attached[holder][base] @ task.T_asm_part(step.part)
 
-    def retreat(s: WorldState) -> Array:
-        T = s.tcp(robot, adder)
-        T[:3, 3] += ch.T_world_asm[:3, :3] @ step.removal * step.insert_distance
-        return T
-
-    return [
-        *moves,
-        *fetch(m, adder, step.part, g.T_part_tcp[ch.add_grasp], width, ch.q_pre_add, c.step),
-        lambda s: m.transit(s, adder, ch.q_assembly, c.step, Kind.TRANSFER),
-        lambda s: m.line(s, adder, seated(s), c.step, Kind.INSERT, skip_loads=(step.part,), precise=True),
-        lambda s: m.still(s, adder, c.step, Kind.RELEASE),
-        lambda s: s.handed_over(robot, adder, holder, step.part).opened(adder, width + 2 * OPEN_MARGIN),
-        lambda s: m.line(s, adder, retreat(s), c.step, Kind.RETREAT, skip_loads=(step.part,)),
-        lambda s: m.transit(s, adder, robot.home, c.step, Kind.TRANSIT),
-    ]
+    let_go = lambda s: s.handed_over(robot, adder, holder, step.part)  # noqa: E731 (onto what the holder holds)
+    return [*moves, *insertion_moves(m, c, adder, grasps, seated, let_go)]
 
 
 def table_step_moves(m: Mover, c: StepChoice, grasps: dict[str, GraspSet]) -> list[Move]:
@@ -135,23 +119,40 @@ def table_step_moves(m: Mover, c: StepChoice, grasps: dict[str, GraspSet]) -> li
     ch: Chosen = c.chosen
     task, robot = m.task, m.robot
     step, adder = task.steps[c.step - 1], other_arm(c.holding_arm)
+    T_seat = ch.T_world_asm @ task.T_asm_part(step.part)
+    let_go = lambda s: s.set_down(robot, adder, step.part)  # noqa: E731 (onto the resting sub-assembly)
+    return insertion_moves(m, c, adder, grasps, lambda _s: T_seat, let_go)
+
+
+def insertion_moves(
+    m: Mover,
+    c: StepChoice,
+    adder: str,
+    grasps: dict[str, GraspSet],
+    seated: Callable[[WorldState], Array],
+    let_go: Callable[[WorldState], WorldState],
+) -> list[Move]:
+    """The ``adder`` fetches step ``c``'s part, carries it to the pre-insertion, inserts it to
+    where ``seated(state)`` puts the part (world pose), releases it (``let_go``: where it goes
+    then), backs off along the removal direction and goes home."""
+    assert c.chosen is not None
+    ch: Chosen = c.chosen
+    robot, step = m.robot, m.task.steps[c.step - 1]
     g = grasps[step.part]
     width = float(g.width[ch.add_grasp])
-
-    def seated(s: WorldState) -> Array:
-        return ch.T_world_asm @ task.T_asm_part(step.part) @ invert(s.attached[adder][step.part])
 
     def retreat(s: WorldState) -> Array:
         T = s.tcp(robot, adder)
         T[:3, 3] += ch.T_world_asm[:3, :3] @ step.removal * step.insert_distance
         return T
 
+    in_hand = lambda s: seated(s) @ invert(s.attached[adder][step.part])  # noqa: E731 (the hand there)
     return [
         *fetch(m, adder, step.part, g.T_part_tcp[ch.add_grasp], width, ch.q_pre_add, c.step),
         lambda s: m.transit(s, adder, ch.q_assembly, c.step, Kind.TRANSFER),
-        lambda s: m.line(s, adder, seated(s), c.step, Kind.INSERT, skip_loads=(step.part,), precise=True),
+        lambda s: m.line(s, adder, in_hand(s), c.step, Kind.INSERT, skip_loads=(step.part,), precise=True),
         lambda s: m.still(s, adder, c.step, Kind.RELEASE),
-        lambda s: s.set_down(robot, adder, step.part).opened(adder, width + 2 * OPEN_MARGIN),
+        lambda s: let_go(s).opened(adder, width + 2 * OPEN_MARGIN),
         lambda s: m.line(s, adder, retreat(s), c.step, Kind.RETREAT, skip_loads=(step.part,)),
         lambda s: m.transit(s, adder, robot.home, c.step, Kind.TRANSIT),
     ]
