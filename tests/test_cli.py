@@ -106,7 +106,8 @@ def test_outputs_and_sizes_are_checked_before_any_work(tmp_path, capsys):
 
 
 def test_the_light_commands_start_without_the_planner():
-    """`dualasm --help` and `dualasm tasks` import neither the planner nor trimesh (a fast start)."""
+    """`dualasm --help` and `dualasm tasks` import neither the planner nor any of the heavy
+    libraries (a fast start)."""
     import subprocess
     import sys
 
@@ -114,7 +115,9 @@ def test_the_light_commands_start_without_the_planner():
         "import sys\nfrom dualasm.cli import main\n"
         "for argv in (['tasks'], ['--help']):\n"
         "    try:\n        main(argv)\n    except SystemExit:\n        pass\n"
-        "print(sorted(m for m in ('dualasm.planner', 'trimesh', 'numba') if m in sys.modules))\n"
+        "heavy = ('dualasm.planner', 'trimesh', 'numba', 'scipy.spatial', 'mujoco', 'viser', 'ray',\n"
+        "         'ompl', 'coal', 'pinocchio', 'networkx', 'coacd')\n"
+        "print(sorted(m for m in heavy if m in sys.modules))\n"
     )
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
     assert out.strip().splitlines()[-1] == "[]"
