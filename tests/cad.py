@@ -43,3 +43,15 @@ def peg_in_pocket() -> dict[str, trimesh.Trimesh]:
         engine="manifold",
     )
     return {"plate": plate, "peg": box((0.012, 0.012, 0.03), (0.02, 0, 0.007))}
+
+
+def pin_flush_in_plate(side: float = 0.07) -> dict[str, trimesh.Trimesh]:
+    """A square plate ``side`` [m] wide and 12 mm thick with a square through-hole (0.2 mm
+    clearance) holding a pin flush with the plate's underside and standing 18 mm out of its top:
+    free both ways along the hole, while the table under a plate lying flat blocks the way
+    down."""
+    plate = trimesh.boolean.difference(
+        [box((side, side, 0.012), (0, 0, -0.006)), box((0.0124, 0.0124, 0.03), (0.015, 0, -0.006))],
+        engine="manifold",
+    )
+    return {"plate": plate, "pin": box((0.012, 0.012, 0.03), (0.015, 0, 0.003))}

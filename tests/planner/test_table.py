@@ -1,14 +1,20 @@
 """The table as the holder. A plate wider than the gripper opens lies on the table: no hand can
 take it, so no hand can hold the sub-assembly, and the paper's scheme fails. With the table as
 the holder the plate stays where it lies and the peg goes into its pocket from above; the exact
-re-check passes the plan and physics keeps the peg seated with the plate free on the table."""
+re-check passes the plan and physics keeps the peg seated with the plate free on the table. Where
+the base lies out of the inserting arm's reach, a hand first carries it to a spot of the table
+from which the table-held steps work."""
 
 import dataclasses
 import re
 
 import numpy as np
 import pytest
-from cad import peg_in_pocket, write_meshes  # tests/ is on sys.path (conftest.py's folder)
+from cad import (
+    peg_in_pocket,
+    pin_flush_in_plate,
+    write_meshes,
+)  # tests/ is on sys.path (conftest.py's folder)
 
 from dualasm.cli import main
 from dualasm.plan import check_plan, read_bundle, write_bundle
@@ -88,3 +94,43 @@ def test_physics_keeps_the_peg_seated_with_the_plate_free(on_table):
     report, _ = replay(on_table)
     assert report.passed, report.summary()
     assert [s.status for s in report.seats] == ["seated"]
+
+
+@pytest.fixture(scope="module")
+def flush_pin_task(tmp_path_factory):
+    """`init` on a 7 cm plate with a pin through it, flush with its underside: the pin is free
+    both ways (at 90 deg no orientation in a hand keeps it); the plate lies flat on the left,
+    where the right arm cannot insert the pin into it."""
+    root = tmp_path_factory.mktemp("flush")
+    write_meshes(root / "cad", pin_flush_in_plate())
+    out = root / "flush.toml"
+    assert main(["init", str(root / "cad"), "--out", str(out), "--trials", "1", "--units", "mm"]) == 0
+    text = re.sub(
+        r'(name = "plate"\n.*\n.*\n)start = \{[^}]*\}',
+        r"\1start = { xyz = [0.30, 0.20, 0.012], rpy_deg = [0, 0, 0] }",
+        out.read_text(),
+    )
+    text, n = re.subn(r"threshold_deg = 68.4[^\n]*\n", "threshold_deg = 90\n", text)  # the pin's step
+    assert n == 1
+    out.write_text(text)
+    return load_task(out)
+
+
+def test_a_hand_moves_the_base_to_where_the_table_can_hold_it(flush_pin_task, nextage):
+    task = flush_pin_task
+    held = plan_task(task, nextage, seed=0, config=PlanConfig(table=False))
+    assert held.status == "failed" and "no orientation keeps every loose part" in held.reason
+    plan = plan_task(task, nextage, seed=0)
+    assert plan.solved, plan.reason
+    assert plan.stats.counts.regrasps == ("plate",)  # carried to another spot first
+    moved = next(seg for seg in plan.segments if seg.kind == "regrasp")
+    assert "plate" in moved.attached[moved.arm]
+    (step,) = plan.steps
+    assert step.on_table
+    start = task.T_world_start("plate", plan.table_height)
+    assert np.linalg.norm(step.T_world_asm[:2, 3] - start[:2, 3]) > 0.03
+    insert = next(seg for seg in plan.segments if seg.kind == "insert")
+    assert plan.allowed_contacts(insert) >= {frozenset(("pin", "plate")), frozenset(("pin", "table"))}
+    assert check_plan(plan).ok
+    report, _ = replay(plan)
+    assert report.passed, report.summary()

@@ -39,6 +39,9 @@ class ReachMap:
     ys: Array
     reached: np.ndarray
     """``(len(xs), len(ys)) bool``."""
+    table: tuple[Array, Array] | None = None
+    """The table top's lowest and highest corner ``(2,)`` each [m]: a point off it is not
+    reached (``None``: the grid's cells decide alone)."""
 
     @classmethod
     def measure(cls, robot: Robot, side: str, *, use_cache: bool = True) -> ReachMap:
@@ -64,9 +67,11 @@ class ReachMap:
             ),
         )
         path = cache_dir() / f"reach-{robot.config.name}-{side}-{key}.npz"
+        t = robot.config.table
+        table = (np.asarray(t.center) - np.asarray(t.size) / 2, np.asarray(t.center) + np.asarray(t.size) / 2)
         if use_cache and path.is_file():
             with np.load(path, allow_pickle=False) as data:
-                return cls(data["xs"], data["ys"], data["reached"])
+                return cls(data["xs"], data["ys"], data["reached"], table)
         xs = np.arange(X_RANGE[0], X_RANGE[1] + 1e-9, STEP)
         ys = (
             np.arange(-Y_ACROSS, Y_REACH + 1e-9, STEP)
@@ -82,16 +87,19 @@ class ReachMap:
         reached = solved.reshape(X.size, len(YAWS_DEG)).mean(axis=1).reshape(X.shape) >= 0.5
         if use_cache:
             save_arrays(path, {"xs": xs, "ys": ys, "reached": reached})
-        return cls(xs, ys, reached)
+        return cls(xs, ys, reached, table)
 
     def contains(self, points: Array) -> np.ndarray:
-        """``(n,) bool``: whether each table point ``(n, 2)`` [m] lies in a reached cell."""
+        """``(n,) bool``: whether each table point ``(n, 2)`` [m] lies in a reached cell (and on
+        the table)."""
         p = np.atleast_2d(points)
         i = np.rint((p[:, 0] - self.xs[0]) / STEP).astype(int)
         j = np.rint((p[:, 1] - self.ys[0]) / STEP).astype(int)
         inside = (i >= 0) & (i < len(self.xs)) & (j >= 0) & (j < len(self.ys))
         out = np.zeros(len(p), dtype=bool)
         out[inside] = self.reached[i[inside], j[inside]]
+        if self.table is not None:
+            out &= np.all((p[:, :2] >= self.table[0]) & (p[:, :2] <= self.table[1]), axis=1)
         return out
 
     def holds(self, centres: Array, footprint: Array) -> np.ndarray:

@@ -381,6 +381,8 @@ class Plan:
             elif contact is Contact.ADDED_SEAT:
                 seat = step.held if step.on_table else seg.attached[step.holding_arm]
                 out |= {frozenset((step.added, n)) for n in seat if n != step.added}
+                if step.on_table:  # the table the sub-assembly rests on is part of the seat
+                    out.add(frozenset((step.added, "table")))
             elif contact is Contact.ADDED_HAND:
                 out.add(frozenset((step.added, f"{step.assembling_arm} hand")))
         return frozenset(out)

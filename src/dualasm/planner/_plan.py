@@ -27,7 +27,7 @@ from ._select import Exclusions, Memory, StepChoice, select_all
 from ._sequence import build_segments
 from ._start import check_clear_of_robot
 from ._state import Motion, WorldState
-from ._table import TABLE, select_on_table
+from ._table import TABLE, relocated, select_on_table
 from ._timing import steadied, timed_segments
 from ._together import together
 
@@ -237,6 +237,8 @@ class _Search:
         says why no hand could hold it)."""
         self.held_reason = ""
         self.held_choices: list[StepChoice] = []
+        self.moved_base = False
+        """The base was offered another spot for the table to hold it at (once)."""
 
     def run(self, accept: Callable[[list[StepChoice], Motion], tuple[int, str] | None]) -> Outcome:
         """Rounds until one plans (``accept``: the judge of a plan whose motions succeed;
@@ -290,6 +292,17 @@ class _Search:
         self.tally.count(on_table=self.held_reason)
         t = time.perf_counter()
         self.choices = choices = select_on_table(self.setting, rng=self.table_rng, exclude=self.exclude)
+        if not choices[-1].solved and not self.moved_base:
+            self.moved_base = True  # once: a later round keeps the spot
+            found = relocated(
+                self.setting, self.table_rng, self.config.regrasp, self.config.sequence.lift, self.exclude
+            )
+            if found is not None:
+                hop, self.choices = found
+                choices = self.choices
+                self.hops.append(hop)
+                self.setting = self.setting.with_layout({**self.setting.layout, hop.part: hop.T_to})
+                self.tally.count(regrasps=(*self.tally.counts.regrasps, hop.part))
         self.tally.first["ik"] += time.perf_counter() - t
         if not choices[-1].solved:
             reason = f"{self.held_reason}; on the table: {choices[-1].reason}"

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+import numpy as np
+
 from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
 from ..grasps import GraspSet
@@ -114,14 +116,23 @@ def step_moves(
 
 def table_step_moves(m: Mover, c: StepChoice, grasps: dict[str, GraspSet]) -> list[Move]:
     """The motions of a step the table holds: the inserting arm fetches the part, carries it
-    over its seat on the resting sub-assembly, inserts it, lets it go there and goes home."""
-    assert c.chosen is not None
-    ch: Chosen = c.chosen
+    over its seat on the resting sub-assembly, inserts it (to where the base rests, which a
+    regrasp may have left a fraction of a millimetre from where it was planned), lets it go there
+    and goes home."""
     task, robot = m.task, m.robot
     step, adder = task.steps[c.step - 1], other_arm(c.holding_arm)
-    T_seat = ch.T_world_asm @ task.T_asm_part(step.part)
+    T_base_part = invert(task.T_asm_part(task.base.name)) @ task.T_asm_part(step.part)
+    seat = lambda s: s.on_table[task.base.name] @ T_base_part  # noqa: E731 (where the base really rests)
     let_go = lambda s: s.set_down(robot, adder, step.part)  # noqa: E731 (onto the resting sub-assembly)
-    return insertion_moves(m, c, adder, grasps, lambda _s: T_seat, let_go)
+    idle, cols = c.holding_arm, robot.arm_columns[c.holding_arm]
+
+    def home(s: WorldState) -> Motion | WorldState:
+        """The other arm home first (where a regrasp left it elsewhere): the choice assumed it there."""
+        if np.allclose(s.q[cols], robot.home[cols]):
+            return s
+        return m.transit(s, idle, robot.home, c.step, Kind.TRANSIT)
+
+    return [home, *insertion_moves(m, c, adder, grasps, seat, let_go)]
 
 
 def insertion_moves(

@@ -10,13 +10,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..collision import Attachment, ConvexSet, FastChecker, Obstacle, gripper_links, hands_free
-from ..geometry import Array, invert
+from ..geometry import Array, invert, rot_z
 from ..geometry.tolerances import CONTACT
 from ..gravity import GRAVITY, table_blocks
 from ..plan import StepCounts
 from ..robot import ARMS, solve_ik
 from ..space import table_slab
+from ._config import RegraspConfig
 from ._context import Setting, other_arm, pick_ups
+from ._regrasp import Hop, _bounds, _hop, _overlaps, _spots
 from ._select import Chosen, Exclusions, StepChoice
 
 #: The arm named in exclusions of a grasp that the table-held steps ruled out.
@@ -60,6 +62,37 @@ def select_on_table(setting: Setting, *, rng: np.random.Generator, exclude: Excl
         out.append(choice)
         layout[step.part] = T_world_asm @ task.T_asm_part(step.part)
     return out
+
+
+def relocated(
+    setting: Setting, rng: np.random.Generator, config: RegraspConfig, lift: float, exclude: Exclusions
+) -> tuple[Hop, list[StepChoice]] | None:
+    """Where the base's own spot leaves no arm a way to insert a part onto it: an arm carries
+    the base, the same face down and turned by each of ``config.yaws_deg``, to another free spot
+    of the table (the grid cells nearest the middle of where the parts start, ``config.spots``
+    of them) from which every step works on the table. The hop and the steps' choices there,
+    or ``None``."""
+    task = setting.task
+    base = task.base.name
+    part = task.part(base).part
+    T_from = setting.layout[base]
+    starts = np.array([setting.layout[n][:2, 3] for n in setting.names])
+    others = [_bounds(p.part, setting.layout[p.name]) for p in task.parts if p.name != base]
+    for spot in _spots(setting, starts.mean(axis=0), config)[1:]:
+        for yaw in np.radians(config.yaws_deg):
+            T_to = T_from.copy()
+            T_to[:3, :3] = rot_z(yaw) @ T_from[:3, :3]
+            T_to[:2, 3] = spot - (T_to[:3, :3] @ part.com)[:2]
+            if _overlaps(_bounds(part, T_to), others, config.clearance):
+                continue
+            hop = _hop(setting, base, T_from, T_to, rng, lift)
+            if hop is None:
+                continue
+            there = setting.with_layout({**setting.layout, base: T_to})
+            choices = select_on_table(there, rng=rng, exclude=exclude)
+            if choices[-1].solved:
+                return hop, choices
+    return None
 
 
 def _failed(k: int, reason: str) -> StepChoice:
