@@ -1,3 +1,4 @@
+import numpy as np
 import pytest
 
 from dualasm.cli import main
@@ -198,9 +199,10 @@ def test_bench_peers_writes_its_tables(tmp_path, capsys):
     assert all(len(r.split(" | ")) == 9 for r in rows)  # every cell filled, none broken by a "|"
     with (tmp_path / "peers.csv").open() as f:
         records = list(csv.DictReader(f))
-    assert len(records) == len(rows) and all(
-        float(r["dualasm"]) > 0 and float(r["peer_value"]) > 0 for r in records
-    )
+    assert len(records) == len(rows) and all(float(r["dualasm"]) > 0 for r in records)
+    for r, line in zip(records, rows, strict=True):  # a planner peer may solve no query in its time
+        peer = float(r["peer_value"])
+        assert peer > 0 or (r["stage"].startswith("RRT") and np.isnan(peer) and "vs 0%" in line)
 
 
 def test_warnings_come_after_the_output_and_never_before_an_error_line(tmp_path, capsys):
