@@ -134,3 +134,45 @@ def test_a_hand_moves_the_base_to_where_the_table_can_hold_it(flush_pin_task, ne
     assert check_plan(plan).ok
     report, _ = replay(plan)
     assert report.passed, report.summary()
+
+
+def _a_first_pose_no_hand_can_use(task, robot) -> int:
+    """An assembly pose of rings' step 1 at which no pair of grasps works for either arm."""
+    from dualasm.planner._plan import _ready, _setting, _Tally
+    from dualasm.planner._select import select_step
+
+    ready = _ready(task, robot, lambda _s: None)
+    setting, _ = _setting(ready, robot, PlanConfig().for_task(ready), _Tally(), lambda _s: None)
+    for p in setting.allowed_poses(1):
+        only = dataclasses.replace(setting, config=dataclasses.replace(setting.config, first_poses=(int(p),)))
+        if not any(
+            select_step(only, 1, arm, rng=np.random.default_rng(0)).solved for arm in ("left", "right")
+        ):
+            return int(p)
+    raise AssertionError("every pose of step 1 works for some hand")
+
+
+def test_the_table_holds_the_first_step_and_a_hand_takes_the_sub_assembly_up(nextage):
+    """rings with step 1 held to an assembly pose no hand can use: a hand carries the base to
+    the middle of the table, ring1 goes on there (its branch points up), the left hand takes the
+    base with ring1 on it from the table and holds it in the air for ring2 (whose branch is
+    horizontal: the table cannot hold it)."""
+    task = load_task("rings")
+    config = PlanConfig().for_task(task)
+    pose = _a_first_pose_no_hand_can_use(task, nextage)
+    config = dataclasses.replace(config, select=dataclasses.replace(config.select, first_poses=(pose,)))
+    held = plan_task(task, nextage, seed=0, config=dataclasses.replace(config, table=False))
+    assert held.status == "failed" and held.reason.startswith("step 1")
+    plan = plan_task(task, nextage, seed=0, config=config)
+    assert plan.solved, plan.reason
+    one, two = plan.steps
+    assert one.on_table and not two.on_table
+    assert plan.stats.counts.regrasps == ("base",)  # carried to the middle first
+    hand = two.holding_arm
+    taken = next(s for s in plan.segments if s.step == 2 and "base" in s.attached[hand])
+    assert "lift" in (taken.kind, taken.also)
+    assert set(taken.attached[hand]) == {"base", "ring1"}  # taken up with ring1 seated on it
+    assert plan.seated(taken) == ["ring1"]
+    assert check_plan(plan).ok
+    report, _ = replay(plan)
+    assert report.passed, report.summary()

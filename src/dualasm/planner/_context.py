@@ -5,7 +5,7 @@ robot, G-A spaces, where the parts rest on the table) and the :class:`StepContex
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import NamedTuple
 
@@ -40,6 +40,9 @@ class Setting:
     """World pose ``(4, 4)`` of every part on the table, by name."""
     gravity: bool = True
     """Filter the assembly poses by the gravity constraint."""
+    first_held: int = 1
+    """The step at which a hand takes the sub-assembly (from the table, which holds it for the
+    steps before)."""
 
     @classmethod
     def at_start(
@@ -107,9 +110,10 @@ class Setting:
         all along its insertion (see :func:`clear_of_insertions`)."""
         gripper = self.robot.arm(arm).gripper
         base = self.task.base.name
+        steps = self.task.steps[self.first_held - 1 :]
         return self._mask(
-            ("insertions", arm),
-            lambda: clear_of_insertions(self.task, gripper, self.grasps[base], self.config.along),
+            ("insertions", arm, self.first_held),
+            lambda: clear_of_insertions(self.task, gripper, self.grasps[base], self.config.along, steps),
         )
 
     def allowed_poses(self, k: int, limit: bool = True) -> np.ndarray:
@@ -137,7 +141,12 @@ class Setting:
         }
 
     def with_layout(self, layout: Mapping[str, Array]) -> Setting:
-        return Setting(self.task, self.robot, self.model, self.ga, self.config, dict(layout), self.gravity)
+        return replace(self, layout=dict(layout))
+
+    def taken_up_at(self, step: int, layout: Mapping[str, Array]) -> Setting:
+        """This setting with the parts where ``layout`` says and a hand taking the sub-assembly
+        from the table at ``step``."""
+        return replace(self, layout=dict(layout), first_held=step)
 
 
 class PickUps(NamedTuple):
@@ -221,6 +230,12 @@ class StepContext:
     @property
     def adder(self) -> str:
         return other_arm(self.holding_arm)
+
+    @property
+    def first(self) -> bool:
+        """The step at which the holding hand takes the base (step 1, or the first after the
+        table held it)."""
+        return self.k == self.setting.first_held
 
     @property
     def base(self) -> str:

@@ -12,7 +12,7 @@ from ..collision import ConvexSet, box_piece, gripper_boxes, hands_free, moved
 from ..geometry import Array, make_pose
 from ..grasps import GraspSet
 from ..robot import GripperConfig
-from ..task import Task
+from ..task import Step, Task
 
 
 def insertion_poses(task: Task, part: str, along: Sequence[float]) -> Array:
@@ -22,13 +22,17 @@ def insertion_poses(task: Task, part: str, along: Sequence[float]) -> Array:
 
 
 def clear_of_insertions(
-    task: Task, gripper: GripperConfig, grasps: GraspSet, along: Sequence[float]
+    task: Task,
+    gripper: GripperConfig,
+    grasps: GraspSet,
+    along: Sequence[float],
+    steps: Sequence[Step] | None = None,
 ) -> np.ndarray:
     """``(g,) bool``: holding grasps of the base (assembly frame) whose hand clears every later
-    part at every point ``along`` its insertion."""
+    part (of ``steps``, default all) at every point ``along`` its insertion."""
     pieces = [
         moved(piece, T)
-        for s in task.steps
+        for s in (task.steps if steps is None else steps)
         for T in insertion_poses(task, s.part, along)
         for piece in task.part(s.part).part.pieces
     ]

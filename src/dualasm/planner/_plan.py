@@ -15,7 +15,7 @@ from ..collision import SphereModel
 from ..errors import DualasmError
 from ..plan import PROCESSES, Plan, PlanCounts, PlanStats, PlanStep, Segment, plan_parts
 from ..precedence import unseatable, with_free_cones, with_inferred_removals
-from ..robot import Robot
+from ..robot import ARMS, Robot
 from ..space import GASpace
 from ..task import Task, check_on_table
 from ._config import PlanConfig
@@ -27,7 +27,7 @@ from ._select import Exclusions, Memory, StepChoice, select_all
 from ._sequence import build_segments
 from ._start import check_clear_of_robot
 from ._state import Motion, WorldState
-from ._table import TABLE, relocated, select_on_table
+from ._table import TABLE, relocated, select_on_table, take_up
 from ._timing import steadied, timed_segments
 from ._together import together
 
@@ -287,26 +287,45 @@ class _Search:
 
     def _table_round(self, attempt: int, accept) -> Outcome | None:
         """A round with the sub-assembly on the table where the base rests (no hand could hold
-        it for every step)."""
+        it for every step): moved first to a spot where more steps work (once), and taken up by
+        a hand for the steps the table cannot hold it for."""
         self.say(f"no hand can hold the sub-assembly: choosing with it on the table (round {attempt + 1})")
         self.tally.count(on_table=self.held_reason)
         t = time.perf_counter()
-        self.choices = choices = select_on_table(self.setting, rng=self.table_rng, exclude=self.exclude)
+        choices = select_on_table(self.setting, rng=self.table_rng, exclude=self.exclude)
         if not choices[-1].solved and not self.moved_base:
             self.moved_base = True  # once: a later round keeps the spot
             found = relocated(
-                self.setting, self.table_rng, self.config.regrasp, self.config.sequence.lift, self.exclude
+                self.setting,
+                self.table_rng,
+                self.config.regrasp,
+                self.config.sequence.lift,
+                self.exclude,
+                beat=len(choices) - 1,
             )
             if found is not None:
-                hop, self.choices = found
-                choices = self.choices
+                hop, choices = found
                 self.hops.append(hop)
                 self.setting = self.setting.with_layout({**self.setting.layout, hop.part: hop.T_to})
                 self.tally.count(regrasps=(*self.tally.counts.regrasps, hop.part))
         self.tally.first["ik"] += time.perf_counter() - t
         if not choices[-1].solved:
-            reason = f"{self.held_reason}; on the table: {choices[-1].reason}"
-            return self.held_choices or choices, None, reason
+            taken = take_up(
+                self.setting,
+                choices,
+                rng=self.table_rng,
+                arms=ARMS if self.setting.task.holding_arm is None else (self.setting.task.holding_arm,),
+                exclude=self.exclude,
+                deadline=self.deadline,
+                spent=self.tally.choice,
+                memory=self.memory,
+            )
+            if taken is None:
+                reason = f"{self.held_reason}; on the table: {choices[-1].reason}"
+                self.choices = choices
+                return self.held_choices or choices, None, reason
+            choices = taken
+        self.choices = choices
         return self._move(attempt, accept)
 
     def _move(self, attempt: int, accept) -> Outcome | None:
@@ -385,7 +404,8 @@ def _exclude_after(failed: Motion, choices: list[StepChoice], exclude: Exclusion
     arm, ch = c.holding_arm, c.chosen
     if c.on_table:  # the inserting arm's grasp of the step's part
         return exclude.adding(add=[(TABLE, c.step, ch.add_grasp)])
-    if failed.step == 1 and failed.arm == arm:
+    first = next(d.step for d in choices if not d.on_table)  # where the holding hand takes the base
+    if failed.step == first and failed.arm == arm:
         return exclude.adding(hold=[(arm, ch.hold_grasp)])
     if failed.kind in ("transit", "approach", "lift") and failed.arm != arm:
         return exclude.adding(add=[(arm, c.step, ch.add_grasp)])

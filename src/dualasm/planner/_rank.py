@@ -54,7 +54,7 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
     room = np.zeros(len(idx), dtype=np.int64)
     room_for: dict[str, int] = {}
     reach = []
-    for k in range(2, len(s.task.steps) + 1):
+    for k in range(s.first_held + 1, len(s.task.steps) + 1):
         part = s.task.steps[k - 1].part
         G2 = s.grasps[part]
         add = s.free_in_assembly(part, names[: names.index(part) + 1]) & s.free_at_start(part)

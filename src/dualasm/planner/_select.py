@@ -283,7 +283,7 @@ class _PoseSearch:
         return None, counts
 
     def _chosen(self, p: int, pairs: PairSet, f: int, tier: np.ndarray) -> Chosen:
-        first, row = self.ctx.k == 1, pairs.i[f]
+        first, row = self.ctx.first, pairs.i[f]
         return Chosen(
             pose=p,
             T_world_asm=self.ctx.setting.ga.assembly.T_world_asm[p],
@@ -331,19 +331,49 @@ def select_all(
     task = setting.task
     last: list[StepChoice] = []
     for arm in arms if task.holding_arm is None else (task.holding_arm,):
-        excluded = exclude
-        for _ in range(setting.config.max_backtracks):
-            chosen = _one_attempt(setting, arm, excluded, rng, deadline, spent, memory)
-            if len(chosen) > len(last):  # report the attempt that got furthest (the first on a tie)
-                last = chosen
-            if chosen[-1].solved or time.perf_counter() > deadline:
-                return chosen
-            first = chosen[0]
-            if not first.solved or first.chosen is None:
-                break  # no holding grasp left for this arm
-            like = grasps_like(setting, first.chosen.hold_grasp)
-            excluded = excluded.adding(hold=[(arm, int(g)) for g in like])
+        chosen, furthest = _held_by(setting, arm, exclude, rng, deadline, spent, memory)
+        if chosen is not None:
+            return chosen
+        if len(furthest) > len(last):  # report the attempt that got furthest (the first on a tie)
+            last = furthest
     return last
+
+
+def held_by(
+    setting: Setting,
+    arm: str,
+    *,
+    rng: np.random.Generator,
+    exclude: Exclusions,
+    deadline: float = math.inf,
+    spent: Callable[[StepChoice], None] | None = None,
+    memory: Memory | None = None,
+) -> list[StepChoice]:
+    """:func:`select_all` for one holding ``arm``: the steps' choices, or the attempt that got
+    furthest, ending with its failure."""
+    memory = memory or Memory(IkCache(setting.robot))
+    chosen, furthest = _held_by(setting, arm, exclude, rng, deadline, spent or (lambda _c: None), memory)
+    return chosen if chosen is not None else furthest
+
+
+def _held_by(setting, arm, exclude, rng, deadline, spent, memory: Memory):
+    """Attempts with ``arm`` holding, backing up to the first held step with another holding
+    grasp: the attempt that solves every step (or the one under way when the time ran out), or
+    ``None``; and the attempt that got furthest."""
+    last: list[StepChoice] = []
+    excluded = exclude
+    for _ in range(setting.config.max_backtracks):
+        chosen = _one_attempt(setting, arm, excluded, rng, deadline, spent, memory)
+        if len(chosen) > len(last):
+            last = chosen
+        if chosen[-1].solved or time.perf_counter() > deadline:
+            return chosen, last
+        first = chosen[0]
+        if not first.solved or first.chosen is None:
+            break  # no holding grasp left for this arm
+        like = grasps_like(setting, first.chosen.hold_grasp)
+        excluded = excluded.adding(hold=[(arm, int(g)) for g in like])
+    return None, last
 
 
 def grasps_like(setting: Setting, g: int) -> np.ndarray:
@@ -359,15 +389,17 @@ def grasps_like(setting: Setting, g: int) -> np.ndarray:
 
 
 def _one_attempt(setting, arm, exclude, rng, deadline, spent, memory: Memory) -> list[StepChoice]:
-    """Step 1, then every later step with step 1's holding grasp, until one fails."""
-    first = select_step(setting, 1, arm, rng=rng, exclude=exclude, deadline=deadline, memory=memory)
+    """Step 1 (or the step at which the hand takes the sub-assembly from the table), then every
+    later step with its holding grasp, until one fails."""
+    k0 = setting.first_held
+    first = select_step(setting, k0, arm, rng=rng, exclude=exclude, deadline=deadline, memory=memory)
     spent(first)
     chosen = [first]
-    while chosen[-1].solved and len(chosen) < len(setting.task.steps):
+    while chosen[-1].solved and k0 + len(chosen) <= len(setting.task.steps):
         assert first.chosen is not None
         c = select_step(
             setting,
-            len(chosen) + 1,
+            k0 + len(chosen),
             arm,
             rng=rng,
             hold_grasp=first.chosen.hold_grasp,

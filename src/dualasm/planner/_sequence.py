@@ -37,18 +37,33 @@ def lifted(T_tcp: Array, height: float) -> Array:
 
 
 def fetch(
-    m: Mover, arm: str, name: str, T_part_tcp: Array, width: float, q_standoff: Array, step: int
+    m: Mover,
+    arm: str,
+    name: str,
+    T_part_tcp: Array,
+    width: float,
+    q_standoff: Array,
+    step: int,
+    seated: tuple[str, ...] = (),
 ) -> list[Move]:
     """Transit to the stand-off, approach (jaws ``OPEN_MARGIN`` off the part's ``width`` [m] on
-    each side), grasp (the jaws close between this segment and the next), lift."""
+    each side), grasp (the jaws close between this segment and the next), lift (with the parts
+    ``seated`` on it, a sub-assembly the table held)."""
     robot, lift = m.robot, m.config.lift
+    loads = (name, *seated)
+
+    def picked(s: WorldState) -> WorldState:
+        for n in loads:
+            s = s.picked(robot, arm, n)
+        return s.opened(arm, width)
+
     return [
         lambda s: s.opened(arm, width + 2 * OPEN_MARGIN),
         lambda s: m.transit(s, arm, q_standoff, step, Kind.TRANSIT),
         lambda s: m.line(s, arm, s.on_table[name] @ T_part_tcp, step, Kind.APPROACH),
         lambda s: m.still(s, arm, step, Kind.GRASP),
-        lambda s: s.picked(robot, arm, name).opened(arm, width),
-        lambda s: m.line(s, arm, lifted(s.tcp(robot, arm), lift), step, Kind.LIFT, skip_loads=(name,)),
+        picked,
+        lambda s: m.line(s, arm, lifted(s.tcp(robot, arm), lift), step, Kind.LIFT, skip_loads=loads),
     ]
 
 
@@ -70,21 +85,23 @@ def regrasp_moves(m: Mover, hop: Hop, grasps: GraspSet, select: SelectConfig) ->
 
 
 def step_moves(
-    m: Mover, c: StepChoice, holder: str, grasps: dict[str, GraspSet], gravity: bool
+    m: Mover, c: StepChoice, holder: str, grasps: dict[str, GraspSet], gravity: bool, first: bool
 ) -> list[Move]:
-    """The motions of one solved step (see the module's docstring)."""
+    """The motions of one solved step (see the module's docstring); at the ``first`` step a hand
+    holds, it takes the base (with what the table held on it) from the table first."""
     assert c.chosen is not None
     ch: Chosen = c.chosen
     task, robot = m.task, m.robot
     base, step = task.base.name, task.steps[c.step - 1]
     adder = other_arm(holder)
     moves: list[Move] = []
-    if c.step == 1:
+    if first:
         g = grasps[base]
         assert ch.q_pre_hold is not None
-        moves += fetch(
-            m, holder, base, g.T_part_tcp[ch.hold_grasp], float(g.width[ch.hold_grasp]), ch.q_pre_hold, 1
-        )
+        on_it = tuple(s.part for s in task.steps[: c.step - 1])
+        width = float(g.width[ch.hold_grasp])
+        moves += fetch(m, holder, base, g.T_part_tcp[ch.hold_grasp], width, ch.q_pre_hold, c.step, on_it)
+    if first and c.step == 1:
         moves.append(lambda s: m.transit(s, holder, ch.q_assembly, 1, Kind.TRANSFER))
     else:
         loose = task.seated(c.step - 1)
@@ -184,7 +201,10 @@ def build_segments(
     to the flipped-extended grasp sets. Without ``gravity`` the holding arm moves the
     sub-assembly unconstrained."""
     moves: list[Move] = [move for hop in hops for move in regrasp_moves(m, hop, grasps[hop.part], select)]
-    holder = choices[0].holding_arm
-    for c in choices:
-        moves += table_step_moves(m, c, grasps) if c.on_table else step_moves(m, c, holder, grasps, gravity)
+    for k, c in enumerate(choices):
+        if c.on_table:
+            moves += table_step_moves(m, c, grasps)
+        else:
+            first = k == 0 or choices[k - 1].on_table  # a hand takes the base here
+            moves += step_moves(m, c, c.holding_arm, grasps, gravity, first)
     return chain(start, moves)

@@ -43,7 +43,7 @@ def grasp_candidates(
     holding hand along the insertion)."""
     s, task = ctx.setting, ctx.setting.task
     hold = s.free_in_assembly(ctx.base, s.names)
-    if ctx.k == 1:
+    if ctx.first:
         hold &= s.free_at_start(ctx.base)
         before = hold.any()
         hold &= s.clear_of_insertions(ctx.holding_arm)
@@ -58,7 +58,7 @@ def grasp_candidates(
         hold = only
     add = s.free_at_start(ctx.step.part) & s.free_in_assembly(ctx.step.part, [*ctx.placed, ctx.step.part])
     add[sorted(exclude_add)] = False
-    if ctx.k > 1:  # the other hand must clear the holding hand where it sets its part
+    if not ctx.first:  # the other hand must clear the holding hand where it sets its part
         G1, G2 = ctx.hold_grasps, ctx.add_grasps
         add &= clear_of_hold(
             s.robot.arm(ctx.adder).gripper,
@@ -99,9 +99,9 @@ def pick_ups_for_step(ctx: StepContext, cand: Candidates, rng: np.random.Generat
     none = np.zeros((len(hold_idx), s.robot.dof))
     hold = PickUps(hold_idx, none, none)
     tiers = None
-    if ctx.k == 1:
+    if ctx.first:
         hold = pick_ups(s, ctx.holding_arm, ctx.base, hold_idx, rng)
-        if len(s.task.steps) > 1 and len(hold.idx):
+        if len(s.task.steps) > s.first_held and len(hold.idx):
             ranked = rank_holds(s, ctx.holding_arm, hold.idx, rng)
             if ranked.blocked is not None:
                 reason = (

@@ -19,7 +19,7 @@ from ..space import table_slab
 from ._config import RegraspConfig
 from ._context import Setting, other_arm, pick_ups
 from ._regrasp import Hop, _bounds, _hop, _overlaps, _spots
-from ._select import Chosen, Exclusions, StepChoice
+from ._select import Chosen, Exclusions, Memory, StepChoice, held_by
 
 #: The arm named in exclusions of a grasp that the table-held steps ruled out.
 TABLE = "table"
@@ -45,7 +45,7 @@ def select_on_table(setting: Setting, *, rng: np.random.Generator, exclude: Excl
     out: list[StepChoice] = []
     for k, step in enumerate(task.steps, start=1):
         here = setting.with_layout(layout)
-        why = _unsupported(here, k, T_world_asm)
+        why = unsupported(here, k, T_world_asm)
         if why:
             out.append(_failed(k, why))
             return out
@@ -65,20 +65,28 @@ def select_on_table(setting: Setting, *, rng: np.random.Generator, exclude: Excl
 
 
 def relocated(
-    setting: Setting, rng: np.random.Generator, config: RegraspConfig, lift: float, exclude: Exclusions
+    setting: Setting,
+    rng: np.random.Generator,
+    config: RegraspConfig,
+    lift: float,
+    exclude: Exclusions,
+    beat: int = 0,
 ) -> tuple[Hop, list[StepChoice]] | None:
     """Where the base's own spot leaves no arm a way to insert a part onto it: an arm carries
     the base, the same face down and turned by each of ``config.yaws_deg``, to another free spot
-    of the table (the grid cells nearest the middle of where the parts start, ``config.spots``
-    of them) from which every step works on the table. The hop and the steps' choices there,
-    or ``None``."""
+    of the table (the grid cells nearest the point between the hands at home, ``config.spots``
+    of them) from which every step works on the table, else the one from which the most steps
+    do (more than ``beat``, the steps that work where it is). The hop and the steps' choices
+    there (ending with the first failure), or ``None``."""
     task = setting.task
     base = task.base.name
     part = task.part(base).part
     T_from = setting.layout[base]
-    starts = np.array([setting.layout[n][:2, 3] for n in setting.names])
+    home = setting.robot.home
+    middle = np.mean([setting.robot.tcp(home, arm)[0][:2, 3] for arm in ARMS], axis=0)  # both hands' front
     others = [_bounds(p.part, setting.layout[p.name]) for p in task.parts if p.name != base]
-    for spot in _spots(setting, starts.mean(axis=0), config)[1:]:
+    best: tuple[Hop, list[StepChoice]] | None = None
+    for spot in _spots(setting, middle, config)[1:]:
         for yaw in np.radians(config.yaws_deg):
             T_to = T_from.copy()
             T_to[:3, :3] = rot_z(yaw) @ T_from[:3, :3]
@@ -92,22 +100,27 @@ def relocated(
             choices = select_on_table(there, rng=rng, exclude=exclude)
             if choices[-1].solved:
                 return hop, choices
-    return None
+            if len(choices) - 1 > max(beat, len(best[1]) - 1 if best else 0):
+                best = hop, choices
+    return best
 
 
 def _failed(k: int, reason: str) -> StepChoice:
     return StepChoice("failed", f"step {k} (on the table): {reason}", k, ARMS[0], on_table=True)
 
 
-def _unsupported(setting: Setting, k: int, T_world_asm: Array) -> str:
+def unsupported(setting: Setting, k: int, T_world_asm: Array, *, table: bool = True) -> str:
     """Why the sub-assembly of the first ``k`` steps cannot rest on the table where the base
-    does (empty: it can): a loose part that neither gravity nor the table keeps seated, or the
-    centre of mass beyond what stands on the table."""
+    does (empty: it can): a loose part that neither gravity nor the table (unless ``table`` is
+    false: the sub-assembly is to be lifted) keeps seated, or the centre of mass beyond what
+    stands on the table."""
     task, h = setting.task, setting.table_height
     for s in task.seated(k):
         T_part = T_world_asm @ task.T_asm_part(s.part)
         world = s.directions @ T_world_asm[:3, :3].T
         free = ~table_blocks(world, task.part(s.part).part.mesh.vertices, T_part, h)
+        if not table:
+            free[:] = True
         angles = np.degrees(np.arccos(np.clip(world[free] @ GRAVITY, -1.0, 1.0)))
         if len(angles) and angles.min() <= s.threshold_deg:
             return (
@@ -236,3 +249,35 @@ def _clear_at_seat(
         )
         ok[ok] = seated.valid(q_ins[ok], None, {adder: width[ok]})
     return ok
+
+
+def take_up(
+    setting: Setting,
+    table: list[StepChoice],
+    *,
+    rng: np.random.Generator,
+    arms: tuple[str, ...],
+    exclude: Exclusions,
+    deadline: float,
+    spent,
+    memory: Memory,
+) -> list[StepChoice] | None:
+    """The table holds the sub-assembly for the steps ``table`` solved (it ends with the first
+    it could not), then a hand takes it up for the rest: the choices of every step, or ``None``
+    (nothing on the table yet, a loose part that gravity alone would not keep seated once
+    lifted, or no hand that holds it to the end)."""
+    done = [c for c in table if c.solved]
+    if not done or len(done) == len(table):
+        return None
+    task, k = setting.task, len(done) + 1
+    T_world_asm = T_world_asm_on_table(setting)
+    if unsupported(setting, k - 1, T_world_asm, table=False):
+        return None
+    seats = {s.part: T_world_asm @ task.T_asm_part(s.part) for s in task.steps[: k - 1]}
+    layout = {**setting.layout, **seats}
+    held = setting.taken_up_at(k, layout)
+    for arm in arms:
+        chosen = held_by(held, arm, rng=rng, exclude=exclude, deadline=deadline, spent=spent, memory=memory)
+        if chosen[-1].solved:
+            return [*done, *chosen]
+    return None
