@@ -3,7 +3,9 @@ on the table where it rests and each part is inserted onto it there, by whicheve
 (the other arm stays at home). Each loose part must stay seated on the resting sub-assembly: by
 gravity (its free directions beyond their thresholds) or by the table (a free direction into
 the table, for a part that stands on it); and the sub-assembly's centre of mass must stay over
-what it stands on."""
+what it stands on. Where no arm reaches a part and its seat with the base where it starts, a
+hand first carries the base to another spot (:func:`relocated`); where the table can hold the
+sub-assembly for the first steps only, a hand takes it up for the rest (:func:`take_up`)."""
 
 from __future__ import annotations
 
