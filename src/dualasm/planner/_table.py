@@ -81,6 +81,8 @@ def relocated(
     do (more than ``beat``, the steps that work where it is). The hop and the steps' choices
     there (ending with the first failure), or ``None``."""
     task = setting.task
+    if beat >= _reachable_steps(setting):
+        return None  # what stops the steps there stops them at every spot
     base = task.base.name
     part = task.part(base).part
     T_from = setting.layout[base]
@@ -105,6 +107,19 @@ def relocated(
             if len(choices) - 1 > max(beat, len(best[1]) - 1 if best else 0):
                 best = hop, choices
     return best
+
+
+def _reachable_steps(setting: Setting) -> int:
+    """How many steps could work on the table wherever the base rests (same face down): up to
+    the first whose loose parts neither gravity nor the table keeps seated, or whose part would
+    go into the table (neither changes as the base moves or turns on the table)."""
+    task, config = setting.task, setting.config
+    T_world_asm = T_world_asm_on_table(setting)
+    for k, step in enumerate(task.steps, start=1):
+        low = _lowest(task.part(step.part).part.mesh.vertices, T_world_asm @ step.inserting(config.along))
+        if unsupported(setting, k, T_world_asm) or low < setting.table_height - CONTACT:
+            return k - 1
+    return len(task.steps)
 
 
 def _failed(k: int, reason: str) -> StepChoice:
