@@ -107,7 +107,8 @@ def test_step_one_keeps_to_the_poses_it_is_given(nextage):
     allowed = AssemblySpace.for_task(task, PlanConfig().for_task(task).space).for_step(task, 1)
     other = int(next(p for p in allowed if p != chosen.pose))
     config = PlanConfig().for_task(task)
-    forced = replace(config, select=replace(config.select, first_poses=(other,)))
+    # a hand holds step 1 (the table, which uses no assembly pose, is not what this asks)
+    forced = replace(config, table=False, select=replace(config.select, first_poses=(other,)))
     plan = plan_task(task, nextage, seed=0, config=forced)
     if plan.status == "solved":
         assert plan.steps[0].pose == other

@@ -64,7 +64,7 @@ class SelectConfig:
     """Assembly poses tried per step (0: all that pass the gravity filter)."""
     first_poses: tuple[int, ...] = ()
     """The assembly poses step 1 may use, indices into the assembly space (empty: every pose the
-    gravity filter keeps); later steps choose freely."""
+    gravity filter keeps), when a hand holds it; later steps choose freely."""
 
     def __post_init__(self) -> None:
         check_fields(
