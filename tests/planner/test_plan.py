@@ -116,7 +116,7 @@ def test_step_one_keeps_to_the_poses_it_is_given(nextage):
         assert "step 1" in plan.reason
     # a pose the filter rejects leaves step 1 nothing, and the reason says so
     rejected = int(np.setdiff1d(np.arange(setting_poses), allowed)[0])
-    none = replace(config, select=replace(config.select, first_poses=(rejected,)))
+    none = replace(config, table=False, select=replace(config.select, first_poses=(rejected,)))
     plan = plan_task(task, nextage, seed=0, config=none)
     assert plan.status == "failed" and "step 1 may use" in plan.reason and str(rejected) in plan.reason
     with pytest.raises(DualasmError, match="indices 0 to"):
