@@ -140,3 +140,52 @@ def test_order_one_pairs_one_holding_grasp_with_many_order_two_many_with_many(ne
         used[order] = plan.steps[0].counts.chosen_from
     assert used[1][0] == 1 and used[1][1] >= 1
     assert used[2][0] > 1 and used[2][1] >= 1
+
+
+def _inserting_arm_moves(plan):
+    """The segments of the arm that inserts the parts, and its joint columns."""
+    adder = "right" if plan.steps[0].holding_arm == "left" else "left"
+    return [s for s in plan.segments if s.arm == adder], plan.robot.arm_columns[adder]
+
+
+def test_between_steps_the_inserting_arm_goes_straight_on_to_its_next_part(nextage):
+    from dualasm.plan import Kind, check_plan
+
+    task = load_task("rings")
+    plan = plan_task(task, nextage, seed=0, config=PlanConfig(both_arms=False).for_task(task))
+    assert plan.status == "solved", plan.reason
+    moves, cols = _inserting_arm_moves(plan)
+    kinds = [(s.step, s.kind) for s in moves]
+    after = moves[kinds.index((1, Kind.RETREAT)) + 1]
+    # from backing off ring1 to the stand-off over ring2, not home first
+    assert (after.step, after.kind) == (2, Kind.TRANSIT)
+    assert not np.allclose(after.q[-1, cols], nextage.home[cols])
+    at_home = [
+        s.name for s in moves if s.kind is Kind.TRANSIT and np.allclose(s.q[-1, cols], nextage.home[cols])
+    ]
+    assert at_home == [moves[-1].name]  # home only at the end
+    report = check_plan(plan)
+    assert report.ok, report.findings
+
+
+def test_where_the_way_on_cannot_be_planned_the_arm_goes_home_first(nextage, monkeypatch):
+    from dualasm.plan import Kind
+    from dualasm.planner._motions import Mover
+
+    real = Mover.transit
+
+    def transit(self, state, arm, q_goal, step, kind, gravity=None):
+        cols = self.robot.arm_columns[arm]
+        away = not np.allclose(state.q[cols], self.robot.home[cols])
+        if kind is Kind.TRANSIT and away and not np.allclose(q_goal[cols], self.robot.home[cols]):
+            return self._failed(state, arm, step, kind, "no way (test)")
+        return real(self, state, arm, q_goal, step, kind, gravity)
+
+    monkeypatch.setattr(Mover, "transit", transit)
+    task = load_task("rings")
+    plan = plan_task(task, nextage, seed=0, config=PlanConfig(both_arms=False).for_task(task))
+    assert plan.status == "solved", plan.reason
+    moves, cols = _inserting_arm_moves(plan)
+    kinds = [(s.step, s.kind) for s in moves]
+    home = moves[kinds.index((1, Kind.RETREAT)) + 1]
+    assert home.kind is Kind.TRANSIT and np.allclose(home.q[-1, cols], nextage.home[cols])

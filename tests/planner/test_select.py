@@ -106,7 +106,8 @@ def test_a_later_step_without_a_choice_backs_up_to_another_holding_grasp(nextage
 
     def step(setting, k, arm, **kwargs):
         c = real(setting, k, arm, **kwargs)
-        hold = c.chosen.hold_grasp if k == 1 and c.chosen is not None else kwargs.get("hold_grasp")
+        before = kwargs.get("before")
+        hold = c.chosen.hold_grasp if k == 1 and c.chosen is not None else before and before.hold_grasp
         calls.append((k, hold, c.status))
         if k == 2 and hold == calls[0][1]:  # step 2 has no choice with the first holding grasp
             return select.StepChoice(status="failed", reason="no pose works (test)", step=2, holding_arm=arm)
@@ -272,3 +273,33 @@ def test_the_other_arm_at_its_pick_up_is_clear_of_the_holding_arm_at_the_pose():
             choice.step,
             contact,
         )
+
+
+def _arm_seconds(robot, c, holder: str) -> float:
+    """How long the step's straight moves take at the joints' speeds (the slowest joint of
+    each): the assembling arm home -> stand-off -> pre-insertion, insertion -> home; the holding
+    arm from its stand-off over the base to the assembly pose."""
+    adder = "right" if holder == "left" else "left"
+
+    def seconds(a, b, arm):
+        cols = robot.arm_columns[arm]
+        return float(np.max(np.abs(a[cols] - b[cols]) / robot.velocity[cols]))
+
+    home = robot.home
+    total = seconds(c.q_pre_add, home, adder) + seconds(c.q_assembly, c.q_pre_add, adder)
+    return total + seconds(c.q_insert, home, adder) + seconds(c.q_assembly, c.q_pre_hold, holder)
+
+
+def test_comparing_poses_takes_a_pair_the_arms_get_through_sooner(nextage, model):
+    task = load_task("rings")
+    first = select_step(
+        _setting(task, nextage, model, compare_poses=0), 1, "left", rng=np.random.default_rng(0)
+    )
+    best = select_step(
+        _setting(task, nextage, model, compare_poses=24), 1, "left", rng=np.random.default_rng(0)
+    )
+    assert first.chosen is not None and best.chosen is not None
+    assert best.counts.poses_tried > first.counts.poses_tried
+    # the first pair found turns the right wrist about 4 rad between pick-up and insertion
+    a, b = _arm_seconds(nextage, first.chosen, "left"), _arm_seconds(nextage, best.chosen, "left")
+    assert b < a - 2.0, (a, b)

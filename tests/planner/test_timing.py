@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dualasm.plan import check_plan
-from dualasm.planner import PlanConfig, plan_task
+from dualasm.planner import PlanConfig, SelectConfig, plan_task
 from dualasm.planner._timing import _chained, steadied
 from dualasm.task import load_task
 
@@ -22,16 +22,6 @@ def _rings(nextage, **settings):
 def rings(nextage):
     """Rings planned one arm at a time (so that segments compare one to one)."""
     return _rings(nextage)
-
-
-def _held(plan):
-    """Index of the first segment that moves the sub-assembly with a loose part on it."""
-    base = plan.task.base.name
-    return next(
-        k
-        for k, s in enumerate(plan.segments)
-        if base in s.attached[s.arm] and plan.loose(plan.carried(s)) and len(s.q) > 10
-    )
 
 
 def _sped_up(plan, k: int, factor: float):
@@ -61,9 +51,28 @@ def _tightened(plan, k: int):
     return replace(plan, task=replace(plan.task, steps=steps, free=None))
 
 
-def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings):
-    k = _held(rings)
-    hurried = _sped_up(rings, k, 0.1)
+def _hurried(plan):
+    """A segment that moves the sub-assembly with a loose part on it, and the plan with it sped
+    up (10x, or more) until the hand tips the gravity that part feels below the least angle it
+    makes standing still."""
+    base = plan.task.base.name
+    for k, s in enumerate(plan.segments):
+        if base not in s.attached[s.arm] or not plan.loose(plan.carried(s)) or len(s.q) <= 10:
+            continue
+        static = min(p.angle_deg.min() for p in plan.loose(plan.carried(s)))
+        for factor in (0.1, 0.05, 0.02):
+            hurried = _sped_up(plan, k, factor)
+            if min(p.angle_deg.min() for p in hurried.felt_loose(k)) < static - 0.1:
+                return k, hurried
+    raise AssertionError("no carry of the sub-assembly tips its loose parts when hurried")
+
+
+def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings, nextage):
+    # the paper's first pair found: a carry whose ring is tipped most midway, where hurrying
+    # it tips the gravity the ring feels further (the soonest pair's carry is tipped most at
+    # its end, where the hand slows to rest)
+    paper = _rings(nextage, select=SelectConfig(compare_poses=0))
+    k, hurried = _hurried(paper)
     report = check_plan(hurried, collisions=False)
     assert report.failed("time") and "velocity limit" in report.failed("time")[0].message
     tight = _tightened(hurried, k)
@@ -72,7 +81,7 @@ def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings):
     duration = lambda plan: plan.segments[k].times[-1] - plan.segments[k].times[0]  # noqa: E731
     assert duration(calm) > duration(tight)
     assert all(np.all(p.angle_deg > p.threshold_deg) for p in calm.felt_loose(k))
-    assert steadied(rings) is rings  # the planner's own timing needed no slowing
+    assert steadied(rings) is rings and steadied(paper) is paper  # the planner's timing needed none
 
 
 def test_a_plan_made_without_gravity_is_timed_as_fast(rings, nextage):

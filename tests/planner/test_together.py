@@ -68,29 +68,36 @@ def test_pieces_keep_each_arm_on_its_own_path(wheel, nextage):
         assert nearest.max() <= one.max_joint_step + 1e-9
 
 
-def test_the_sub_assembly_sets_off_while_the_other_hand_goes_home(nextage):
+def test_the_sub_assembly_sets_off_while_the_other_hand_moves_on(nextage):
     """A later step's carry of the sub-assembly starts once the other hand has backed off the
-    part it placed, while that hand still goes home (wheel, seed 2): pieces named by the carry
-    in which the other arm moves towards home. No retreat runs while the sub-assembly moves,
-    and the plan passes the exact check."""
+    part it placed, while that hand still moves on (to its next part or home; wheel, seed 2):
+    pieces named by the carry in which the other arm is on a transit. No retreat runs while the
+    sub-assembly moves, and the plan passes the exact check."""
     task = load_task("wheel")
     plan = plan_task(task, nextage, seed=2)
     assert plan.status == "solved", plan.reason
     base, segs, robot = task.base.name, plan.segments, nextage
-    home = robot.home
 
-    def homeward(piece):  # the other arm ends the piece nearer home than it began it
+    def moving(piece):  # the other arm moves within the piece
         cols = robot.arm_columns["left" if piece.arm == "right" else "right"]
-        start, end = (np.abs(q[cols] - home[cols]).max() for q in (piece.q[0], piece.q[-1]))
-        return end < start - 1e-3
+        return np.abs(piece.q[-1, cols] - piece.q[0, cols]).max() > 1e-3
 
     carries = [s for s in segs if s.kind == "transfer" and s.step >= 2 and base in s.attached[s.arm]]
-    assert any(s.also == "transit" and homeward(s) for s in carries), (
-        "no carry while the other hand goes home"
-    )
+    assert any(s.also == "transit" and moving(s) for s in carries), "no carry while the other hand moves on"
     assert all(s.gravity is not None for s in carries)  # under the gravity constraint, as planned
     assert not any(s.kind == "retreat" and s.also == "transfer" for s in segs)
     report = check_plan(plan)
     assert report.ok, report.findings
     one = plan_task(task, nextage, seed=2, config=PlanConfig(both_arms=False).for_task(task))
     assert plan.motion_s == pytest.approx(one.motion_s, abs=1e-6)
+
+
+def test_a_part_is_carried_to_its_insertion_while_the_base_is_carried_to_its_pose(nextage):
+    from dualasm.plan import Kind
+
+    plan = plan_task(load_task("rings"), nextage, seed=0)
+    assert plan.status == "solved", plan.reason
+    both = [s for s in plan.segments if s.kind is Kind.TRANSFER and s.also is Kind.TRANSFER]
+    assert both and all(s.step == 1 for s in both)
+    report = check_plan(plan)
+    assert report.ok, report.findings

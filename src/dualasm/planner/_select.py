@@ -166,13 +166,14 @@ def select_step(
     holding_arm: str,
     *,
     rng: np.random.Generator,
-    hold_grasp: int | None = None,
+    before: Chosen | None = None,
     exclude: Exclusions | None = None,
     deadline: float = math.inf,
     memory: Memory | None = None,
 ) -> StepChoice:
     """Choose pose, grasps and configurations for step ``k`` (1-based) with ``holding_arm``
-    holding the base; from step 2 on the holding grasp is given (``hold_grasp``). What
+    holding the base; a later step is given the choice of the step ``before``, whose holding
+    grasp it keeps and from whose pose it carries the sub-assembly on. What
     ``exclude`` names is not tried. Past ``deadline`` (``time.perf_counter()``) the search gives
     up with that reason. Each call draws from its own streams spawned from ``rng`` (so a call's
     choice does not depend on how many numbers earlier calls drew). ``memory.searched`` keeps
@@ -181,6 +182,7 @@ def select_step(
     exact), so it fails at once and asks for no further round."""
     memory = memory or Memory(IkCache(setting.robot))
     searched = memory.searched
+    hold_grasp = before.hold_grasp if before is not None else None
     ctx, clock = StepContext(setting, k, holding_arm), _Clock(k, holding_arm)
     ex_hold, ex_add, bad_pairs = (exclude or Exclusions()).for_step(holding_arm, k)
     poses = setting.allowed_poses(k)
@@ -215,7 +217,8 @@ def select_step(
             seconds=clock._done(),
             retry=False,
         )
-    search = _PoseSearch(ctx, picks, bad_pairs, memory.ik, pose_rng, clock)
+    q_held = before.q_insert if before is not None else None
+    search = _PoseSearch(ctx, picks, bad_pairs, memory.ik, pose_rng, clock, q_held)
     choice = search.run(poses, deadline, counts)
     if searched is not None and choice.retry:
         searched[key] = choice
@@ -246,27 +249,59 @@ class _PoseSearch:
     """The assembly poses of a step in turn (each tier of holding grasps over every pose): IK at
     the pose, then the pairs, until one is valid."""
 
-    def __init__(self, ctx: StepContext, picks: StepPickUps, bad_pairs, ik: IkCache, rng, clock: _Clock):
+    def __init__(
+        self,
+        ctx: StepContext,
+        picks: StepPickUps,
+        bad_pairs,
+        ik: IkCache,
+        rng,
+        clock: _Clock,
+        q_held: Array | None = None,
+    ):
         assert picks.add is not None and picks.hold is not None
         self.ctx, self.add, self.hold, self.tiers = ctx, picks.add, picks.hold, picks.tiers
         self.bad_pairs, self.ik, self.rng, self.clock = bad_pairs, ik, rng, clock
+        self.q_held = q_held
 
     def run(self, poses: np.ndarray, deadline: float, counts: StepCounts) -> StepChoice:
+        """The first tier with a valid pair at some pose: of that pose and the next
+        ``compare_poses`` it screens, the pair whose arms get through the step soonest. Step 1
+        compares the poses screened with the first (one batch of IK for every holding grasp);
+        a later step, with its one holding grasp, screens further poses to compare."""
+        compare = self.ctx.setting.config.compare_poses
         for tier in self.tiers:
-            for chunk in _chunks(poses):
+            best: tuple[float, Chosen, tuple[int, int]] | None = None
+            left = compare  # poses still to compare once one has a valid pair
+            start, size = 0, FIRST_CHUNK
+            while start < len(poses) and (best is None or (left > 0 and not self.ctx.first)):
+                chunk = poses[start : start + (size if best is None else min(size, left))]
+                start, size = start + len(chunk), min(2 * size, MAX_CHUNK)
                 with self.clock.timing("ik"):  # batched: the poses no holding grasp reaches drop out
                     live = screen_poses(self.ctx, chunk, self.hold.idx[tier], self.add.idx, self.ik, self.rng)
                 counts = replace(counts, poses_screened=counts.poses_screened + len(chunk))
+                if best is not None:
+                    left -= len(chunk) - len(live)
                 for p in live:
                     if time.perf_counter() > deadline:
                         return self.clock.failed("out of time choosing the assembly pose", counts)
+                    if best is not None:
+                        if left <= 0:
+                            break
+                        left -= 1
                     found, counts = self._at_pose(int(p), tier, counts)
-                    if found is not None:
-                        return found
+                    if found is not None and (best is None or found[0] < best[0]):
+                        best = found
+            if best is not None:
+                return self.clock.solved(best[1], replace(counts, chosen_from=best[2]))
         return self.clock.failed(f"no assembly pose of {len(poses)} works for both hands", counts, retry=True)
 
-    def _at_pose(self, p: int, tier: np.ndarray, counts: StepCounts) -> tuple[StepChoice | None, StepCounts]:
-        """Pose ``p`` with the holding grasps of ``tier``: the step's choice, if a pair is valid."""
+    def _at_pose(
+        self, p: int, tier: np.ndarray, counts: StepCounts
+    ) -> tuple[tuple[float, Chosen, tuple[int, int]] | None, StepCounts]:
+        """Pose ``p`` with the holding grasps of ``tier``: where a pair is valid, the soonest of
+        the first one's holding grasp (both selection orders the same), how soon [s], and how
+        many holding and assembling grasps the valid pairs use."""
         counts = replace(counts, poses_tried=counts.poses_tried + 1)
         with self.clock.timing("ik"):
             pik = pose_ik(self.ctx, p, self.hold.idx[tier], self.add.idx, self.ik)
@@ -276,11 +311,31 @@ class _PoseSearch:
             pairs = pair_set(self.ctx, p, pik, self.hold.idx[tier], self.add, self.bad_pairs)
             ok, tried = valid_pairs(self.ctx, pairs)
         counts = replace(counts, pairs_tried=counts.pairs_tried + tried)
-        if len(ok):
-            used = (len(np.unique(pairs.g1[ok])), len(np.unique(pairs.g2[ok])))
-            counts = replace(counts, chosen_from=used)
-            return self.clock.solved(self._chosen(p, pairs, int(ok[0]), tier), counts), counts
-        return None, counts
+        if not len(ok):
+            return None, counts
+        used = (len(np.unique(pairs.g1[ok])), len(np.unique(pairs.g2[ok])))
+        rows = ok[pairs.i[ok] == pairs.i[ok[0]]]
+        cost = self._seconds(pairs, rows, tier)
+        f = int(np.argmin(cost))
+        return (float(cost[f]), self._chosen(p, pairs, int(rows[f]), tier), used), counts
+
+    def _seconds(self, pairs: PairSet, rows: np.ndarray, tier: np.ndarray) -> Array:
+        """Per pair of ``rows``, how long its arms take to get through the step's moves at their
+        joints' speeds (the slowest joint of each straight move): the assembling arm from home to
+        its stand-off, to the pre-insertion and from the insertion home; the holding arm from its
+        stand-off over the base (step 1) or from the last step's pose (given) to this one."""
+        robot = self.ctx.setting.robot
+        adder, holder = robot.arm_columns[self.ctx.adder], robot.arm_columns[self.ctx.holding_arm]
+
+        def seconds(a: Array, b: Array, cols: np.ndarray) -> Array:
+            return np.max(np.abs(a[..., cols] - b[..., cols]) / robot.velocity[cols], axis=-1)
+
+        off, pre, ins = pairs.q_off[rows], pairs.q[rows], pairs.q_ins[rows]
+        cost = seconds(off, robot.home, adder) + seconds(pre, off, adder) + seconds(ins, robot.home, adder)
+        start = self.hold.q_pre[tier][pairs.i[rows]] if self.ctx.first else self.q_held
+        if start is not None:
+            cost = cost + seconds(pre, start, holder)
+        return cost
 
     def _chosen(self, p: int, pairs: PairSet, f: int, tier: np.ndarray) -> Chosen:
         first, row = self.ctx.first, pairs.i[f]
@@ -301,13 +356,6 @@ class _PoseSearch:
 #: Poses are screened (IK batched over them) this many at a time, then doubling up to
 #: :data:`MAX_CHUNK`: an easy step pays for a few, a hard one for few calls.
 FIRST_CHUNK, MAX_CHUNK = 4, 256
-
-
-def _chunks(poses: np.ndarray) -> Iterator[np.ndarray]:
-    start, size = 0, FIRST_CHUNK
-    while start < len(poses):
-        yield poses[start : start + size]
-        start, size = start + size, min(2 * size, MAX_CHUNK)
 
 
 def select_all(
@@ -402,7 +450,7 @@ def _one_attempt(setting, arm, exclude, rng, deadline, spent, memory: Memory) ->
             k0 + len(chosen),
             arm,
             rng=rng,
-            hold_grasp=first.chosen.hold_grasp,
+            before=chosen[-1].chosen,
             exclude=exclude,
             deadline=deadline,
             memory=memory,

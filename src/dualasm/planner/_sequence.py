@@ -1,6 +1,8 @@
 """From step choices to motion: the regrasps first, then for each step the holding arm fetches
 the base (step 1) or moves the sub-assembly under the gravity constraint (later steps), and the
-other arm fetches the next part, inserts it, releases it and goes home. One arm moves at a time."""
+other arm fetches the next part, inserts it, releases it and goes home, or, where the holding
+hand carries the sub-assembly on to the next step, straight to the next part. One arm moves at
+a time."""
 
 from __future__ import annotations
 
@@ -51,6 +53,7 @@ def fetch(
     ``seated`` on it, a sub-assembly the table held)."""
     robot, lift = m.robot, m.config.lift
     loads = (name, *seated)
+    cols = robot.arm_columns[arm]
 
     def picked(s: WorldState) -> WorldState:
         for n in loads:
@@ -59,7 +62,11 @@ def fetch(
 
     return [
         lambda s: s.opened(arm, width + 2 * OPEN_MARGIN),
-        lambda s: m.transit(s, arm, q_standoff, step, Kind.TRANSIT),
+        lambda s: (
+            s
+            if np.array_equal(s.q[cols], q_standoff[cols])
+            else m.transit(s, arm, q_standoff, step, Kind.TRANSIT)
+        ),
         lambda s: m.line(s, arm, s.on_table[name] @ T_part_tcp, step, Kind.APPROACH),
         lambda s: m.still(s, arm, step, Kind.GRASP),
         picked,
@@ -85,10 +92,22 @@ def regrasp_moves(m: Mover, hop: Hop, grasps: GraspSet, select: SelectConfig) ->
 
 
 def step_moves(
-    m: Mover, c: StepChoice, holder: str, grasps: dict[str, GraspSet], gravity: bool, first: bool
+    m: Mover,
+    c: StepChoice,
+    holder: str,
+    grasps: dict[str, GraspSet],
+    gravity: bool,
+    first: bool,
+    *,
+    away: bool = False,
+    home: bool = True,
 ) -> list[Move]:
     """The motions of one solved step (see the module's docstring); at the ``first`` step a hand
-    holds, it takes the base (with what the table held on it) from the table first."""
+    holds, it takes the base (with what the table held on it) from the table first. ``away``:
+    the other arm is still where it backed off the part before (the step before did not send it
+    home): it goes straight to its stand-off over this step's part, and the sub-assembly is
+    carried with it there, or (where either cannot be planned) home first, as the choice
+    assumed. Without ``home`` the other arm stays where it backs off this step's part."""
     assert c.chosen is not None
     ch: Chosen = c.chosen
     task, robot = m.task, m.robot
@@ -121,14 +140,31 @@ def step_moves(
                 s, holder, ch.q_assembly, c.step, Kind.TRANSFER, gravity=held if gravity else None
             )
 
-        moves.append(transfer)
+        if away:
+            moves.append(_via_stand_off(m, adder, ch.q_pre_add, c.step, transfer))
+        else:
+            moves.append(transfer)
 
     def seated(s: WorldState) -> Array:
         """The part seated on the sub-assembly as it is held."""
         return s.tcp(robot, holder) @ s.attached[holder][base] @ task.T_asm_part(step.part)
 
     let_go = lambda s: s.handed_over(robot, adder, holder, step.part)  # noqa: E731 (onto what the holder holds)
-    return [*moves, *insertion_moves(m, c, adder, grasps, seated, let_go)]
+    return [*moves, *insertion_moves(m, c, adder, grasps, seated, let_go, home=home)]
+
+
+def _via_stand_off(m: Mover, arm: str, q_stand_off: Array, step: int, carry: Move) -> Move:
+    """``arm`` from where it backed off straight to its stand-off over step ``step``'s part, then
+    the ``carry`` of the sub-assembly; where either cannot be planned, ``arm`` home first and the
+    carry from there."""
+
+    def move(s: WorldState) -> Motion | WorldState:
+        direct = chain(s, [lambda s: m.transit(s, arm, q_stand_off, step, Kind.TRANSIT), carry])
+        if direct.solved:
+            return direct
+        return chain(s, [lambda s: m.transit(s, arm, m.robot.home, step - 1, Kind.TRANSIT), carry])
+
+    return move
 
 
 def table_step_moves(m: Mover, c: StepChoice, grasps: dict[str, GraspSet]) -> list[Move]:
@@ -159,10 +195,12 @@ def insertion_moves(
     grasps: dict[str, GraspSet],
     seated: Callable[[WorldState], Array],
     let_go: Callable[[WorldState], WorldState],
+    *,
+    home: bool = True,
 ) -> list[Move]:
     """The ``adder`` fetches step ``c``'s part, carries it to the pre-insertion, inserts it to
     where ``seated(state)`` puts the part (world pose), releases it (``let_go``: where it goes
-    then), backs off along the removal direction and goes home."""
+    then), backs off along the removal direction and goes ``home`` (or stays there)."""
     assert c.chosen is not None
     ch: Chosen = c.chosen
     robot, step = m.robot, m.task.steps[c.step - 1]
@@ -182,7 +220,7 @@ def insertion_moves(
         lambda s: m.still(s, adder, c.step, Kind.RELEASE),
         lambda s: let_go(s).opened(adder, width + 2 * OPEN_MARGIN),
         lambda s: m.line(s, adder, retreat(s), c.step, Kind.RETREAT, skip_loads=(step.part,)),
-        lambda s: m.transit(s, adder, robot.home, c.step, Kind.TRANSIT),
+        *([lambda s: m.transit(s, adder, robot.home, c.step, Kind.TRANSIT)] if home else []),
     ]
 
 
@@ -201,10 +239,14 @@ def build_segments(
     to the flipped-extended grasp sets. Without ``gravity`` the holding arm moves the
     sub-assembly unconstrained."""
     moves: list[Move] = [move for hop in hops for move in regrasp_moves(m, hop, grasps[hop.part], select)]
+    held = [not c.on_table for c in choices]
+    first = [h and (k == 0 or not held[k - 1]) for k, h in enumerate(held)]  # a hand takes the base
+    # between two steps the holding hand carries through, the other arm need not pass home
+    stays = [k + 1 < len(choices) and held[k + 1] and not first[k + 1] for k in range(len(choices))]
     for k, c in enumerate(choices):
         if c.on_table:
             moves += table_step_moves(m, c, grasps)
         else:
-            first = k == 0 or choices[k - 1].on_table  # a hand takes the base here
-            moves += step_moves(m, c, c.holding_arm, grasps, gravity, first)
+            away = k > 0 and stays[k - 1]
+            moves += step_moves(m, c, c.holding_arm, grasps, gravity, first[k], away=away, home=not stays[k])
     return chain(start, moves)

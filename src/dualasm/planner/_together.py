@@ -108,7 +108,11 @@ def _blocks(plan: Plan) -> list[_Block]:
     for k, seg in enumerate(plan.segments):
         last = blocks[-1] if blocks else None
         same_run = last is not None and last.arm == seg.arm
-        fetch = seg.step >= 1 and seg.kind in FETCH and (last is None or not same_run or last.fetch)
+        fetch = (
+            seg.step >= 1
+            and (seg.kind in FETCH or (seg.kind is Kind.TRANSFER and base not in seg.attached[seg.arm]))
+            and (last is None or not same_run or last.fetch)
+        )
         carry = (
             seg.step >= 2
             and seg.kind is Kind.TRANSFER
