@@ -154,14 +154,15 @@ def test_the_page_draws_the_robot_and_the_parts_in_their_colours(rings_page):
     assert changed(becomes(page, shown, same=True), shown).sum() <= SAME_PX  # both back: the same picture
 
 
-def test_moving_the_timeline_moves_the_scene(rings_page):
+def test_moving_the_timeline_moves_the_scene(rings_page, built_bundle):
     page = rings_page
+    n = len(read_bundle(built_bundle("rings")[1]).segments)
     start = settled(page)
-    page.get_by_text("segment 1/24").wait_for()
+    page.get_by_text(f"segment 1/{n}").wait_for()
     slider = page.locator("[role=slider]").first
     slider.focus()
     page.keyboard.press("End")  # the end of the plan: the product held in the air
-    page.get_by_text("segment 24/24").wait_for(timeout=30_000)
+    page.get_by_text(f"segment {n}/{n}").wait_for(timeout=30_000)
     end = becomes(page, start, same=False)
     assert changed(start, end).mean() > 0.01
     page.get_by_text("removal direction to gravity (arrows)").wait_for()  # the gravity table is shown
@@ -171,7 +172,7 @@ def test_moving_the_timeline_moves_the_scene(rings_page):
     )
     slider.focus()
     page.keyboard.press("Home")
-    page.get_by_text("segment 1/24").wait_for(timeout=30_000)
+    page.get_by_text(f"segment 1/{n}").wait_for(timeout=30_000)
     assert changed(becomes(page, start, same=True), start).sum() <= SAME_PX
 
 
@@ -210,7 +211,8 @@ def test_the_source_follows_the_bundle(built_bundle):
     last = source.frames[-1]
     assert [s.part for s in last.loose] == ["ring1", "ring2"]
     assert all(s.angle_deg > s.threshold_deg for s in last.loose)
-    assert "24/24" in source.label(last)
+    n = len(bundle.segments)
+    assert f"{n}/{n}" in source.label(last)
 
 
 def test_a_failed_plan_shows_its_reason_and_where_it_stopped(tmp_path):

@@ -290,7 +290,7 @@ def _arm_seconds(robot, c, holder: str) -> float:
     return total + seconds(c.q_insert, home, adder) + seconds(c.q_assembly, c.q_pre_hold, holder)
 
 
-def test_comparing_poses_takes_a_pair_the_arms_get_through_sooner(nextage, model):
+def test_comparing_poses_takes_a_pair_no_slower_with_gravity_the_same_way(nextage, model):
     task = load_task("rings")
     first = select_step(
         _setting(task, nextage, model, compare_poses=0), 1, "left", rng=np.random.default_rng(0)
@@ -300,6 +300,8 @@ def test_comparing_poses_takes_a_pair_the_arms_get_through_sooner(nextage, model
     )
     assert first.chosen is not None and best.chosen is not None
     assert best.counts.poses_tried > first.counts.poses_tried
-    # the first pair found turns the right wrist about 4 rad between pick-up and insertion
     a, b = _arm_seconds(nextage, first.chosen, "left"), _arm_seconds(nextage, best.chosen, "left")
-    assert b < a - 2.0, (a, b)
+    assert b <= a + 1e-9, (a, b)
+    # the pose compared to puts gravity through the parts as the first one does
+    up = [c.T_world_asm[2, :3] for c in (first.chosen, best.chosen)]
+    assert np.allclose(up[0], up[1], atol=1e-6)

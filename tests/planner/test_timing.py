@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dualasm.plan import check_plan
-from dualasm.planner import PlanConfig, SelectConfig, plan_task
+from dualasm.planner import PlanConfig, plan_task
 from dualasm.planner._timing import _chained, steadied
 from dualasm.task import load_task
 
@@ -67,12 +67,8 @@ def _hurried(plan):
     raise AssertionError("no carry of the sub-assembly tips its loose parts when hurried")
 
 
-def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings, nextage):
-    # the paper's first pair found: a carry whose ring is tipped most midway, where hurrying
-    # it tips the gravity the ring feels further (the soonest pair's carry is tipped most at
-    # its end, where the hand slows to rest)
-    paper = _rings(nextage, select=SelectConfig(compare_poses=0))
-    k, hurried = _hurried(paper)
+def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings):
+    k, hurried = _hurried(rings)
     report = check_plan(hurried, collisions=False)
     assert report.failed("time") and "velocity limit" in report.failed("time")[0].message
     tight = _tightened(hurried, k)
@@ -81,7 +77,7 @@ def test_a_hurried_sub_assembly_is_slowed_until_its_parts_stay(rings, nextage):
     duration = lambda plan: plan.segments[k].times[-1] - plan.segments[k].times[0]  # noqa: E731
     assert duration(calm) > duration(tight)
     assert all(np.all(p.angle_deg > p.threshold_deg) for p in calm.felt_loose(k))
-    assert steadied(rings) is rings and steadied(paper) is paper  # the planner's timing needed none
+    assert steadied(rings) is rings  # the planner's own timing needed no slowing
 
 
 def test_a_plan_made_without_gravity_is_timed_as_fast(rings, nextage):

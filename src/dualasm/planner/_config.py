@@ -63,10 +63,10 @@ class SelectConfig:
     max_poses: int = 0
     """Assembly poses tried per step (0: all that pass the gravity filter)."""
     compare_poses: int = 24
-    """After the first assembly pose with a valid pair of grasps, up to this many more poses are
-    tried (at step 1 those screened with it, one batch of IK) and the pair whose arms get through
-    the step soonest is taken (each straight move at its slowest joint's speed; 0: the first
-    pair found, as the paper)."""
+    """After the first assembly pose with a valid pair of grasps, up to this many more poses that
+    put gravity the same way through the parts (other positions, turns about the vertical) are
+    tried, and the pair whose arms get through the step soonest is taken (each straight move at
+    its slowest joint's speed; 0: the first pair found, as the paper)."""
     first_poses: tuple[int, ...] = ()
     """The assembly poses step 1 may use, indices into the assembly space (empty: every pose the
     gravity filter keeps), when a hand holds it; later steps choose freely."""

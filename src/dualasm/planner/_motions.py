@@ -138,7 +138,9 @@ class Mover:
         kind: Kind,
         gravity: HeldGravity | None = None,
     ) -> Motion:
-        """A free-space motion of ``arm`` to ``q_goal`` (its columns), under ``gravity`` if given."""
+        """A free-space motion of ``arm`` to ``q_goal`` (its columns), under ``gravity`` if given.
+        Where the fast checker's spheres refuse its start or its goal and coal clears both, coal
+        confirms every state the spheres refuse along it (they call some free states colliding)."""
         t = time.perf_counter()
         remaining = self.deadline - t
         if remaining <= 0:
@@ -147,6 +149,11 @@ class Mover:
         cols = self.robot.arm_columns[arm]
         rrt = self.config.rrt
         start, goal = state.q[cols], q_goal[cols]
+        ends = np.stack([start, goal])
+        if np.any(check(ends)):  # the spheres may refuse an end coal clears: then coal confirms
+            confirmed = ArmCheck(self.checker(state), arm, state.q, gravity, confirm=True)
+            if not np.any(confirmed(ends)):
+                check = confirmed
         if not np.any(check(edge_states(start, goal, rrt.resolution))):
             path = np.stack([start, goal])  # the straight joint-space edge is free
             self._spent(step, "rrt", t)

@@ -407,6 +407,7 @@ def _exclude_after(failed: Motion, choices: list[StepChoice], exclude: Exclusion
     first = next(d.step for d in choices if not d.on_table)  # where the holding hand takes the base
     if failed.step == first and failed.arm == arm:
         return exclude.adding(hold=[(arm, ch.hold_grasp)])
-    if failed.kind in ("transit", "approach", "lift") and failed.arm != arm:
+    lifted = failed.kind == "transfer" and "start state invalid" in failed.reason  # where the lift left it
+    if (failed.kind in ("transit", "approach", "lift") or lifted) and failed.arm != arm:
         return exclude.adding(add=[(arm, c.step, ch.add_grasp)])
     return exclude.adding(pairs=[(arm, c.step, ch.pose, ch.hold_grasp, ch.add_grasp)])

@@ -265,36 +265,44 @@ class _PoseSearch:
         self.q_held = q_held
 
     def run(self, poses: np.ndarray, deadline: float, counts: StepCounts) -> StepChoice:
-        """The first tier with a valid pair at some pose: of that pose and the next
-        ``compare_poses`` it screens, the pair whose arms get through the step soonest. Step 1
-        compares the poses screened with the first (one batch of IK for every holding grasp);
-        a later step, with its one holding grasp, screens further poses to compare."""
-        compare = self.ctx.setting.config.compare_poses
+        """The first tier with a valid pair at some pose: of that pose and up to
+        ``compare_poses`` more that put gravity the same way through the parts (other
+        positions, turns about the vertical: the seats alike), the pair whose arms get through
+        the step soonest."""
         for tier in self.tiers:
-            best: tuple[float, Chosen, tuple[int, int]] | None = None
-            left = compare  # poses still to compare once one has a valid pair
-            start, size = 0, FIRST_CHUNK
-            while start < len(poses) and (best is None or (left > 0 and not self.ctx.first)):
-                chunk = poses[start : start + (size if best is None else min(size, left))]
-                start, size = start + len(chunk), min(2 * size, MAX_CHUNK)
+            for chunk in _chunks(poses):
                 with self.clock.timing("ik"):  # batched: the poses no holding grasp reaches drop out
                     live = screen_poses(self.ctx, chunk, self.hold.idx[tier], self.add.idx, self.ik, self.rng)
                 counts = replace(counts, poses_screened=counts.poses_screened + len(chunk))
-                if best is not None:
-                    left -= len(chunk) - len(live)
                 for p in live:
                     if time.perf_counter() > deadline:
                         return self.clock.failed("out of time choosing the assembly pose", counts)
-                    if best is not None:
-                        if left <= 0:
-                            break
-                        left -= 1
                     found, counts = self._at_pose(int(p), tier, counts)
-                    if found is not None and (best is None or found[0] < best[0]):
-                        best = found
-            if best is not None:
-                return self.clock.solved(best[1], replace(counts, chosen_from=best[2]))
+                    if found is not None:
+                        best, counts = self._soonest_alike(found, poses, tier, counts)
+                        return self.clock.solved(best[1], replace(counts, chosen_from=best[2]))
         return self.clock.failed(f"no assembly pose of {len(poses)} works for both hands", counts, retry=True)
+
+    def _soonest_alike(self, found, poses: np.ndarray, tier: np.ndarray, counts: StepCounts):
+        """Of ``found`` (at its pose) and the pairs at up to ``compare_poses`` of ``poses`` that
+        put gravity the same way through the parts (the world's up the same in the assembly
+        frame), the soonest."""
+        s = self.ctx.setting
+        up = s.ga.assembly.T_world_asm[:, 2, :3]
+        p0 = found[1].pose
+        alike = poses[(poses != p0) & np.all(np.abs(up[poses] - up[p0]) < 1e-6, axis=1)]
+        alike = alike[: s.config.compare_poses]
+        if not len(alike):
+            return found, counts
+        with self.clock.timing("ik"):
+            live = screen_poses(self.ctx, alike, self.hold.idx[tier], self.add.idx, self.ik, self.rng)
+        counts = replace(counts, poses_screened=counts.poses_screened + len(alike))
+        best = found
+        for p in live:
+            other, counts = self._at_pose(int(p), tier, counts)
+            if other is not None and other[0] < best[0]:
+                best = other
+        return best, counts
 
     def _at_pose(
         self, p: int, tier: np.ndarray, counts: StepCounts
@@ -356,6 +364,13 @@ class _PoseSearch:
 #: Poses are screened (IK batched over them) this many at a time, then doubling up to
 #: :data:`MAX_CHUNK`: an easy step pays for a few, a hard one for few calls.
 FIRST_CHUNK, MAX_CHUNK = 4, 256
+
+
+def _chunks(poses: np.ndarray) -> Iterator[np.ndarray]:
+    start, size = 0, FIRST_CHUNK
+    while start < len(poses):
+        yield poses[start : start + size]
+        start, size = start + size, min(2 * size, MAX_CHUNK)
 
 
 def select_all(
