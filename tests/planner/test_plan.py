@@ -142,21 +142,24 @@ def test_order_one_pairs_one_holding_grasp_with_many_order_two_many_with_many(ne
     assert used[2][0] > 1 and used[2][1] >= 1
 
 
-def _inserting_arm_moves(plan):
-    """The segments of the arm that inserts the parts, and its joint columns."""
+def _after_ring1(nextage):
+    """Rings planned one arm at a time: the inserting arm's segments, its joint columns and its
+    segment after it backed off ring1."""
+    from dualasm.plan import Kind
+
+    task = load_task("rings")
+    plan = plan_task(task, nextage, seed=0, config=PlanConfig(both_arms=False).for_task(task))
+    assert plan.status == "solved", plan.reason
     adder = "right" if plan.steps[0].holding_arm == "left" else "left"
-    return [s for s in plan.segments if s.arm == adder], plan.robot.arm_columns[adder]
+    moves = [s for s in plan.segments if s.arm == adder]
+    after = moves[[(s.step, s.kind) for s in moves].index((1, Kind.RETREAT)) + 1]
+    return plan, moves, plan.robot.arm_columns[adder], after
 
 
 def test_between_steps_the_inserting_arm_goes_straight_on_to_its_next_part(nextage):
     from dualasm.plan import Kind, check_plan
 
-    task = load_task("rings")
-    plan = plan_task(task, nextage, seed=0, config=PlanConfig(both_arms=False).for_task(task))
-    assert plan.status == "solved", plan.reason
-    moves, cols = _inserting_arm_moves(plan)
-    kinds = [(s.step, s.kind) for s in moves]
-    after = moves[kinds.index((1, Kind.RETREAT)) + 1]
+    plan, moves, cols, after = _after_ring1(nextage)
     # from backing off ring1 to the stand-off over ring2, not home first
     assert (after.step, after.kind) == (2, Kind.TRANSIT)
     assert not np.allclose(after.q[-1, cols], nextage.home[cols])
@@ -182,10 +185,5 @@ def test_where_the_way_on_cannot_be_planned_the_arm_goes_home_first(nextage, mon
         return real(self, state, arm, q_goal, step, kind, gravity)
 
     monkeypatch.setattr(Mover, "transit", transit)
-    task = load_task("rings")
-    plan = plan_task(task, nextage, seed=0, config=PlanConfig(both_arms=False).for_task(task))
-    assert plan.status == "solved", plan.reason
-    moves, cols = _inserting_arm_moves(plan)
-    kinds = [(s.step, s.kind) for s in moves]
-    home = moves[kinds.index((1, Kind.RETREAT)) + 1]
-    assert home.kind is Kind.TRANSIT and np.allclose(home.q[-1, cols], nextage.home[cols])
+    _, _, cols, after = _after_ring1(nextage)
+    assert after.kind is Kind.TRANSIT and np.allclose(after.q[-1, cols], nextage.home[cols])
