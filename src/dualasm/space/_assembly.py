@@ -61,15 +61,6 @@ def halton(n: int, d: int) -> Array:
     return out
 
 
-def _step_rows(task: Task, k: int, include_added: bool) -> tuple[Array, Array]:
-    """The free directions and thresholds that step ``k``'s poses must keep from gravity: the
-    parts placed before it, and the part it adds unless ``include_added`` is False."""
-    seated = task.seated(k if include_added else k - 1)
-    if include_added and task.free is not None:  # free cones: a part step k locks in is loose
-        seated = (*seated, *task.seated(k - 1))  # until the step's part is in
-    return gravity_rows(seated)
-
-
 @dataclass(frozen=True, eq=False)
 class AssemblySpace:
     """Candidate poses of the assembly frame: every position × every orientation."""
@@ -106,16 +97,11 @@ class AssemblySpace:
     def for_step(self, task: Task, k: int, include_added: bool = True) -> np.ndarray:
         """Indices of the poses allowed for step ``k`` (1-based): the parts placed before it, and
         the part it adds (it must stay once released) unless ``include_added`` is False."""
-        removals, thresholds = _step_rows(task, k, include_added)
+        seated = task.seated(k if include_added else k - 1)
+        if include_added and task.free is not None:  # free cones: a part step k locks in is loose
+            seated = (*seated, *task.seated(k - 1))  # until the step's part is in
+        removals, thresholds = gravity_rows(seated)
         return np.flatnonzero(self.feasible(removals, thresholds))
-
-    def margins(self, task: Task, k: int) -> Array:
-        """``(n,)`` [deg]: at each pose, how far the least of step ``k``'s loose free directions
-        (as :meth:`for_step` judges them) lies beyond its threshold from gravity; inf where none."""
-        removals, thresholds = _step_rows(task, k, True)
-        if not len(removals):
-            return np.full(len(self), np.inf)
-        return (removal_angles(self.T_world_asm[:, :3, :3], removals) - thresholds).min(axis=1)
 
     def why_none_seated(self, task: Task, k: int) -> str:
         """Why no pose passes the gravity filter at step ``k``: the two free directions of placed
