@@ -29,9 +29,12 @@ def test_the_render_draws_both_pandas(built_bundle):
     first = key_waypoints(bundle)[0]
     image = scene.render(first)
     assert image.shape == (240, 320, 3) and image.std() > 10
-    for side in ("left", "right"):  # inside each hand: its grey, not the black background or the warm table
+    # inside each hand: its cool grey (light in its shading), not the black background, the warm
+    # table or a part's saturated colour
+    for side in ("left", "right"):
         T = bundle.robot.tcp(first.q[None], side)[0]
         col, row = scene.project(T[:3, 3] - 0.07 * T[:3, 0])
         assert 0 <= col < 320 and 0 <= row < 240, side
         pixel = image[int(row), int(col)].astype(float)
-        assert pixel.max() - pixel.min() < 20 and pixel[2] >= pixel[0] and pixel.mean() > 20, (side, pixel)
+        grey = pixel.max() - pixel.min() < 0.15 * pixel.max()
+        assert grey and pixel[2] >= pixel[0] and pixel.mean() > 20, (side, pixel)

@@ -86,6 +86,14 @@ def changed(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return binary_erosion(np.abs(a - b).sum(axis=2) > 24, np.ones((3, 3), dtype=bool))
 
 
+def parts_drawn(shot: np.ndarray) -> np.ndarray:
+    """``(h, w) bool``: the pixels in a part's saturated colour (the grey robot, the warm table and
+    the white sky are not), leaving out the world axes drawn in the lower-left corner."""
+    saturated = (shot.max(axis=2) - shot.min(axis=2)) > 60
+    saturated[-100:, :100] = False
+    return saturated
+
+
 def becomes(page, expected: np.ndarray, same: bool, tries: int = 60) -> np.ndarray:
     """The canvas once it differs from ``expected`` (or, ``same``, once it matches it again),
     settled; as it is after ``tries`` half-seconds if that never happens."""
@@ -164,7 +172,14 @@ def test_moving_the_timeline_moves_the_scene(rings_page, built_bundle):
     page.keyboard.press("End")  # the end of the plan: the product held in the air
     page.get_by_text(f"segment {n}/{n}").wait_for(timeout=30_000)
     end = becomes(page, start, same=False)
-    assert changed(start, end).mean() > 0.01
+    moved = changed(start, end)
+    assert moved.mean() > 0.005  # the arms and the parts moved
+    # the parts (the saturated pixels, but for the world axes in the lower-left corner) left the
+    # table for the hand: hardly a pixel of theirs is where it was, and it changed
+    was, now = parts_drawn(start), parts_drawn(end)
+    assert was.sum() > 200 and now.sum() > 200
+    assert (was & now).sum() < 0.1 * min(was.sum(), now.sum())
+    assert (moved & was).sum() > 0.7 * was.sum() and (moved & now).sum() > 0.7 * now.sum()
     page.get_by_text("removal direction to gravity (arrows)").wait_for()  # the gravity table is shown
     assert (
         page.get_by_role("cell", name="ring1").count() == 1
