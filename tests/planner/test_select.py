@@ -305,3 +305,26 @@ def test_comparing_poses_takes_a_pair_no_slower_with_gravity_the_same_way(nextag
     # the pose compared to puts gravity through the parts as the first one does
     up = [c.T_world_asm[2, :3] for c in (first.chosen, best.chosen)]
     assert np.allclose(up[0], up[1], atol=1e-6)
+
+
+def _room(robot, c, holder: str) -> float:
+    """How far inside its limits the holding arm's nearest joint ends the step [rad]."""
+    cols = robot.arm_columns[holder]
+    q = c.q_insert[cols]
+    return float(np.min(np.minimum(q - robot.lower[cols], robot.upper[cols] - q)))
+
+
+def test_a_pair_that_leaves_the_holding_arm_room_comes_before_a_sooner_one(nextage, model):
+    task = load_task("rings")
+    rng = lambda: np.random.default_rng(0)  # noqa: E731
+    soonest = select_step(_setting(task, nextage, model, joint_room=0.0), 1, "left", rng=rng())
+    assert soonest.chosen is not None
+    room = _room(nextage, soonest.chosen, "left") + 0.02  # the soonest pair is cramped by this
+    roomy = select_step(_setting(task, nextage, model, joint_room=room), 1, "left", rng=rng())
+    assert roomy.chosen is not None
+    assert _room(nextage, roomy.chosen, "left") >= room
+    a, b = _arm_seconds(nextage, soonest.chosen, "left"), _arm_seconds(nextage, roomy.chosen, "left")
+    assert b >= a - 1e-9, (a, b)  # room taken over time
+    # where no pair compared has the room, the soonest is taken still
+    cramped = select_step(_setting(task, nextage, model, joint_room=10.0), 1, "left", rng=rng())
+    assert cramped.chosen is not None and cramped.chosen.pose == soonest.chosen.pose

@@ -67,6 +67,10 @@ class SelectConfig:
     put gravity the same way through the parts (other positions, turns about the vertical) are
     tried, and the pair whose arms get through the step soonest is taken (each straight move at
     its slowest joint's speed; 0: the first pair found, as the paper)."""
+    joint_room: float = 0.5
+    """Of the pairs compared, one that leaves the holding arm with every joint at least this far
+    inside its limits [rad] comes before one that does not, however soon: a wrist wound to its
+    stop leaves the next carry no way to turn the sub-assembly as gravity allows."""
     first_poses: tuple[int, ...] = ()
     """The assembly poses step 1 may use, indices into the assembly space (empty: every pose the
     gravity filter keeps), when a hand holds it; later steps choose freely."""
@@ -81,6 +85,7 @@ class SelectConfig:
                 "standoff_rise",
                 "max_poses",
                 "compare_poses",
+                "joint_room",
                 "backtrack_apart",
                 "backtrack_apart_deg",
             ),

@@ -286,7 +286,7 @@ class _PoseSearch:
     def _soonest_alike(self, found, poses: np.ndarray, tier: np.ndarray, counts: StepCounts):
         """Of ``found`` (at its pose) and the pairs at up to ``compare_poses`` of ``poses`` that
         put gravity the same way through the parts (the world's up the same in the assembly
-        frame), the soonest."""
+        frame), the soonest of those that leave the holding arm's joints room."""
         s = self.ctx.setting
         up = s.ga.assembly.T_world_asm[:, 2, :3]
         p0 = found[1].pose
@@ -306,10 +306,11 @@ class _PoseSearch:
 
     def _at_pose(
         self, p: int, tier: np.ndarray, counts: StepCounts
-    ) -> tuple[tuple[float, Chosen, tuple[int, int]] | None, StepCounts]:
+    ) -> tuple[tuple[tuple[bool, float], Chosen, tuple[int, int]] | None, StepCounts]:
         """Pose ``p`` with the holding grasps of ``tier``: where a pair is valid, the soonest of
-        the first one's holding grasp (both selection orders the same), how soon [s], and how
-        many holding and assembling grasps the valid pairs use."""
+        the first one's holding grasp (both selection orders the same) that leaves the holding
+        arm room (any, where none does), its key (cramped, how soon [s]), and how many holding
+        and assembling grasps the valid pairs use."""
         counts = replace(counts, poses_tried=counts.poses_tried + 1)
         with self.clock.timing("ik"):
             pik = pose_ik(self.ctx, p, self.hold.idx[tier], self.add.idx, self.ik)
@@ -323,9 +324,19 @@ class _PoseSearch:
             return None, counts
         used = (len(np.unique(pairs.g1[ok])), len(np.unique(pairs.g2[ok])))
         rows = ok[pairs.i[ok] == pairs.i[ok[0]]]
-        cost = self._seconds(pairs, rows, tier)
-        f = int(np.argmin(cost))
-        return (float(cost[f]), self._chosen(p, pairs, int(rows[f]), tier), used), counts
+        cost, cramped = self._seconds(pairs, rows, tier), self._cramped(pairs, rows)
+        f = int(np.lexsort((cost, cramped))[0])
+        key = (bool(cramped[f]), float(cost[f]))
+        return (key, self._chosen(p, pairs, int(rows[f]), tier), used), counts
+
+    def _cramped(self, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
+        """Per pair of ``rows``: the holding arm ends the step with a joint nearer its limit than
+        ``joint_room``."""
+        robot = self.ctx.setting.robot
+        cols = robot.arm_columns[self.ctx.holding_arm]
+        q = pairs.q_ins[rows][:, cols]
+        room = np.minimum(q - robot.lower[cols], robot.upper[cols] - q).min(axis=1)
+        return room < self.ctx.setting.config.joint_room
 
     def _seconds(self, pairs: PairSet, rows: np.ndarray, tier: np.ndarray) -> Array:
         """Per pair of ``rows``, how long its arms take to get through the step's moves at their
