@@ -46,6 +46,10 @@ class SelectConfig:
     max_insert_flip: float = 0.5
     """Largest joint change between the pre-insertion and the insertion configuration [rad]
     (no flip on the way in)."""
+    max_approach_flip: float = 0.7
+    """Of the pairs compared, one whose hand's stand-off and grasp differ by more than this in a
+    joint [rad] comes after the others: its straight approach of a few centimetres crosses a
+    wrist singularity or a joint limit."""
     rank_poses: int = 16
     """Poses per later step on which the holding grasps are ranked."""
     along: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -79,7 +83,7 @@ class SelectConfig:
         check_fields(
             self,
             choices={"order": (1, 2)},
-            positive=("standoff", "rank_poses", "max_backtracks", "max_insert_flip"),
+            positive=("standoff", "rank_poses", "max_backtracks", "max_insert_flip", "max_approach_flip"),
             non_negative=(
                 "insert_margin",
                 "standoff_rise",

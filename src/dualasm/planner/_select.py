@@ -286,7 +286,8 @@ class _PoseSearch:
     def _soonest_alike(self, found, poses: np.ndarray, tier: np.ndarray, counts: StepCounts):
         """Of ``found`` (at its pose) and the pairs at up to ``compare_poses`` of ``poses`` that
         put gravity the same way through the parts (the world's up the same in the assembly
-        frame), the soonest of those that leave the holding arm's joints room."""
+        frame) with ``found``'s holding grasp, the soonest of those that are not doubtful
+        (:meth:`_doubtful`)."""
         s = self.ctx.setting
         up = s.ga.assembly.T_world_asm[:, 2, :3]
         p0 = found[1].pose
@@ -294,12 +295,13 @@ class _PoseSearch:
         alike = alike[: s.config.compare_poses]
         if not len(alike):
             return found, counts
+        held = tier[self.hold.idx[tier] == found[1].hold_grasp]  # the holding grasp ranked first that works
         with self.clock.timing("ik"):
-            live = screen_poses(self.ctx, alike, self.hold.idx[tier], self.add.idx, self.ik, self.rng)
+            live = screen_poses(self.ctx, alike, self.hold.idx[held], self.add.idx, self.ik, self.rng)
         counts = replace(counts, poses_screened=counts.poses_screened + len(alike))
         best = found
         for p in live:
-            other, counts = self._at_pose(int(p), tier, counts)
+            other, counts = self._at_pose(int(p), held, counts)
             if other is not None and other[0] < best[0]:
                 best = other
         return best, counts
@@ -308,9 +310,9 @@ class _PoseSearch:
         self, p: int, tier: np.ndarray, counts: StepCounts
     ) -> tuple[tuple[tuple[bool, float], Chosen, tuple[int, int]] | None, StepCounts]:
         """Pose ``p`` with the holding grasps of ``tier``: where a pair is valid, the soonest of
-        the first one's holding grasp (both selection orders the same) that leaves the holding
-        arm room (any, where none does), its key (cramped, how soon [s]), and how many holding
-        and assembling grasps the valid pairs use."""
+        the first one's holding grasp (both selection orders the same) that is not doubtful (any,
+        where all are), its key (doubtful, how soon [s]), and how many holding and assembling
+        grasps the valid pairs use."""
         counts = replace(counts, poses_tried=counts.poses_tried + 1)
         with self.clock.timing("ik"):
             pik = pose_ik(self.ctx, p, self.hold.idx[tier], self.add.idx, self.ik)
@@ -324,19 +326,29 @@ class _PoseSearch:
             return None, counts
         used = (len(np.unique(pairs.g1[ok])), len(np.unique(pairs.g2[ok])))
         rows = ok[pairs.i[ok] == pairs.i[ok[0]]]
-        cost, cramped = self._seconds(pairs, rows, tier), self._cramped(pairs, rows)
-        f = int(np.lexsort((cost, cramped))[0])
-        key = (bool(cramped[f]), float(cost[f]))
+        cost, doubtful = self._seconds(pairs, rows, tier), self._doubtful(pairs, rows, tier)
+        f = int(np.lexsort((cost, doubtful))[0])
+        key = (bool(doubtful[f]), float(cost[f]))
         return (key, self._chosen(p, pairs, int(rows[f]), tier), used), counts
 
-    def _cramped(self, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
+    def _doubtful(self, pairs: PairSet, rows: np.ndarray, tier: np.ndarray) -> np.ndarray:
         """Per pair of ``rows``: the holding arm ends the step with a joint nearer its limit than
-        ``joint_room``."""
-        robot = self.ctx.setting.robot
+        ``joint_room``, or a hand's stand-off and grasp lie on two sides of a flip (a joint
+        changes by more than ``max_approach_flip``)."""
+        robot, config = self.ctx.setting.robot, self.ctx.setting.config
         cols = robot.arm_columns[self.ctx.holding_arm]
         q = pairs.q_ins[rows][:, cols]
         room = np.minimum(q - robot.lower[cols], robot.upper[cols] - q).min(axis=1)
-        return room < self.ctx.setting.config.joint_room
+
+        def flips(q_pre: Array, q_pick: Array) -> np.ndarray:
+            return np.abs(q_pre - q_pick).max(axis=1) > config.max_approach_flip
+
+        j = pairs.j[rows]
+        doubtful = (room < config.joint_room) | flips(self.add.q_pre[j], self.add.q_pick[j])
+        if self.ctx.first:
+            i = pairs.i[rows]
+            doubtful |= flips(self.hold.q_pre[tier][i], self.hold.q_pick[tier][i])
+        return doubtful
 
     def _seconds(self, pairs: PairSet, rows: np.ndarray, tier: np.ndarray) -> Array:
         """Per pair of ``rows``, how long its arms take to get through the step's moves at their
