@@ -280,7 +280,7 @@ class _PoseSearch:
                     found, counts = self._at_pose(int(p), tier, counts)
                     if found is not None:
                         best, counts = self._soonest_alike(found, poses, tier, counts)
-                        return self.clock.solved(best[1], replace(counts, chosen_from=best[2]))
+                        return self.clock.solved(best[1], replace(counts, chosen_from=found[2]))
         return self.clock.failed(f"no assembly pose of {len(poses)} works for both hands", counts, retry=True)
 
     def _soonest_alike(self, found, poses: np.ndarray, tier: np.ndarray, counts: StepCounts):
