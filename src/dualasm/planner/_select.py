@@ -280,14 +280,13 @@ class _PoseSearch:
                     found, counts = self._at_pose(int(p), tier, counts)
                     if found is not None:
                         best, counts = self._soonest_alike(found, poses, tier, counts)
-                        return self.clock.solved(best[1], replace(counts, chosen_from=found[2]))
+                        return self.clock.solved(best[1], replace(counts, chosen_from=best[2]))
         return self.clock.failed(f"no assembly pose of {len(poses)} works for both hands", counts, retry=True)
 
     def _soonest_alike(self, found, poses: np.ndarray, tier: np.ndarray, counts: StepCounts):
         """Of ``found`` (at its pose) and the pairs at up to ``compare_poses`` of ``poses`` that
         put gravity the same way through the parts (the world's up the same in the assembly
-        frame) with ``found``'s holding grasp, the soonest of those that are not doubtful
-        (:meth:`_doubtful`)."""
+        frame), the soonest of those that are not doubtful (:meth:`_doubtful`)."""
         s = self.ctx.setting
         up = s.ga.assembly.T_world_asm[:, 2, :3]
         p0 = found[1].pose
@@ -295,13 +294,12 @@ class _PoseSearch:
         alike = alike[: s.config.compare_poses]
         if not len(alike):
             return found, counts
-        held = tier[self.hold.idx[tier] == found[1].hold_grasp]  # the holding grasp ranked first that works
         with self.clock.timing("ik"):
-            live = screen_poses(self.ctx, alike, self.hold.idx[held], self.add.idx, self.ik, self.rng)
+            live = screen_poses(self.ctx, alike, self.hold.idx[tier], self.add.idx, self.ik, self.rng)
         counts = replace(counts, poses_screened=counts.poses_screened + len(alike))
         best = found
         for p in live:
-            other, counts = self._at_pose(int(p), held, counts)
+            other, counts = self._at_pose(int(p), tier, counts)
             if other is not None and other[0] < best[0]:
                 best = other
         return best, counts
@@ -332,9 +330,9 @@ class _PoseSearch:
         return (key, self._chosen(p, pairs, int(rows[f]), tier), used), counts
 
     def _doubtful(self, pairs: PairSet, rows: np.ndarray, tier: np.ndarray) -> np.ndarray:
-        """Per pair of ``rows``: the holding arm ends the step with a joint nearer its limit than
-        ``joint_room``, or a hand's stand-off and grasp lie on two sides of a flip (a joint
-        changes by more than ``max_approach_flip``)."""
+        """Per pair of ``rows``: the holding arm ends the step, before a later one, with a joint
+        nearer its limit than ``joint_room``, or a hand's stand-off and grasp lie on two sides of
+        a flip (a joint changes by more than ``max_approach_flip``)."""
         robot, config = self.ctx.setting.robot, self.ctx.setting.config
         cols = robot.arm_columns[self.ctx.holding_arm]
         q = pairs.q_ins[rows][:, cols]
@@ -344,7 +342,8 @@ class _PoseSearch:
             return np.abs(q_pre - q_pick).max(axis=1) > config.max_approach_flip
 
         j = pairs.j[rows]
-        doubtful = (room < config.joint_room) | flips(self.add.q_pre[j], self.add.q_pick[j])
+        carries_on = self.ctx.k < len(self.ctx.setting.task.steps)  # a later carry needs the room
+        doubtful = ((room < config.joint_room) & carries_on) | flips(self.add.q_pre[j], self.add.q_pick[j])
         if self.ctx.first:
             i = pairs.i[rows]
             doubtful |= flips(self.hold.q_pre[tier][i], self.hold.q_pick[tier][i])
