@@ -28,15 +28,17 @@ def clear_of_insertions(
     along: Sequence[float],
     steps: Sequence[Step] | None = None,
 ) -> np.ndarray:
-    """``(g,) bool``: holding grasps of the base (assembly frame) whose hand clears every later
-    part (of ``steps``, default all) at every point ``along`` its insertion."""
+    """``(g,) bool``: holding grasps of the base (assembly frame) whose hand, closed on the base
+    (its jaws at the grasp's width, as through the steps), clears every later part (of
+    ``steps``, default all) at every point ``along`` its insertion. (Open by the approach
+    margin, its fingers would stand aside of a part that meets their inner faces.)"""
     pieces = [
         moved(piece, T)
         for s in (task.steps if steps is None else steps)
         for T in insertion_poses(task, s.part, along)
         for piece in task.part(s.part).part.pieces
     ]
-    return hands_free(gripper, grasps.T_part_tcp, grasps.width, ConvexSet(pieces))[0]
+    return hands_free(gripper, grasps.T_part_tcp, grasps.width, ConvexSet(pieces), open_margin=0.0)[0]
 
 
 def clear_of_hold(
