@@ -23,9 +23,8 @@ class StepCounts:
     poses_screened: int = 0
     """Poses whose holding IK was solved (batched) to find those worth trying."""
     chosen_from: tuple[int, int] = (0, 0)
-    """The valid pairs the selection order produced at the first pose where it found one (the
-    pair taken may be at a pose compared to it, with the same holding grasp): how many holding
-    grasps and how many assembling grasps they use (order 1: one holding grasp; order 2: all)."""
+    """The valid pairs the selection order produced at the chosen pose: how many holding grasps
+    and how many assembling grasps they use (order 1: one holding grasp; order 2: all)."""
 
 
 @dataclass(frozen=True)
