@@ -299,18 +299,19 @@ class _PoseSearch:
         counts = replace(counts, poses_screened=counts.poses_screened + len(alike))
         best = found
         for p in live:
-            other, counts = self._at_pose(int(p), tier, counts)
+            other, counts = self._at_pose(int(p), tier, counts, beat=best[0])
             if other is not None and other[0] < best[0]:
                 best = other
         return best, counts
 
     def _at_pose(
-        self, p: int, tier: np.ndarray, counts: StepCounts
+        self, p: int, tier: np.ndarray, counts: StepCounts, beat: tuple[bool, float] | None = None
     ) -> tuple[tuple[tuple[bool, float], Chosen, tuple[int, int]] | None, StepCounts]:
         """Pose ``p`` with the holding grasps of ``tier``: where a pair is valid, the soonest of
         the first one's holding grasp (both selection orders the same) that is not doubtful (any,
         where all are), its key (doubtful, how soon [s]), and how many holding and assembling
-        grasps the valid pairs use."""
+        grasps the valid pairs use. Given a key to ``beat``, a pose none of whose pairs could
+        (valid or not) is left before its pairs are checked."""
         counts = replace(counts, poses_tried=counts.poses_tried + 1)
         with self.clock.timing("ik"):
             pik = pose_ik(self.ctx, p, self.hold.idx[tier], self.add.idx, self.ik)
@@ -318,6 +319,8 @@ class _PoseSearch:
             return None, counts
         with self.clock.timing("cd"):
             pairs = pair_set(self.ctx, p, pik, self.hold.idx[tier], self.add, self.bad_pairs)
+            if beat is not None and not self._may_beat(pairs, tier, beat):
+                return None, counts
             ok, tried = valid_pairs(self.ctx, pairs)
         counts = replace(counts, pairs_tried=counts.pairs_tried + tried)
         if not len(ok):
@@ -328,6 +331,15 @@ class _PoseSearch:
         f = int(np.lexsort((cost, doubtful))[0])
         key = (bool(doubtful[f]), float(cost[f]))
         return (key, self._chosen(p, pairs, int(rows[f]), tier), used), counts
+
+    def _may_beat(self, pairs: PairSet, tier: np.ndarray, beat: tuple[bool, float]) -> bool:
+        """Some pair of ``pairs`` has a key below ``beat`` (so the pose's choice might)."""
+        rows = np.arange(len(pairs.i))
+        if not len(rows):
+            return False
+        cost, doubtful = self._seconds(pairs, rows, tier), self._doubtful(pairs, rows, tier)
+        f = int(np.lexsort((cost, doubtful))[0])
+        return (bool(doubtful[f]), float(cost[f])) < beat
 
     def _doubtful(self, pairs: PairSet, rows: np.ndarray, tier: np.ndarray) -> np.ndarray:
         """Per pair of ``rows``: the holding arm ends the step, before a later one, with a joint
