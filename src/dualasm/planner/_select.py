@@ -187,17 +187,7 @@ def select_step(
     ex_hold, ex_add, bad_pairs = (exclude or Exclusions()).for_step(holding_arm, k)
     poses = setting.allowed_poses(k)
     if not len(poses):
-        n = len(setting.ga.assembly)
-        if k == 1 and setting.config.first_poses:
-            return clock.failed(
-                f"none of the assembly poses step 1 may use ({_listed(setting.config.first_poses)} of "
-                f"the {n}) keeps the placed parts seated"
-            )
-        why = setting.ga.assembly.why_none_seated(setting.task, k)
-        return clock.failed(
-            f"no assembly pose keeps the placed parts seated (their gravity thresholds exclude every "
-            f"orientation of the {n} poses): {why}"
-        )
+        return clock.failed(_no_pose_reason(setting, k))
     with clock.timing("cd"):
         cand = grasp_candidates(ctx, ex_hold, ex_add, hold_grasp)
     counts = StepCounts(hold_grasps=int(cand.hold.sum()), add_grasps=int(cand.add.sum()))
@@ -223,6 +213,21 @@ def select_step(
     if searched is not None and choice.retry:
         searched[key] = choice
     return choice
+
+
+def _no_pose_reason(setting: Setting, k: int) -> str:
+    """Why step ``k`` has no assembly pose to try."""
+    n = len(setting.ga.assembly)
+    if k == 1 and setting.config.first_poses:
+        return (
+            f"none of the assembly poses step 1 may use ({_listed(setting.config.first_poses)} of "
+            f"the {n}) keeps the placed parts seated"
+        )
+    why = setting.ga.assembly.why_none_seated(setting.task, k)
+    return (
+        f"no assembly pose keeps the placed parts seated (their gravity thresholds exclude every "
+        f"orientation of the {n} poses): {why}"
+    )
 
 
 def _search_key(k: int, arm: str, hold_grasp: int | None, picks: StepPickUps, exclusions) -> str:
