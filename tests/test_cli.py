@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -220,3 +222,26 @@ def test_warnings_come_after_the_output_and_never_before_an_error_line(tmp_path,
     assert main(["plan", str(task), "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("dualasm: error:") and "settled" not in err, err
+
+
+def test_a_bundle_folder_is_not_taken_for_meshes(tmp_path, capsys, monkeypatch):
+    """``dualasm plan rings`` where an earlier ``--out rings`` left a bundle: the built-in task
+    is meant (the bundle holds meshes that would otherwise be inferred as a product)."""
+    from rich.console import Console
+
+    from dualasm.cli._plan import _bundle_not_meshes
+    from dualasm.plan._schema import FORMAT
+
+    monkeypatch.chdir(tmp_path)
+    for name in ("rings", "mine"):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "plan.json").write_text(f'{{"format": "{FORMAT}"}}')
+        for mesh in ("base", "ring1"):
+            (tmp_path / name / f"{mesh}.ply").write_text("")
+    console = Console(record=True, width=200)
+    assert _bundle_not_meshes(Path("rings"), console)
+    assert "plan bundle, not meshes: planning the built-in task rings" in console.export_text()
+    (tmp_path / "meshes").mkdir()
+    assert not _bundle_not_meshes(Path("meshes"), console)  # no plan.json: a folder of meshes
+    assert main(["plan", "mine", "--out", str(tmp_path / "out")]) == 2
+    assert "mine: a plan bundle (plan.json), not a task file or a folder of meshes" in capsys.readouterr().err

@@ -104,7 +104,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     physics = replay_config(args) if args.verify else None
     with tempfile.TemporaryDirectory() as tmp:
         source = Path(args.task)
-        if source.is_dir():  # meshes in assembled pose: infer the task first (`dualasm init`)
+        if source.is_dir() and _bundle_not_meshes(source, console):
+            pass  # a built-in task of the bundle's name: planned as such
+        elif source.is_dir():  # meshes in assembled pose: infer the task first (`dualasm init`)
             from ..precedence import mesh_files
             from ..workflows import InferOptions
             from ._init import infer
@@ -114,6 +116,21 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             args.task = str(Path(tmp) / f"{source.name}.toml")
             infer([source], Path(args.task), InferOptions(units=args.units), console)
         return _plan_and_write(args, physics, console)
+
+
+def _bundle_not_meshes(folder: Path, console) -> bool:
+    """Whether ``folder`` is a plan bundle whose name is also a built-in task's (the task meant:
+    ``dualasm plan rings`` where an earlier ``--out rings`` wrote a bundle); a bundle of another
+    name is an error, not a folder of meshes."""
+    from ..plan import is_bundle
+    from ..task import builtin_tasks
+
+    if not is_bundle(folder):
+        return False
+    if str(folder) in builtin_tasks():
+        console.print(f"{folder}/ here is a plan bundle, not meshes: planning the built-in task {folder}")
+        return True
+    raise DualasmError(f"{folder}: a plan bundle (plan.json), not a task file or a folder of meshes")
 
 
 def _plan_and_write(args: argparse.Namespace, physics, console) -> int:
