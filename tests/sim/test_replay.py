@@ -173,3 +173,40 @@ def test_a_seat_the_pieces_cannot_show_is_unverifiable_not_failed(beam_plan, mon
     assert deep and all(s.status == "unverifiable" for s in deep)
     assert report.passed and report.verdict in ("unverifiable", "passed")
     assert all(s.worst_mm < 5.0 for s in deep)  # kept on their seats, mates of the others
+
+
+def test_a_clear_replay_at_the_first_step_stands_and_agrees_with_the_fine_step(plans):
+    from dualasm.sim import ReplayConfig
+
+    quick, _ = replay(plans["rings", True])
+    assert quick.settings["timestep_s"] == ReplayConfig().first_timestep > ReplayConfig().physics.timestep
+    assert "first_timestep_s" not in quick.settings  # judged once: every seat well within tolerance
+    fine, _ = replay(plans["rings", True], ReplayConfig(first_timestep=0.0))
+    assert fine.settings["timestep_s"] == ReplayConfig().physics.timestep
+    assert quick.verdict == fine.verdict == "passed"
+    for a, b in zip(quick.seats, fine.seats, strict=True):
+        assert abs(a.worst_mm - b.worst_mm) < 1.0 and abs(a.worst_deg - b.worst_deg) < 2.0
+
+
+def test_a_seat_lost_at_the_first_step_is_judged_again_at_the_fine_step(plans):
+    from dualasm.sim import ReplayConfig
+
+    lost, _ = replay(plans["rings", False])
+    assert lost.verdict == "failed"
+    assert lost.settings["timestep_s"] == ReplayConfig().physics.timestep  # the fine step's verdict
+    assert lost.settings["first_timestep_s"] == ReplayConfig().first_timestep
+
+
+def test_a_seat_near_its_tolerance_is_not_clear():
+    from dualasm.sim._replay import Seat, VerifyReport
+
+    def report(worst_mm, worst_deg, final_mm, status="seated"):
+        seat = Seat("p", 1, status=status, worst_mm=worst_mm, worst_deg=worst_deg, final_mm=final_mm)
+        return VerifyReport("t", 0, [seat], {"tolerance_mm": 5.0, "tolerance_deg": 10.0})
+
+    assert report(1.0, 1.0, 0.5).clear(0.5)
+    assert not report(3.0, 1.0, 0.5).clear(0.5)  # past half the drift allowed
+    assert not report(1.0, 6.0, 0.5).clear(0.5)  # past half the tilt allowed
+    assert not report(1.0, 1.0, 1.8).clear(0.5)  # ASAP's 2 mm could go either way
+    assert not report(1.0, 1.0, float("nan")).clear(0.5)
+    assert report(9.0, 1.0, 0.5, status="unverifiable").clear(0.5)  # not judged: no say

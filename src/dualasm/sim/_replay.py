@@ -5,6 +5,7 @@ placed on the sub-assembly is tracked against its seat, relative to the base it 
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -17,7 +18,7 @@ from ..precedence import piece_overlaps
 from ..robot import ARMS
 from ..task import Task
 from ._model import build_world, physics_pieces
-from ._settings import ASAP_DISPLACEMENT_M, ReplayConfig
+from ._settings import ASAP_DISPLACEMENT_M, CLEAR_SHARE, ReplayConfig
 
 #: The seats are measured every this many physics steps.
 MEASURE_EVERY = 5
@@ -83,15 +84,33 @@ class VerifyReport:
             return "failed"
         return "unverifiable" if any(s.status == "unverifiable" for s in self.seats) else "passed"
 
+    def clear(self, share: float) -> bool:
+        """Whether every judged seat kept within ``share`` of the tolerances all through, and its
+        drift after settling was clear of ASAP's displacement by that share of it too: a verdict
+        that a finer physics step would not turn."""
+        tol_mm, tol_deg = self.settings["tolerance_mm"], self.settings["tolerance_deg"]
+        asap_mm = ASAP_DISPLACEMENT_M * 1e3
+        return all(
+            s.status == "seated"
+            and s.worst_mm <= share * tol_mm
+            and s.worst_deg <= share * tol_deg
+            and abs(s.final_mm - asap_mm) >= share * asap_mm / 2
+            for s in self.seats
+            if s.status != "unverifiable"
+        )
+
     def summary(self) -> str:
         """One line: the verdict, the seats kept of those judged, the time simulated and how fast."""
         kept = sum(s.status == "seated" for s in self.seats)
         unseen = sum(s.status == "unverifiable" for s in self.seats)
         rate = self.simulated_s / self.wall_s if self.wall_s > 0 else float("inf")
         more = f" ({unseen} more unverifiable)" if unseen else ""
+        steps = f"{self.settings.get('timestep_s', 0.0) * 1e3:g} ms steps"
+        if "first_timestep_s" in self.settings:
+            steps += f", after {self.settings['first_timestep_s'] * 1e3:g} ms ones came near a tolerance"
         return (
             f"{self.verdict}: {kept} of {len(self.seats) - unseen} seats kept{more}; "
-            f"{self.simulated_s:.1f} s simulated in {self.wall_s:.1f} s ({rate:.1f} x real time)"
+            f"{self.simulated_s:.1f} s simulated in {self.wall_s:.1f} s ({rate:.1f} x real time, {steps})"
         )
 
     def to_json(self) -> dict:
@@ -197,7 +216,32 @@ def replay(
     ``frame_every_s`` is given, the parts' simulated poses at that interval. ``progress`` is
     called with the share of the replay done."""
     started = time.perf_counter()
-    run = _Replay(plan, config or ReplayConfig())
+    config = config or ReplayConfig()
+    if config.first_timestep > config.physics.timestep:
+        quick = dataclasses.replace(
+            config, physics=dataclasses.replace(config.physics, timestep=config.first_timestep)
+        )
+        share = None if progress is None else (lambda done: progress(done / 2))
+        report, frames = _replay_once(plan, quick, frame_every_s, share, started)
+        if report.clear(CLEAR_SHARE):
+            if progress is not None:
+                progress(1.0)
+            return report, frames
+        share = None if progress is None else (lambda done: progress(0.5 + done / 2))
+        report, frames = _replay_once(plan, config, frame_every_s, share, started)
+        report.settings["first_timestep_s"] = config.first_timestep
+        return report, frames
+    return _replay_once(plan, config, frame_every_s, progress, started)
+
+
+def _replay_once(
+    plan: Plan,
+    config: ReplayConfig,
+    frame_every_s: float | None,
+    progress: Callable[[float], None] | None,
+    started: float,
+) -> tuple[VerifyReport, list[Frame]]:
+    run = _Replay(plan, config)
     step = None if frame_every_s is None else max(1, round(frame_every_s / run.physics.timestep))
     frames: list[Frame] = []
     last = run.n_steps - 1

@@ -9,6 +9,11 @@ from ..config import check_fields, config_error
 FRICTION = 0.5
 #: Physics step [s].
 TIMESTEP = 0.002
+#: A replay's first physics step [s]: twice as fast; its verdict stands where every judged seat
+#: keeps within :data:`CLEAR_SHARE` of the tolerances, else the plan is replayed at
+#: :data:`TIMESTEP`, whose verdict stands.
+FIRST_TIMESTEP = 0.004
+CLEAR_SHARE = 0.5
 #: MuJoCo's ratio of frictional to normal constraint impedance. At 1 (its default) soft contacts
 #: creep: a ring on a branch 15 degrees below horizontal slid 11 mm in 30 s where friction holds
 #: it; at 10 (MuJoCo's advice for elliptic cones) it stays, at no extra cost.
@@ -66,9 +71,13 @@ class ReplayConfig:
     overlap_mm: float = OVERLAP_M * 1e3
     """Mates' convex pieces reaching deeper than this into each other at the assembled pose make
     the seat unverifiable: kept on its seat, not judged [mm]."""
+    first_timestep: float = FIRST_TIMESTEP
+    """The plan is first replayed at this physics step [s]; unless every judged seat keeps within
+    half the tolerances there, it is replayed again at ``timestep``, whose verdict stands (0 or a
+    step no coarser than ``timestep``: once, at ``timestep``)."""
 
     def __post_init__(self) -> None:
-        check_fields(self, positive=("overlap_mm",), non_negative=("settle",))
+        check_fields(self, positive=("overlap_mm",), non_negative=("settle", "first_timestep"))
 
 
 @dataclass(frozen=True)
