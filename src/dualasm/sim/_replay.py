@@ -86,8 +86,8 @@ class VerifyReport:
 
     def clear(self, share: float) -> bool:
         """Whether every judged seat kept within ``share`` of the tolerances all through, and its
-        drift after settling was clear of ASAP's displacement by that share of it too: a verdict
-        that a finer physics step would not turn."""
+        drift after settling was at least ``share / 2`` of ASAP's displacement away from it: a
+        verdict that a finer physics step would not turn."""
         tol_mm, tol_deg = self.settings["tolerance_mm"], self.settings["tolerance_deg"]
         asap_mm = ASAP_DISPLACEMENT_M * 1e3
         return all(
