@@ -217,6 +217,13 @@ def print_plan_summary(console, plan, path) -> None:
         console.print(
             f"the sub-assembly rests on the table where the base starts (no hand can hold it: {n.on_table})"
         )
+    downs = [s for s in plan.steps if s.put_down]
+    if downs and plan.solved:
+        after = ", ".join(str(s.index) for s in downs)
+        console.print(
+            f"the sub-assembly is set down where the base started after step {after} and taken up "
+            f"again with another grasp (no hand can hold it for every step: {n.put_down})"
+        )
     if n.regrasps:
         turned = ", ".join(
             f"{p} ({k} placement{'s' if k > 1 else ''})" for p, k in Counter(n.regrasps).items()

@@ -115,6 +115,8 @@ def _step_json(s: PlanStep) -> dict:
         out["choice"] = {"add_grasp": s.add_grasp}
     if s.on_table:
         out["held_by"] = "table"
+    if s.put_down:
+        out["then"] = "put down"
     return out | {"counts": _plain(asdict(s.counts))}
 
 
@@ -133,6 +135,7 @@ def _step_of(entry: dict) -> PlanStep:
         add_grasp=choice.get("add_grasp"),
         counts=_step_counts(entry.get("counts") or {}),
         on_table=entry.get("held_by") == "table",
+        put_down=entry.get("then") == "put down",
     )
 
 

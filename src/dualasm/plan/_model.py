@@ -147,6 +147,9 @@ class PlanStep:
     on_table: bool = False
     """The sub-assembly rests on the table through the step (the table holds it, where the base
     rests); ``holding_arm`` is then the arm that does not insert, and stays still."""
+    put_down: bool = False
+    """After the step the holding hand sets the sub-assembly down where it took the base from,
+    and a hand takes it up again (the next step's holding arm and grasp)."""
 
     @property
     def assembling_arm(self) -> str:
@@ -332,18 +335,18 @@ class Plan:
     @cached_property
     def on_table(self) -> list[list[str]]:
         """Per segment, the parts seated on the sub-assembly as it rests on the table: the
-        parts of the steps the table holds (:attr:`PlanStep.on_table`) that a hand has carried
-        and let go, while no hand carries the base (empty for plans in which a hand always
-        holds the sub-assembly)."""
-        table = [s.added for s in self.steps if s.on_table]
-        if not table:
-            return []
-        base, seen, out = self.task.base.name, set(), []
+        parts a hand has inserted and let go, while no hand carries the base (the steps the
+        table holds, :attr:`PlanStep.on_table`, and a sub-assembly set down between two steps);
+        empty for plans in which a hand holds the sub-assembly from the first step on."""
+        base, order = self.task.base.name, [s.part for s in self.task.steps]
+        inserted: set[str] = set()
+        out = []
         for seg in self.segments:
             now = {n for side in ARMS for n in seg.attached[side]}
-            out.append([] if base in now else [n for n in table if n in seen and n not in now])
-            seen |= now
-        return out
+            out.append([] if base in now else [n for n in order if n in inserted and n not in now])
+            if seg.kind is Kind.INSERT:
+                inserted |= set(seg.attached[seg.arm])
+        return out if any(out) else []
 
     def resting_loose(self, T_world_base: Array, seated: list[str]) -> list[LooseParts]:
         """The parts ``seated`` on the sub-assembly as it rests on the table, the base at

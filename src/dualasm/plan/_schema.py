@@ -109,6 +109,7 @@ SCHEMA = {
                     "holding_arm": _side,
                     "assembling_arm": _side,
                     "held_by": {"enum": ["table"]},
+                    "then": {"enum": ["put down"]},
                     "T_world_asm": _pose,
                     "removal": {"type": "array", "items": _vec3, "minItems": 1},
                     "threshold_deg": {"type": "number", "minimum": 0, "maximum": 180},

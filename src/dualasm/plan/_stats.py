@@ -45,6 +45,9 @@ class PlanCounts:
     """The part of each regrasp, in order."""
     on_table: str = ""
     """Why the sub-assembly rests on the table (empty: a hand holds it): no hand could hold it."""
+    put_down: str = ""
+    """Why the sub-assembly is set down and taken up again (empty: it is not): no hand could
+    hold it for every step."""
 
 
 @dataclass(frozen=True)

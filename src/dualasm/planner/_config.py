@@ -163,6 +163,11 @@ class PlanConfig:
     """When no hand can hold the sub-assembly for every step, keep it on the table where the
     base rests and insert the parts onto it there (without it: a hand holds it, as the paper
     plans, or the plan fails)."""
+    put_down: bool = True
+    """When no hand can hold the sub-assembly for every step, the hand holds it for the first
+    steps, sets it down where the base started (the parts on it seated by gravity) and a hand
+    takes it up again with another grasp for the rest (without it: a hand holds it for every
+    step, or the table does)."""
     both_arms: bool = True
     """Both arms at once: an arm fetches its next part while the other still moves, where the two
     stay apart (without it: one arm at a time, as the paper plans)."""

@@ -43,6 +43,9 @@ class Setting:
     first_held: int = 1
     """The step at which a hand takes the sub-assembly (from the table, which holds it for the
     steps before)."""
+    last_held: int | None = None
+    """The last step that hand holds it for (``None``: to the end); after it the hand sets the
+    sub-assembly down on the table (:mod:`dualasm.planner._put_down`)."""
 
     @classmethod
     def at_start(
@@ -110,9 +113,9 @@ class Setting:
         all along its insertion (see :func:`clear_of_insertions`)."""
         gripper = self.robot.arm(arm).gripper
         base = self.task.base.name
-        steps = self.task.steps[self.first_held - 1 :]
+        steps = self.task.steps[self.first_held - 1 : self.last_held]
         return self._mask(
-            ("insertions", arm, self.first_held),
+            ("insertions", arm, self.first_held, self.last_held),
             lambda: clear_of_insertions(self.task, gripper, self.grasps[base], self.config.along, steps),
         )
 
@@ -147,6 +150,15 @@ class Setting:
         """This setting with the parts where ``layout`` says and a hand taking the sub-assembly
         from the table at ``step``."""
         return replace(self, layout=dict(layout), first_held=step)
+
+    def held_until(self, step: int) -> Setting:
+        """This setting with the hand holding the sub-assembly up to ``step`` only."""
+        return replace(self, last_held=step)
+
+    @property
+    def held_steps(self) -> int:
+        """The number of the last step a hand holds the sub-assembly for."""
+        return len(self.task.steps) if self.last_held is None else self.last_held
 
 
 class PickUps(NamedTuple):

@@ -22,6 +22,7 @@ from ._config import PlanConfig
 from ._context import Setting
 from ._ikcache import IkCache
 from ._motions import Mover
+from ._put_down import select_put_down
 from ._regrasp import Hop, plan_regrasps
 from ._select import Exclusions, Memory, StepChoice, select_all
 from ._sequence import build_segments
@@ -103,6 +104,7 @@ def plan_of(
                 ch.add_grasp,
                 c.counts,
                 on_table=table,
+                put_down=c.put_down,
             )
         )
     h = robot.config.table.height
@@ -239,6 +241,9 @@ class _Search:
         self.held_choices: list[StepChoice] = []
         self.moved_base = False
         """The base was offered another spot for the table to hold it at (once)."""
+        self.put_down = False
+        """No hand could hold the sub-assembly for every step: it is set down and taken up again
+        (``held_reason`` says why no hand could hold it throughout)."""
 
     def run(self, accept: Callable[[list[StepChoice], Motion], tuple[int, str] | None]) -> Outcome:
         """Rounds until one plans (``accept``: the judge of a plan whose motions succeed;
@@ -254,8 +259,13 @@ class _Search:
         (``self.reason`` saying why this round failed)."""
         config, say, tally = self.config, self.say, self.tally
         tally.count(attempts=tally.counts.attempts + 1)
-        if self.on_table:
-            return self._table_round(attempt, accept)
+        if self.on_table or self.put_down:  # as an earlier round found: no hand holds it throughout
+            held = self.held_choices
+            return (
+                self._table_round(attempt, accept)
+                if self.on_table
+                else self._put_down_round(attempt, accept, held)
+            )
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
         self.choices = choices = select_all(
             self.setting,
@@ -275,14 +285,66 @@ class _Search:
             and attempt + 1 < config.attempts
             and time.perf_counter() < self.deadline
         ):
-            self.reason = last.reason
-            log.info("round %d: %s; choosing again", attempt + 1, last.reason)
-            return None  # the pick-ups' IK restarts differ in the next round
+            return self._retry(attempt, accept, choices)
         if last is None or not last.solved:
-            if not config.table:
-                return choices, None, _unsolved(last, self.stuck)
-            self.on_table, self.held_reason, self.held_choices = True, _unsolved(last, self.stuck), choices
-            return self._table_round(attempt, accept)
+            return self._not_held(attempt, accept, choices)
+        return self._move(attempt, accept)
+
+    def _retry(self, attempt: int, accept, choices: list[StepChoice]) -> Outcome | None:
+        """Every pose failed but other IK restarts at the pick-ups may find what this round
+        missed: after the first round a put-down first, where one is found; else choose again."""
+        if self.config.put_down and attempt == 0:
+            found = self._put_down_round(attempt, accept, choices, keep=False)
+            if found is not None or self.put_down:
+                return found
+        self.reason = choices[-1].reason
+        log.info("round %d: %s; choosing again", attempt + 1, self.reason)
+        return None  # the pick-ups' IK restarts differ in the next round
+
+    def _not_held(self, attempt: int, accept, choices: list[StepChoice]) -> Outcome | None:
+        """No hand holds the sub-assembly for every step: a put-down, else the table."""
+        if not self.config.put_down:
+            return self._held_failed(attempt, accept, choices)
+        last = choices[-1] if choices else None
+        self.put_down, self.held_reason, self.held_choices = True, _unsolved(last, self.stuck), choices
+        return self._put_down_round(attempt, accept, choices)
+
+    def _held_failed(self, attempt: int, accept, choices: list[StepChoice]) -> Outcome | None:
+        """No hand holds the sub-assembly for every step (with a put-down or without): the table
+        holds it, or the plan fails."""
+        last = choices[-1] if choices else None
+        reason = self.held_reason or _unsolved(last, self.stuck)
+        if not self.config.table:
+            return choices, None, reason
+        self.put_down, self.on_table, self.held_reason, self.held_choices = False, True, reason, choices
+        return self._table_round(attempt, accept)
+
+    def _put_down_round(
+        self, attempt: int, accept, held: list[StepChoice], *, keep: bool = True
+    ) -> Outcome | None:
+        """A round in which a hand holds the sub-assembly for the first steps, sets it down and a
+        hand takes it up again for the rest (no hand could hold it for every step). Where none is
+        found: the table, or (not ``keep``) ``None`` and nothing changed."""
+        self.say(
+            f"no hand can hold the sub-assembly for every step: choosing a put-down (round {attempt + 1})"
+        )
+        choices, why = select_put_down(
+            self.setting,
+            rng=self.rng,
+            arms=ARMS if self.setting.task.holding_arm is None else (self.setting.task.holding_arm,),
+            exclude=self.exclude,
+            deadline=self.deadline,
+            spent=self.tally.choice,
+            memory=self.memory,
+        )
+        if not choices:
+            if not keep:
+                return None
+            self.held_reason = f"{self.held_reason}; with a put-down: {why}"
+            return self._held_failed(attempt, accept, held)
+        self.put_down, self.held_choices, self.choices = True, held, choices
+        self.held_reason = self.held_reason or _unsolved(held[-1] if held else None, self.stuck)
+        self.tally.count(put_down=self.held_reason)
         return self._move(attempt, accept)
 
     def _table_round(self, attempt: int, accept) -> Outcome | None:
@@ -404,8 +466,12 @@ def _exclude_after(failed: Motion, choices: list[StepChoice], exclude: Exclusion
     arm, ch = c.holding_arm, c.chosen
     if c.on_table:  # the inserting arm's grasp of the step's part
         return exclude.adding(add=[(TABLE, c.step, ch.add_grasp)])
-    first = next(d.step for d in choices if not d.on_table)  # where the holding hand takes the base
-    if failed.step == first and failed.arm == arm:
+    takes = {  # where a hand takes the base: its first held step, after the table or a put-down
+        d.step
+        for k, d in enumerate(choices)
+        if not d.on_table and (k == 0 or choices[k - 1].on_table or choices[k - 1].put_down)
+    }
+    if failed.step in takes and failed.arm == arm:
         return exclude.adding(hold=[(arm, ch.hold_grasp)])
     lifted = failed.kind == "transfer" and "start state invalid" in failed.reason  # where the lift left it
     if (failed.kind in ("transit", "approach", "lift") or lifted) and failed.arm != arm:

@@ -54,7 +54,7 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
     room = np.zeros(len(idx), dtype=np.int64)
     room_for: dict[str, int] = {}
     reach = []
-    for k in range(s.first_held + 1, len(s.task.steps) + 1):
+    for k in range(s.first_held + 1, s.held_steps + 1):
         part = s.task.steps[k - 1].part
         G2 = s.grasps[part]
         add = s.free_in_assembly(part, names[: names.index(part) + 1]) & s.free_at_start(part)
@@ -78,6 +78,6 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
         T = s.ga.assembly.T_world_asm[poses][:, None] @ grasps.T_part_tcp[idx][None]
         ok = solve_ik(s.robot, arm, T.reshape(-1, 4, 4), rng=rng, config=s.config.screen_ik).success
         reach.append(ok.reshape(len(poses), len(idx)).sum(axis=0))
-    reach = np.array(reach)
+    reach = np.array(reach).reshape(len(reach), len(idx))  # no row where the hand holds for one step
     steps, poses = (reach > 0).sum(axis=0), reach.sum(axis=0)
     return Ranking(np.lexsort((-poses, -steps, -room)), room, None, room_for)

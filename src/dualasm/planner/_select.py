@@ -78,6 +78,9 @@ class StepChoice:
     on_table: bool = False
     """The sub-assembly rests on the table through the step: ``holding_arm`` is the arm that
     does not insert (``chosen.pose`` and ``chosen.hold_grasp`` are -1)."""
+    put_down: bool = False
+    """After the step the holding hand sets the sub-assembly down where the base was taken from,
+    and a hand takes it up again, with another grasp, for the next step."""
 
     @property
     def solved(self) -> bool:
@@ -359,7 +362,7 @@ class _PoseSearch:
             return np.abs(q_pre - q_pick).max(axis=1) > config.max_approach_flip
 
         j = pairs.j[rows]
-        carries_on = self.ctx.k < len(self.ctx.setting.task.steps)  # a later carry needs the room
+        carries_on = self.ctx.k < self.ctx.setting.held_steps  # a later carry needs the room
         doubtful = ((room < config.joint_room) & carries_on) | flips(self.add.q_pre[j], self.add.q_pick[j])
         if self.ctx.first:
             i = pairs.i[rows]
@@ -497,7 +500,7 @@ def _one_attempt(setting, arm, exclude, rng, deadline, spent, memory: Memory) ->
     first = select_step(setting, k0, arm, rng=rng, exclude=exclude, deadline=deadline, memory=memory)
     spent(first)
     chosen = [first]
-    while chosen[-1].solved and k0 + len(chosen) <= len(setting.task.steps):
+    while chosen[-1].solved and k0 + len(chosen) <= setting.held_steps:
         assert first.chosen is not None
         c = select_step(
             setting,

@@ -1,8 +1,9 @@
 """From step choices to motion: the regrasps first, then for each step the holding arm fetches
 the base (step 1) or moves the sub-assembly under the gravity constraint (later steps), and the
 other arm fetches the next part, inserts it, releases it and goes home, or, where the holding
-hand carries the sub-assembly on to the next step, straight to the next part. One arm moves at
-a time."""
+hand carries the sub-assembly on to the next step, straight to the next part; after a step
+chosen with a put-down the holding hand sets the sub-assembly down where it took the base from.
+One arm moves at a time."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from ..geometry.tolerances import OPEN_MARGIN
 from ..grasps import GraspSet
 from ..gravity import HeldGravity
 from ..plan import Kind
+from ..robot import solve_ik
 from ..task import gravity_rows
 from ._config import SelectConfig
 from ._context import other_arm
@@ -224,6 +226,62 @@ def insertion_moves(
     ]
 
 
+def put_down_moves(
+    m: Mover,
+    c: StepChoice,
+    q_pick: Array,
+    width: float,
+    taker: str,
+    select: SelectConfig,
+    *,
+    gravity: bool = True,
+) -> list[Move]:
+    """After step ``c``, the holding hand carries the sub-assembly (under the gravity constraint)
+    over where it took the base from (``q_pick``: the arm as it took it, jaws ``width`` [m]
+    apart), sets it down there, lets go and backs off; then it goes home, unless it is the
+    ``taker``, the arm that takes it up again."""
+    task, robot = m.task, m.robot
+    base, holder = task.base.name, c.holding_arm
+    loose = task.seated(c.step)
+    T_pick = robot.tcp(q_pick, holder)[0]
+    held_parts = (base, *(s.part for s in task.steps[: c.step]))
+
+    def carry(s: WorldState) -> Motion:
+        found = solve_ik(
+            robot, holder, lifted(T_pick, m.config.lift)[None], rng=m.rng.spawn(1)[0], seed=q_pick[None]
+        )
+        if not found.success[0]:
+            reason = f"step {c.step}: {holder} arm {Kind.TRANSFER}: no IK over where the base was taken from"
+            return Motion("failed", reason, (), s, c.step, holder, Kind.TRANSFER)
+        removals, thresholds = gravity_rows(loose)
+        held = HeldGravity(
+            robot,
+            holder,
+            s.attached[holder][base],
+            removals,
+            thresholds,
+            q_base=s.q,
+            parts=[p.part for p in loose for _ in p.directions],
+        )
+        return m.transit(s, holder, found.q[0], c.step, Kind.TRANSFER, gravity=held if gravity else None)
+
+    def let_go(s: WorldState) -> WorldState:
+        for name in list(s.attached[holder]):
+            s = s.set_down(robot, holder, name)
+        return s.opened(holder, width + 2 * OPEN_MARGIN)
+
+    moves: list[Move] = [
+        carry,
+        lambda s: m.line(s, holder, T_pick, c.step, Kind.REGRASP, skip_loads=held_parts, precise=True),
+        lambda s: m.still(s, holder, c.step, Kind.RELEASE),
+        let_go,
+        lambda s: m.line(s, holder, backed_off(s.tcp(robot, holder), select), c.step, Kind.RETREAT),
+    ]
+    if taker != holder:
+        moves.append(lambda s: m.transit(s, holder, robot.home, c.step, Kind.TRANSIT))
+    return moves
+
+
 def build_segments(
     m: Mover,
     start: WorldState,
@@ -240,13 +298,21 @@ def build_segments(
     sub-assembly unconstrained."""
     moves: list[Move] = [move for hop in hops for move in regrasp_moves(m, hop, grasps[hop.part], select)]
     held = [not c.on_table for c in choices]
-    first = [h and (k == 0 or not held[k - 1]) for k, h in enumerate(held)]  # a hand takes the base
+    # a hand takes the base: at the first step it holds, after the table or after a put-down
+    first = [h and (k == 0 or not held[k - 1] or choices[k - 1].put_down) for k, h in enumerate(held)]
     # between two steps the holding hand carries through, the other arm need not pass home
     stays = [k + 1 < len(choices) and held[k + 1] and not first[k + 1] for k in range(len(choices))]
+    taken: Chosen | None = None  # the choice of the step at which the hand took the base
     for k, c in enumerate(choices):
         if c.on_table:
             moves += table_step_moves(m, c, grasps)
-        else:
-            away = k > 0 and stays[k - 1]
-            moves += step_moves(m, c, c.holding_arm, grasps, gravity, first[k], away=away, home=not stays[k])
+            continue
+        taken = c.chosen if first[k] else taken
+        away = k > 0 and stays[k - 1]
+        moves += step_moves(m, c, c.holding_arm, grasps, gravity, first[k], away=away, home=not stays[k])
+        if c.put_down and k + 1 < len(choices):
+            assert taken is not None and taken.q_pick_hold is not None
+            width = float(grasps[m.task.base.name].width[taken.hold_grasp])
+            taker = choices[k + 1].holding_arm
+            moves += put_down_moves(m, c, taken.q_pick_hold, width, taker, select, gravity=gravity)
     return chain(start, moves)

@@ -38,11 +38,11 @@ def grasp_candidates(
     ctx: StepContext, exclude_hold: set[int], exclude_add: set[int], hold_grasp: int | None
 ) -> Candidates:
     """The holding grasps (step 1: clear at the start, in the assembly and of every later
-    insertion, but ``exclude_hold``; later: ``hold_grasp`` only) and the assembling grasps (clear
-    where the part rests and in the sub-assembly, but ``exclude_add``; later steps: clear of the
-    holding hand along the insertion)."""
+    insertion while the hand holds it, but ``exclude_hold``; later: ``hold_grasp`` only) and the
+    assembling grasps (clear where the part rests and in the sub-assembly, but ``exclude_add``;
+    later steps: clear of the holding hand along the insertion)."""
     s, task = ctx.setting, ctx.setting.task
-    hold = s.free_in_assembly(ctx.base, s.names)
+    hold = s.free_in_assembly(ctx.base, s.names[: s.held_steps + 1])  # the parts while it holds
     if ctx.first:
         hold &= s.free_at_start(ctx.base)
         before = hold.any()
@@ -101,7 +101,7 @@ def pick_ups_for_step(ctx: StepContext, cand: Candidates, rng: np.random.Generat
     tiers = None
     if ctx.first:
         hold = pick_ups(s, ctx.holding_arm, ctx.base, hold_idx, rng)
-        if len(s.task.steps) > s.first_held and len(hold.idx):
+        if s.held_steps > s.first_held and len(hold.idx):
             ranked = rank_holds(s, ctx.holding_arm, hold.idx, rng)
             if ranked.blocked is not None:
                 reason = (

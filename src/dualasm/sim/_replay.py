@@ -279,8 +279,10 @@ class _Replay:
         self._track()
         self.current, self.tracked = -1, []
         h = plan.robot.config.table.height
-        # held still until a hand takes them; but a base the table holds, which rests free
-        self.resting = {p.name for p in task.parts} - ({self.base} if plan.on_table else set())
+        # held still until a hand takes them; but a base the table holds from the first step,
+        # which rests free
+        table_first = bool(plan.steps) and plan.steps[0].on_table
+        self.resting = {p.name for p in task.parts} - ({self.base} if table_first else set())
         for name in self.resting:
             self.world.rest(name, task.T_world_start(name, h))
 
