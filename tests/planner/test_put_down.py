@@ -46,7 +46,8 @@ def test_the_hand_sets_the_post_down_after_the_first_ring_and_takes_it_up_again(
     assert set(down.attached[first.holding_arm]) == {"post", "ring1"}
     T_post = plan.carried(down)["post"][1][-1]
     T_stood = crossbar.T_world_start("post", plan.table_height)
-    assert np.linalg.norm(T_post[:3, 3] - T_stood[:3, 3]) < 1e-4 and np.allclose(T_post[:3, :3], T_stood[:3, :3], atol=1e-3)
+    assert np.linalg.norm(T_post[:3, 3] - T_stood[:3, 3]) < 1e-4
+    assert np.allclose(T_post[:3, :3], T_stood[:3, :3], atol=1e-3)
     # while it rests there the ring rests on it, judged by the re-check; then a hand takes both
     resting = [i for i, parts in enumerate(plan.on_table) if parts]
     assert resting and resting[0] > k and all(plan.on_table[i] == ["ring1"] for i in resting)

@@ -214,7 +214,7 @@ def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):
 
     monkeypatch.setattr(_scale, "PLATE_SPACE", {})  # the default positions, where
     task = _scale.synthetic_task("plate", 6)  # step 1 has no pose for both hands: every round fails
-    held = PlanConfig(table=False)  # the hands' search alone (the table would be tried after it)
+    held = PlanConfig(table=False, put_down=False)  # the hands' search alone (not the table, no put-down)
     once = plan_task(task, nextage, seed=0, config=held)
     counter = iter(range(10**6))
     monkeypatch.setattr(_select, "_search_key", lambda *a: str(next(counter)))  # never the same

@@ -259,13 +259,10 @@ class _Search:
         (``self.reason`` saying why this round failed)."""
         config, say, tally = self.config, self.say, self.tally
         tally.count(attempts=tally.counts.attempts + 1)
-        if self.on_table or self.put_down:  # as an earlier round found: no hand holds it throughout
-            held = self.held_choices
-            return (
-                self._table_round(attempt, accept)
-                if self.on_table
-                else self._put_down_round(attempt, accept, held)
-            )
+        if self.on_table:  # as an earlier round found: no hand holds it throughout
+            return self._table_round(attempt, accept)
+        if self.put_down:
+            return self._put_down_round(attempt, accept, self.held_choices)
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
         self.choices = choices = select_all(
             self.setting,
@@ -292,7 +289,7 @@ class _Search:
 
     def _retry(self, attempt: int, accept, choices: list[StepChoice]) -> Outcome | None:
         """Every pose failed but other IK restarts at the pick-ups may find what this round
-        missed: after the first round a put-down first, where one is found; else choose again."""
+        missed: in the first round a put-down first, where one is found; else choose again."""
         if self.config.put_down and attempt == 0:
             found = self._put_down_round(attempt, accept, choices, keep=False)
             if found is not None or self.put_down:

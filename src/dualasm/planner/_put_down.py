@@ -13,11 +13,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..geometry import Array
 from ..geometry.tolerances import CONTACT
 from ._context import Setting
 from ._select import Exclusions, Memory, StepChoice, held_by, select_all
-from ._table import T_world_asm_on_table, unsupported
+from ._table import T_world_asm_on_table, _lowest, unsupported
 
 
 def select_put_down(
@@ -31,19 +30,21 @@ def select_put_down(
     memory: Memory | None = None,
 ) -> tuple[list[StepChoice], str]:
     """Choices for every step with one put-down: a hand holds the sub-assembly for steps 1 to
-    ``j`` (the latest ``j`` first), sets it down where the base started, and a hand (of ``arms``)
-    takes it up for steps ``j + 1`` on. The choices (the step ``j``'s marked ``put_down``) and
-    ``""``, or ``[]`` and why no ``j`` works."""
+    ``j``, sets it down where the base started, and a hand (of ``arms``) takes it up for steps
+    ``j + 1`` on; the first ``j`` from 1 up for which a hand can take it up is tried, and where
+    a hand cannot hold it up to that ``j`` no later one is (it would have to hold it for more
+    steps with fewer grasps: those clear of more insertions and parts). The choices (step
+    ``j``'s marked ``put_down``) and ``""``, or ``[]`` and why none works."""
     task = setting.task
     T_rest = T_world_asm_on_table(setting)
     reasons = []
-    for j in range(len(task.steps) - 1, 0, -1):
+    for j in range(1, len(task.steps)):
         why = unsupported(setting, j, T_rest, table=False)
         if why:
             reasons.append(f"after step {j}: {why}")
             continue
         seats = {s.part: T_rest @ task.T_asm_part(s.part) for s in task.steps[:j]}
-        low = min(_lowest(task.part(n).part.mesh.vertices, T) for n, T in seats.items())
+        low = min(_lowest(task.part(n).part.mesh.vertices, T[None]) for n, T in seats.items())
         if low < setting.table_height - CONTACT:
             reasons.append(f"after step {j}: a part on the base would reach into the table")
             continue
@@ -70,8 +71,5 @@ def select_put_down(
         if len(first) == j and first[-1].solved:
             return [*first[:-1], replace(first[-1], put_down=True), *rest], ""
         reasons.append(f"up to step {j}: {first[-1].reason if first else 'no step'}")
+        break
     return [], "; ".join(reasons) or "a single step"
-
-
-def _lowest(vertices: Array, T_world_part: Array) -> float:
-    return float((vertices @ T_world_part[:3, :3].T + T_world_part[:3, 3])[:, 2].min())
