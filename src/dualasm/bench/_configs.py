@@ -152,7 +152,7 @@ class ScaleBench:
 
     tasks: str | None = None
     """Comma-separated hub-K, plate-N, built-in tasks or task files (default: hub-2..hub-5,
-    plate-2..plate-10 in steps of 2, the four Fabrica tasks)."""
+    plate-2..plate-10 in steps of 2, the four Fabrica tasks, crossbar)."""
     seeds: str = "0-2"
     """Seeds, as 0-2 or 0,3,5."""
     out: str = "bench-results"

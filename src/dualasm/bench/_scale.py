@@ -1,5 +1,5 @@
 """``dualasm bench scale``: how the planner grows with the number of parts, on two families of
-synthetic tasks and on the Fabrica built-ins.
+synthetic tasks and on the Fabrica built-ins (and ``crossbar``, which needs a put-down).
 
 - ``hub-K``: a long block with K branches on its faces (+z, +x, +y, -x, -y in that order, K = 2 … 5)
   and a loose ring slid onto each; 90 deg while no two branches are opposed, 80 deg after (a
@@ -221,12 +221,13 @@ def family_of(name: str) -> str:
     return family if family in ("hub", "plate") and size.isdigit() else name.split("-", maxsplit=1)[0]
 
 
-#: What ``bench scale`` plans by default: both synthetic families over their sizes, then the
-#: Fabrica built-ins.
+#: What ``bench scale`` plans by default: both synthetic families over their sizes, the Fabrica
+#: built-ins, and ``crossbar`` (which only a put-down of the sub-assembly plans).
 SCALE_DEFAULT_TASKS = (
     *(f"hub-{k}" for k in range(2, len(HUB_BRANCHES) + 1)),
     *(f"plate-{n}" for n in range(2, 11, 2)),
     *FABRICA,
+    "crossbar",
 )
 SCALE_QUICK_TASKS = ("hub-2", "plate-2")
 
