@@ -17,7 +17,7 @@ from ..grasps import GraspSet
 from ..gravity import HeldGravity
 from ..plan import Kind
 from ..robot import solve_ik
-from ..task import gravity_rows
+from ..task import Seated, gravity_rows
 from ._config import SelectConfig
 from ._context import other_arm
 from ._motions import Move, Mover, chain
@@ -93,6 +93,21 @@ def regrasp_moves(m: Mover, hop: Hop, grasps: GraspSet, select: SelectConfig) ->
     ]
 
 
+def held_gravity(m: Mover, s: WorldState, holder: str, loose: Sequence[Seated]) -> HeldGravity:
+    """The gravity constraint on the sub-assembly the ``holder`` carries from state ``s``: every
+    free direction of the ``loose`` parts on it beyond its threshold."""
+    removals, thresholds = gravity_rows(loose)
+    return HeldGravity(
+        m.robot,
+        holder,
+        s.attached[holder][m.task.base.name],
+        removals,
+        thresholds,
+        q_base=s.q,
+        parts=[p.part for p in loose for _ in p.directions],
+    )
+
+
 def step_moves(
     m: Mover,
     c: StepChoice,
@@ -128,19 +143,8 @@ def step_moves(
         loose = task.seated(c.step - 1)
 
         def transfer(s: WorldState) -> Motion:
-            removals, thresholds = gravity_rows(loose)
-            held = HeldGravity(
-                robot,
-                holder,
-                s.attached[holder][base],
-                removals,
-                thresholds,
-                q_base=s.q,
-                parts=[p.part for p in loose for _ in p.directions],
-            )
-            return m.transit(
-                s, holder, ch.q_assembly, c.step, Kind.TRANSFER, gravity=held if gravity else None
-            )
+            held = held_gravity(m, s, holder, loose) if gravity else None
+            return m.transit(s, holder, ch.q_assembly, c.step, Kind.TRANSFER, gravity=held)
 
         if away:
             moves.append(_via_stand_off(m, adder, ch.q_pre_add, c.step, transfer))
@@ -253,17 +257,8 @@ def put_down_moves(
         if not found.success[0]:
             reason = f"step {c.step}: {holder} arm {Kind.TRANSFER}: no IK over where the base was taken from"
             return Motion("failed", reason, (), s, c.step, holder, Kind.TRANSFER)
-        removals, thresholds = gravity_rows(loose)
-        held = HeldGravity(
-            robot,
-            holder,
-            s.attached[holder][base],
-            removals,
-            thresholds,
-            q_base=s.q,
-            parts=[p.part for p in loose for _ in p.directions],
-        )
-        return m.transit(s, holder, found.q[0], c.step, Kind.TRANSFER, gravity=held if gravity else None)
+        held = held_gravity(m, s, holder, loose) if gravity else None
+        return m.transit(s, holder, found.q[0], c.step, Kind.TRANSFER, gravity=held)
 
     def let_go(s: WorldState) -> WorldState:
         for name in list(s.attached[holder]):
