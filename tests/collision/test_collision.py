@@ -141,6 +141,26 @@ def test_a_checker_given_a_new_scene_checks_as_one_built_for_it(
     assert bare.collision_free(q).sum() > free.sum()
 
 
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_a_checker_without_an_arm_refuses_only_what_the_whole_one_does_whatever_that_arm(
+    nextage, model, rng, task_scene, random_configurations, side
+):
+    obstacles, attached = task_scene("blocks", rng)  # the base in the left hand, a block in the right
+    whole = FastChecker(nextage, model, obstacles, attached)
+    half = whole.without_arm(side)
+    q = random_configurations(1000, rng)
+    free, half_free = whole.collision_free(q), half.collision_free(q)
+    assert not np.any(free & ~half_free)  # its tests are some of the whole checker's
+    assert np.any(half_free & ~free) and np.any(~half_free)  # some left out, some kept
+    moved = q.copy()  # the left-out arm anywhere else: the same answers
+    cols = nextage.arm_columns[side]
+    moved[:, cols] = random_configurations(1000, rng)[:, cols]
+    assert np.array_equal(half.collision_free(moved), half_free)
+    # a new scene keeps the arm left out
+    bare = half.with_scene(obstacles=[Obstacle.table(nextage.config.table)])
+    assert np.array_equal(bare.collision_free(moved), bare.collision_free(q))
+
+
 def test_a_box_piece_is_the_box_trimesh_makes_with_the_same_planes():
     import trimesh
 

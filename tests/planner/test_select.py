@@ -208,6 +208,25 @@ def test_blocks_plans_with_denser_grasps_that_hold_the_default_ones(nextage):
     assert plan.status == "solved", plan.reason
 
 
+def test_grasps_refused_alone_leave_the_same_valid_pairs_from_fewer_checked(nextage, monkeypatch):
+    # each arm's grasps checked alone before the pairs are made: the same plan, fewer pairs
+    from dataclasses import replace
+
+    from dualasm.planner import PlanConfig, _stages, plan_task
+
+    task = load_task("blocks")
+    config = PlanConfig().for_task(task)
+    config = replace(config, grasps=replace(config.grasps, approaches=16))
+    plans = {}
+    for name, first in (("whole", 10**12), ("halves", 0)):
+        monkeypatch.setattr(_stages, "HALVES_FROM", first)
+        plans[name] = plan_task(task, nextage, seed=0, config=config)
+    whole, halves = plans["whole"], plans["halves"]
+    assert whole.status == halves.status == "solved"
+    assert halves.digest() == whole.digest()
+    assert halves.stats.counts.pairs_tried < whole.stats.counts.pairs_tried / 2
+
+
 def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):
     from dualasm.bench import _scale
     from dualasm.planner import PlanConfig, _select, plan_task

@@ -144,6 +144,7 @@ class FastChecker:
         self.opening = dict(opening or {})
         self.robot, self.model, self.margin = robot, model, float(margin) + CONTACT
         self.skip = {int(k) for k in skip_links}
+        self.left_out: str | None = None
         self._set_loads(list(attached))
         self._set_world(list(obstacles))
 
@@ -162,11 +163,28 @@ class FastChecker:
         owners = (self.model, *(a.part for a in attached))  # an id is only theirs while they live
         if hit is not None and all(ref() is o for ref, o in zip(hit[0], owners, strict=True)):
             self.spheres, self.pieces, self.pairs = hit[1]
-            return
-        self._build_load_tables(attached)
-        if len(_LOAD_TABLES) >= 256:
-            _LOAD_TABLES.pop(next(iter(_LOAD_TABLES)))
-        _LOAD_TABLES[key] = (tuple(weakref.ref(o) for o in owners), (self.spheres, self.pieces, self.pairs))
+        else:
+            self._build_load_tables(attached)
+            if len(_LOAD_TABLES) >= 256:
+                _LOAD_TABLES.pop(next(iter(_LOAD_TABLES)))
+            tables = (self.spheres, self.pieces, self.pairs)
+            _LOAD_TABLES[key] = (tuple(weakref.ref(o) for o in owners), tables)
+        if self.left_out is not None:
+            self._leave_out(self.left_out)
+
+    def _leave_out(self, side: str) -> None:
+        """Drop every test that involves the links ``side``'s joints move or a part its hand
+        carries: the spheres stay (the kernel and its compiled form are the same), the pairs
+        and world tests of those links go."""
+        n_links = len(self.robot.links)
+        gone_links = set(self.robot.arm_links[side])
+        gone_links |= {n_links + i for i, a in enumerate(self.loads) if a.side == side}
+        gone = np.isin(self.spheres.group_link, sorted(gone_links))
+        self.spheres = self.spheres._replace(group_world=self.spheres.group_world & ~gone)
+        sp, pc = self.pairs.spheres, self.pairs.pieces
+        keep_s = ~(gone[sp[:, 0]] | gone[sp[:, 1]])
+        keep_p = ~(np.isin(pc[:, 1], sorted(gone_links)) | np.isin(pc[:, 3], sorted(gone_links)))
+        self.pairs = Pairs(sp[keep_s], pc[keep_p])
 
     def _build_load_tables(self, attached: list[Attachment]) -> None:
         robot, model = self.robot, self.model
@@ -214,6 +232,17 @@ class FastChecker:
             out._set_loads(list(attached))
         if obstacles is not None:
             out._set_world(list(obstacles))
+        return out
+
+    def without_arm(self, side: str) -> FastChecker:
+        """This checker with every collision test left out that involves ``side``'s arm (the
+        links its joints move, the parts its hand carries). Its tests are some of this one's, of
+        bodies whose poses do not depend on ``side``'s joints: what it finds in collision, this
+        one does too, whatever ``side``'s joints (the others the same). A pair of the two arms'
+        configurations that either arm's half refuses is refused whole."""
+        out = copy.copy(self)
+        out.left_out = side
+        out._leave_out(side)
         return out
 
     def _pairs(self, group_of: dict[int, int], n_links: int) -> Pairs:

@@ -19,7 +19,7 @@ from ..robot import ARMS, Robot, solve_ik
 from ..space import GASpace
 from ..task import Step, Task
 from ._config import SelectConfig
-from ._insertion import clear_of_insertions
+from ._insertion import clear_of_hold, clear_of_insertions
 
 
 def other_arm(side: str) -> str:
@@ -118,6 +118,22 @@ class Setting:
             ("insertions", arm, self.first_held, self.last_held),
             lambda: clear_of_insertions(self.task, gripper, self.grasps[base], self.config.along, steps),
         )
+
+    def clear_of_hold(self, side: str, part: str, hold_grasp: int) -> np.ndarray:
+        """``(g,) bool``: the grasps of ``part`` free at the start and in the assembly whose hand
+        clears the holding hand (by grasp ``hold_grasp`` of the base) all along the part's
+        insertion, both hands ``side``'s gripper (see :func:`clear_of_hold`). Kept: the search
+        asks again for each holding grasp it ranks and at each later step."""
+        names, G1 = self.names, self.grasps[self.task.base.name]
+
+        def make() -> np.ndarray:
+            free = self.free_at_start(part) & self.free_in_assembly(part, names[: names.index(part) + 1])
+            gripper, T, w = self.robot.arm(side).gripper, G1.T_part_tcp[hold_grasp], G1.width[hold_grasp]
+            return clear_of_hold(
+                gripper, self.task, part, self.grasps[part], free, T, float(w), self.config.along
+            )
+
+        return self._mask(("hold-clear", side, part, int(hold_grasp)), make)
 
     def allowed_poses(self, k: int, limit: bool = True) -> np.ndarray:
         """Indices of the assembly poses step ``k`` may use (the gravity filter, when on, and
@@ -284,6 +300,12 @@ class StepContext:
         return np.stack(
             [invert(G1.T_part_tcp[hold_grasps]) @ task.T_asm_part(n) for n in self.placed], axis=1
         )
+
+    @cached_property
+    def scenes_without(self) -> dict[str, Scenes]:
+        """Per arm, the step's scenes with every test of that arm left out
+        (:meth:`FastChecker.without_arm`)."""
+        return {side: Scenes(*(c.without_arm(side) for c in self.scenes)) for side in ARMS}
 
     @cached_property
     def scenes(self) -> Scenes:

@@ -9,7 +9,6 @@ import numpy as np
 
 from ..robot import solve_ik
 from ._context import Setting, other_arm, pick_ups
-from ._insertion import clear_of_hold
 
 
 class Ranking(NamedTuple):
@@ -49,26 +48,18 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
     s = setting
     names = s.names
     grasps = s.grasps[s.task.base.name]
-    gripper = s.robot.arm(arm).gripper
     unranked = Ranking(np.arange(len(idx)), np.zeros(len(idx), dtype=np.int64), None)
     room = np.zeros(len(idx), dtype=np.int64)
     room_for: dict[str, int] = {}
     reach = []
     for k in range(s.first_held + 1, s.held_steps + 1):
         part = s.task.steps[k - 1].part
-        G2 = s.grasps[part]
         add = s.free_in_assembly(part, names[: names.index(part) + 1]) & s.free_at_start(part)
         takeable = pick_ups(s, other_arm(arm), part, np.flatnonzero(add), rng).idx
         if not len(takeable):
             return unranked._replace(blocked=part)
         add = np.isin(np.arange(len(add)), takeable)
-        T_hold, w_hold = grasps.T_part_tcp[idx], grasps.width[idx]
-        clear = np.array(
-            [
-                clear_of_hold(gripper, s.task, part, G2, add, T, float(w), s.config.along).sum()
-                for T, w in zip(T_hold, w_hold, strict=True)
-            ]
-        )
+        clear = np.array([(s.clear_of_hold(arm, part, g) & add).sum() for g in idx], dtype=np.int64)
         room += np.where(clear > 0, 1 + (10 * clear) // max(1, int(add.sum())), -100)
         room_for[part] = int((clear > 0).sum())
         poses = s.allowed_poses(k, limit=False)

@@ -14,9 +14,8 @@ import numpy as np
 
 from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
-from ._context import PickUps, StepContext, pick_ups
+from ._context import PickUps, Scenes, StepContext, pick_ups
 from ._ikcache import IkCache
-from ._insertion import clear_of_hold
 from ._rank import rank_holds
 
 Status = Literal["solved", "failed"]
@@ -41,7 +40,7 @@ def grasp_candidates(
     insertion while the hand holds it, but ``exclude_hold``; later: ``hold_grasp`` only) and the
     assembling grasps (clear where the part rests and in the sub-assembly, but ``exclude_add``;
     later steps: clear of the holding hand along the insertion)."""
-    s, task = ctx.setting, ctx.setting.task
+    s = ctx.setting
     hold = s.free_in_assembly(ctx.base, s.names[: s.held_steps + 1])  # the parts while it holds
     if ctx.first:
         hold &= s.free_at_start(ctx.base)
@@ -59,17 +58,7 @@ def grasp_candidates(
     add = s.free_at_start(ctx.step.part) & s.free_in_assembly(ctx.step.part, [*ctx.placed, ctx.step.part])
     add[sorted(exclude_add)] = False
     if not ctx.first:  # the other hand must clear the holding hand where it sets its part
-        G1, G2 = ctx.hold_grasps, ctx.add_grasps
-        add &= clear_of_hold(
-            s.robot.arm(ctx.adder).gripper,
-            task,
-            ctx.step.part,
-            G2,
-            add,
-            G1.T_part_tcp[hold_grasp],
-            float(G1.width[hold_grasp]),
-            s.config.along,
-        )
+        add &= s.clear_of_hold(ctx.adder, ctx.step.part, hold_grasp)
     if not hold.any() or not add.any():
         blocked = ctx.base if not hold.any() else ctx.step.part
         return Candidates("failed", "no grasp clear of the table and the parts", blocked, hold, add)
@@ -244,16 +233,33 @@ class PairSet(NamedTuple):
 def pair_set(
     ctx: StepContext, p: int, pik: PoseIk, hold_idx: np.ndarray, add: PickUps, bad: set[tuple[int, int, int]]
 ) -> PairSet:
-    """Every pair of a reaching holding grasp and a reaching assembling grasp at pose ``p``, but
-    the ``bad`` (pose, hold grasp, add grasp) triples."""
-    robot = ctx.setting.robot
-    i, j = (a.ravel() for a in np.meshgrid(pik.hold_rows, pik.add_rows, indexing="ij"))
+    """Every pair of a reaching holding grasp and a reaching assembling grasp at pose ``p`` that
+    may be valid, but the ``bad`` (pose, hold grasp, add grasp) triples. A grasp whose arm alone
+    fails a test of :func:`pairs_ok` (the other arm left out) is in no valid pair, so it is left
+    out before the pairs are made: the pairs' cost grows with the grasps that pass."""
+    hold_rows, add_rows = _halves_ok(ctx, pik, hold_idx, add)
+    i, j = (a.ravel() for a in np.meshgrid(hold_rows, add_rows, indexing="ij"))
     if bad:
         keep = np.array(
             [(int(p), int(a), int(b)) not in bad for a, b in zip(hold_idx[i], add.idx[j], strict=True)],
             dtype=bool,
         )
         i, j = i[keep], j[keep]
+    return _pair_rows(ctx, pik, hold_idx, add, i, j)
+
+
+def _pair_rows(
+    ctx: StepContext,
+    pik: PoseIk,
+    hold_idx: np.ndarray,
+    add: PickUps,
+    i: np.ndarray,
+    j: np.ndarray,
+    home: str | None = None,
+) -> PairSet:
+    """The pairs of holding rows ``i`` and assembling rows ``j`` of ``pik``; ``home``'s arm at
+    its home joints throughout, where given."""
+    robot = ctx.setting.robot
     g1, g2 = hold_idx[i], add.idx[j]
     cols = robot.arm_columns[ctx.adder]
     q = pik.q_hold[i].copy()
@@ -264,37 +270,71 @@ def pair_set(
     q_off[:, cols] = add.q_pre[j][:, cols]
     q_pick = pik.q_hold[i].copy()
     q_pick[:, cols] = add.q_pick[j][:, cols]
+    if home is not None:
+        at = robot.arm_columns[home]
+        for a in (q, q_ins, q_off, q_pick):
+            a[:, at] = robot.home[at]
     T_load = np.concatenate([ctx.T_tcp_held(g1), invert(ctx.add_grasps.T_part_tcp[g2])[:, None]], axis=1)
     return PairSet(i, j, g1, g2, q, q_off, q_pick, q_ins, T_load)
 
 
-def pairs_ok(ctx: StepContext, pairs: PairSet, rows: np.ndarray) -> np.ndarray:
+#: Each arm's grasps are checked alone first where a pose has at least this many pairs (below
+#: it, checking the pairs whole costs less than the ten extra checks).
+HALVES_FROM = 2048
+
+
+def _halves_ok(
+    ctx: StepContext, pik: PoseIk, hold_idx: np.ndarray, add: PickUps
+) -> tuple[np.ndarray, np.ndarray]:
+    """The holding rows and the assembling rows of ``pik`` whose arm passes :func:`pairs_ok`'s
+    tests of that arm without the other (at home, left out of the tests: see
+    :meth:`FastChecker.without_arm`), each row checked once. Exact where the joints neither arm
+    moves (the waist) are the same in every row, as the holding arm's IK leaves them; else
+    every row is kept."""
+    hold_rows, add_rows = pik.hold_rows, pik.add_rows
+    robot = ctx.setting.robot
+    shared = np.setdiff1d(np.arange(robot.dof), np.concatenate(list(robot.arm_columns.values())))
+    few = len(hold_rows) * len(add_rows) < HALVES_FROM
+    if few or np.ptp(pik.q_hold[hold_rows][:, shared], axis=0).max() > 0:
+        return hold_rows, add_rows
+    holder, adder = ctx.holding_arm, ctx.adder
+    one = np.full(len(hold_rows), add_rows[0])
+    halves = _pair_rows(ctx, pik, hold_idx, add, hold_rows, one, home=adder)
+    hold_ok = pairs_ok(ctx, halves, np.arange(len(hold_rows)), ctx.scenes_without[adder])
+    one = np.full(len(add_rows), hold_rows[0])
+    halves = _pair_rows(ctx, pik, hold_idx, add, one, add_rows, home=holder)
+    add_ok = pairs_ok(ctx, halves, np.arange(len(add_rows)), ctx.scenes_without[holder])
+    return hold_rows[hold_ok], add_rows[add_ok]
+
+
+def pairs_ok(ctx: StepContext, pairs: PairSet, rows: np.ndarray, scenes: Scenes | None = None) -> np.ndarray:
     """The ``rows`` whose pair is valid at the pre-insertion (both arms carrying, the jaws at the
     grasps' widths), with the other arm at its stand-off, at its pick-up and at home (jaws open
     by the approach margin: they take that width at home, before the arm sets off), and at the
-    insertion."""
-    both, fetching, inserting = ctx.scenes.both, ctx.scenes.fetching, ctx.scenes.inserting
+    insertion; in the step's ``scenes`` (or others of the same kinds)."""
+    sc = scenes or ctx.scenes
     holder, adder = ctx.holding_arm, ctx.adder
     w_hold, w_add = ctx.hold_grasps.width[pairs.g1], ctx.add_grasps.width[pairs.g2]
-    ok = both.valid(pairs.q[rows], pairs.T_load[rows], {holder: w_hold[rows], adder: w_add[rows]})
-    r = rows[ok]
-    ok[ok] = fetching.valid(
-        pairs.q_off[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN}
-    )
-    r = rows[ok]
-    ok[ok] = ctx.scenes.picking.valid(
-        pairs.q_pick[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN}
-    )
-    r = rows[ok]
     robot = ctx.setting.robot
-    q_home = pairs.q_off[r].copy()
-    q_home[:, robot.arm_columns[adder]] = robot.home[robot.arm_columns[adder]]
-    ok[ok] = fetching.valid(
-        q_home, pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r] + 2 * OPEN_MARGIN}
+
+    def at_home(r: np.ndarray) -> Array:
+        q = pairs.q_off[r].copy()
+        q[:, robot.arm_columns[adder]] = robot.home[robot.arm_columns[adder]]
+        return q
+
+    tests = (  # the scene, the configurations of rows, the hands' loads, the assembling jaws beyond the grasp
+        (sc.both, lambda r: pairs.q[r], pairs.T_load, 0.0),
+        (sc.fetching, lambda r: pairs.q_off[r], pairs.T_load[:, :-1], 2 * OPEN_MARGIN),
+        (sc.picking, lambda r: pairs.q_pick[r], pairs.T_load[:, :-1], 2 * OPEN_MARGIN),
+        (sc.fetching, at_home, pairs.T_load[:, :-1], 2 * OPEN_MARGIN),
+        (sc.inserting, lambda r: pairs.q_ins[r], pairs.T_load[:, :-1], 0.0),
     )
-    r = rows[ok]
-    ok[ok] = inserting.valid(pairs.q_ins[r], pairs.T_load[r, :-1], {holder: w_hold[r], adder: w_add[r]})
-    return rows[ok]
+    for scene, q, loads, wider in tests:
+        if not len(rows):
+            break
+        ok = scene.valid(q(rows), loads[rows], {holder: w_hold[rows], adder: w_add[rows] + wider})
+        rows = rows[ok]
+    return rows
 
 
 def all_pairs_at_once(ctx: StepContext, pairs: PairSet) -> tuple[np.ndarray, int]:

@@ -125,6 +125,20 @@ class Robot:
             for side in ARMS
         }
 
+    @functools.cached_property
+    def arm_links(self) -> dict[str, frozenset[int]]:
+        """Per arm, the links whose pose its joints move (its links, its hand and jaws): the
+        links that do not depend on the other arm's joints."""
+        tree, out = self.tree, {}
+        for side in ARMS:
+            driven = set(self.to_full[self.arm_columns[side]].tolist())
+            moved: set[int] = set()
+            for i in range(len(tree.links)):  # parents come before children
+                if int(tree.q_index[i]) in driven or int(tree.parent[i]) in moved:
+                    moved.add(i)
+            out[side] = frozenset(moved)
+        return out
+
     def fk(self, q: Array, opening: Mapping[str, float | Array] | None = None) -> Array:
         """World poses of every link ``(n, n_links, 4, 4)`` for planned configurations ``q (n, dof)``
         (jaws as ``opening`` says, see :meth:`full_q`)."""
