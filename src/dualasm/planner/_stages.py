@@ -295,7 +295,7 @@ def _halves_ok(
     robot = ctx.setting.robot
     shared = np.setdiff1d(np.arange(robot.dof), np.concatenate(list(robot.arm_columns.values())))
     few = len(hold_rows) * len(add_rows) < HALVES_FROM
-    if few or np.ptp(pik.q_hold[hold_rows][:, shared], axis=0).max() > 0:
+    if few or (len(shared) and np.ptp(pik.q_hold[hold_rows][:, shared], axis=0).max() > 0):
         return hold_rows, add_rows
     holder, adder = ctx.holding_arm, ctx.adder
     one = np.full(len(hold_rows), add_rows[0])
