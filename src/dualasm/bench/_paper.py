@@ -15,7 +15,8 @@
 The paper's settings where they are stated: 4 assembly positions, 252 orientations (the 42
 directions of our level-1 icosphere × 6 spins), 90 deg (Set 1) and 175 deg (Set 2), selection
 order 2. ``blocks`` takes 12 spins: at 6 (every 60 deg) its third block has no pose that works
-for both hands."""
+for both hands. As in the paper, a hand holds the sub-assembly throughout: neither the table
+nor a put-down is tried (a failed cell would otherwise spend seconds on them)."""
 
 from __future__ import annotations
 
@@ -104,6 +105,8 @@ def plan_cell(task: str, seed: int, **knobs) -> dict:
         grasps=replace(config.grasps, approaches=approaches, max_grasps=0),
         select=replace(config.select, order=order, first_poses=(first_pose,) if first_pose >= 0 else ()),
         attempts=config.attempts + reject_first,  # a rejection spends a round
+        table=False,  # the paper's planner: a hand holds the sub-assembly throughout
+        put_down=False,
     )
     rejected: list[int] = []
 
