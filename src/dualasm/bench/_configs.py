@@ -183,7 +183,7 @@ class PaperBench:
     paper's figures, with the paper's inconsistencies named. Every plan is a cell of a sweep run
     in local processes (--workers) or on a Ray cluster (--ray); finished cells are kept in
     OUT/paper-cells.jsonl, so a sweep run again does only the cells it lacks. Writes OUT/paper.md,
-    OUT/paper.csv and OUT/paper-*.png. On 2 cores, --runs 3 --workers 2 took 15 minutes (1098
+    OUT/paper.csv and OUT/paper-*.png. On 2 cores, --runs 3 --workers 2 took 10 minutes (1098
     plans); the defaults take about an hour; --quick about a minute and a half."""
 
     runs: int = 10
