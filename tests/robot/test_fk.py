@@ -26,6 +26,16 @@ def test_fk_matches_pinocchio_on_random_configs(nextage, rng):
     assert np.abs(nextage.fk(q) - _pinocchio_poses(nextage, q)).max() < 1e-9
 
 
+def test_the_numpy_fk_the_judges_use_matches_pinocchio_and_the_kernel(nextage, rng):
+    q = nextage.sample(300, rng)
+    opening = {"left": rng.uniform(0.0, 0.06, 300)}  # the jaws (mimic fingers) move too
+    poses = nextage.fk_numpy(q, opening)
+    assert np.abs(poses - nextage.fk(q, opening)).max() < 1e-12
+    assert np.abs(nextage.fk_numpy(q) - _pinocchio_poses(nextage, q)).max() < 1e-9
+    with pytest.raises(DualasmError, match="expected 19"):
+        nextage.tree.fk_numpy(q)
+
+
 @pytest.mark.parametrize("side", ARMS)
 def test_tcp_matches_pinocchio_for_each_arm(nextage, rng, side):
     q = np.tile(nextage.home, (1000, 1))
@@ -67,9 +77,9 @@ def test_prismatic_and_mimic_joints(tmp_path):
     </robot>""")
     tree = KinematicTree.from_urdf(urdf)
     assert tree.joints == ("slide",)
-    Ts = tree.fk(np.array([[0.3]]))
-    assert np.allclose(Ts[0, tree.link_index("a"), :3, 3], [0.0, 0.3, 0.1])
-    assert np.allclose(Ts[0, tree.link_index("b"), :3, 3], [0.0, 0.3 + 0.7, 0.1])
+    for Ts in (tree.fk(np.array([[0.3]])), tree.fk_numpy(np.array([[0.3]]))):
+        assert np.allclose(Ts[0, tree.link_index("a"), :3, 3], [0.0, 0.3, 0.1])
+        assert np.allclose(Ts[0, tree.link_index("b"), :3, 3], [0.0, 0.3 + 0.7, 0.1])
 
 
 def test_bad_robot_inputs(tmp_path, nextage):

@@ -222,7 +222,7 @@ class _Walk:
         exact = ExactChecker(robot, model, obstacles, loads, surfaces=True)
         allow = plan.allowed_contacts(seg)
         self.report.count("collision", len(seg.q))
-        for i, T in enumerate(robot.fk(seg.q, seg.opening)):
+        for i, T in enumerate(robot.fk_numpy(seg.q, seg.opening)):
             hit = exact.first_contact(T, allow)
             if hit is not None:
                 self.report.find("collision", f"{seg.name}[{i}]", f"{hit[0]} touches {hit[1]}")

@@ -238,7 +238,7 @@ class Plan:
         """Per part a hand carries through ``seg``: that hand, and the part's world poses
         ``(m, 4, 4)`` at the segment's waypoints, by forward kinematics."""
         robot = self.robot
-        Ts = robot.fk(seg.q, seg.opening)
+        Ts = robot.fk_numpy(seg.q, seg.opening)
         out = {}
         for side in ARMS:
             T_tcp = Ts[:, robot.flange_index[side]] @ robot.arm(side).T_flange_tcp

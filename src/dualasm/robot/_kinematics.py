@@ -134,6 +134,36 @@ class KinematicTree:
         )
         return out
 
+    def fk_numpy(self, q: Array) -> Array:
+        """:meth:`fk` in numpy, batched over the configurations, one link at a time: the same
+        poses (to rounding), with no compiled kernel to load (about 0.2 s on a command's first
+        call). For the judges (`check`, `verify`), which call it a few times."""
+        q = np.atleast_2d(np.asarray(q, dtype=np.float64))
+        if q.shape[1] != len(self.joints):
+            raise DualasmError(
+                f"fk: q has {q.shape[1]} columns; expected {len(self.joints)} ({', '.join(self.joints)})"
+            )
+        n = q.shape[0]
+        out = np.empty((n, len(self.links), 4, 4))
+        out[:, 0] = self.origin[0]
+        for i in range(1, len(self.links)):
+            local = np.broadcast_to(self.origin[i], (n, 4, 4)).copy()
+            if self.kind[i] != FIXED:
+                v = self.q_scale[i] * q[:, self.q_index[i]] + self.q_offset[i]
+                if self.kind[i] == REVOLUTE:
+                    local[:, :3, :3] = self.origin[i, :3, :3] @ _rotations(self.axis[i], v)
+                else:
+                    local[:, :3, 3] += v[:, None] * (self.origin[i, :3, :3] @ self.axis[i])
+            out[:, i] = out[:, self.parent[i]] @ local
+        return out
+
+
+def _rotations(axis: Array, angle: Array) -> Array:
+    """``(n, 3, 3)`` turns by ``angle (n,)`` about the unit ``axis`` (Rodrigues)."""
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
 
 def _limits(j) -> tuple[float, float, float]:
     if j.type == "continuous" or j.limit is None:

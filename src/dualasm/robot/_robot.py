@@ -144,6 +144,10 @@ class Robot:
         (jaws as ``opening`` says, see :meth:`full_q`)."""
         return self.tree.fk(self.full_q(q, opening))
 
+    def fk_numpy(self, q: Array, opening: Mapping[str, float | Array] | None = None) -> Array:
+        """:meth:`fk` without the compiled kernel (see :meth:`KinematicTree.fk_numpy`)."""
+        return self.tree.fk_numpy(self.full_q(q, opening))
+
     def tcp(self, q: Array, side: str) -> Array:
         """World poses of one arm's tool-centre point ``(n, 4, 4)``."""
         Ts = self.fk(q)

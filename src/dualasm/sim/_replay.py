@@ -142,7 +142,7 @@ def _tcp_track(plan: Plan) -> tuple[Array, dict[str, Array]]:
     t = np.concatenate([s.times for s in plan.segments])
     T = {arm: [] for arm in ARMS}
     for s in plan.segments:
-        Ts = robot.fk(s.q, s.opening)
+        Ts = robot.fk_numpy(s.q, s.opening)
         for arm in ARMS:
             T[arm].append(Ts[:, robot.flange_index[arm]] @ robot.arm(arm).T_flange_tcp)
     return t, {arm: np.concatenate(v) for arm, v in T.items()}
