@@ -1,5 +1,7 @@
 """IK of grasps at assembly poses, kept across the search's backtracks and rounds: the targets
-of a (arm, key) do not change, so each grasp is solved once (many keys in one batched call)."""
+of a (arm, key) do not change, so each grasp is solved once (many keys in one batched call).
+Each grasp's restarts come from its own stream (arm, key, grasp and the search's seed), so a
+grasp's solution does not depend on which call solved it, or with what else."""
 
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ import numpy as np
 
 from ..geometry import Array
 from ..grasps import GraspSet
-from ..robot import IkConfig, Robot, solve_ik
+from ..robot import IkConfig, Robot, ik_streams, solve_ik
 
 
 class Solved(NamedTuple):
@@ -24,8 +26,8 @@ class IkCache:
     """Per (arm, key): every grasp of the set solved so far, its success and configuration, on
     ``robot``."""
 
-    def __init__(self, robot: Robot) -> None:
-        self.robot = robot
+    def __init__(self, robot: Robot, seed: int = 0) -> None:
+        self.robot, self.seed = robot, int(seed)
         self._entries: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def solve_many(
@@ -35,7 +37,6 @@ class IkCache:
         grasps: GraspSet,
         idx: np.ndarray | list[np.ndarray],
         targets: Callable[[int, np.ndarray], Array],
-        rng: np.random.Generator,
         *,
         config: IkConfig,
         seed: Callable[[int, np.ndarray], Array] | None = None,
@@ -57,7 +58,8 @@ class IkCache:
             return
         T = np.concatenate([targets(k, g) for k, g in todo])
         seeds = None if seed is None else np.concatenate([seed(k, g) for k, g in todo])
-        res = solve_ik(robot, arm, T, rng=rng, seed=seeds, config=config)
+        streams = np.concatenate([ik_streams(self.seed, (arm, *keys[k]), g) for k, g in todo])
+        res = solve_ik(robot, arm, T, seed=seeds, config=config, streams=streams)
         start = 0
         for k, g in todo:
             done, ok, q = self._entries[(arm, *keys[k])]
