@@ -142,7 +142,7 @@ def _a_first_pose_no_hand_can_use(task, robot) -> int:
     from dualasm.planner._select import select_step
 
     ready = _ready(task, robot, lambda _s: None)
-    setting, _ = _setting(ready, robot, PlanConfig().for_task(ready), 0, _Tally(), lambda _s: None)
+    setting, _ = _setting(ready, robot, PlanConfig().for_task(ready), _Tally(), lambda _s: None)
     for p in setting.allowed_poses(1):
         only = dataclasses.replace(setting, config=dataclasses.replace(setting.config, first_poses=(int(p),)))
         if not any(

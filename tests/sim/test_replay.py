@@ -133,7 +133,7 @@ def test_the_gravity_constraint_keeps_parts_seated_and_without_it_they_fall(plan
     lost, _ = replay(plans[name, False])
     assert lost.verdict == "failed"
     fallen = [s for s in lost.seats if s.status == "left"]
-    assert fallen and max(s.worst_mm for s in fallen) > 50.0  # one fallen off at least, not nudged
+    assert fallen and all(s.worst_mm > 50.0 for s in fallen)  # fallen off, not nudged
     first = lost.first_failure
     assert first is not None and first.left is not None
     assert first.left.segment.startswith(f"step{first.left.step}/")
