@@ -152,7 +152,7 @@ def test_screening_many_poses_at_once_keeps_what_each_pose_reaches(nextage, mode
     poses = setting.allowed_poses(1)[:24]
     hold_idx, add_idx = np.arange(0, 60, 3), np.arange(0, 80, 2)
     ik = IkCache(nextage)
-    live = screen_poses(ctx, poses, hold_idx, add_idx, ik)
+    live = screen_poses(ctx, poses, hold_idx, add_idx, ik, np.random.default_rng(0))
     assert 0 < len(live) < len(poses) and np.all(np.isin(live, poses))
     T_asm = setting.ga.assembly.T_world_asm
     for p in poses:
@@ -164,19 +164,10 @@ def test_screening_many_poses_at_once_keeps_what_each_pose_reaches(nextage, mode
         for r in pik.add_rows:
             T = T_asm[p] @ ctx.T_asm_add @ ctx.add_grasps.T_part_tcp[add_idx[r]]
             assert _tcp_error(nextage, pik.q_ins[r][None], "right", T) < 1e-3
-    # each grasp's restarts come from its own stream: a few grasps at a few poses, solved in a
-    # cache of their own, come out as in the whole batch
-    few = IkCache(nextage)
-    screen_poses(ctx, poses[:6], hold_idx[::4], add_idx, few)
-    for p in poses[:6]:
-        key = ("hold", ctx.base, int(p))
-        mine, whole = few.result("left", key, hold_idx[::4]), ik.result("left", key, hold_idx[::4])
-        assert np.array_equal(mine.success, whole.success) and np.array_equal(mine.q, whole.q)
-    assert not np.array_equal(IkCache(nextage, seed=1).seed, few.seed)
     import dualasm.planner._ikcache as cache
 
     monkeypatch.setattr(cache, "solve_ik", lambda *a, **k: pytest.fail("solved again"))
-    assert np.array_equal(screen_poses(ctx, poses, hold_idx, add_idx, ik), live)
+    assert np.array_equal(screen_poses(ctx, poses, hold_idx, add_idx, ik, np.random.default_rng(1)), live)
 
 
 def test_a_failed_holding_grasp_rules_out_the_grasps_like_it(nextage, model):
@@ -234,26 +225,6 @@ def test_grasps_refused_alone_leave_the_same_valid_pairs_from_fewer_checked(next
     assert whole.status == halves.status == "solved"
     assert halves.digest() == whole.digest()
     assert halves.stats.counts.pairs_tried < whole.stats.counts.pairs_tried / 2
-
-
-def test_pick_ups_are_worked_out_once_a_round_and_anew_in_the_next(nextage, model, monkeypatch):
-    import dualasm.planner._context as context
-    from dualasm.planner._context import pick_ups
-
-    task = load_task("blocks")
-    setting = _setting(task, nextage, model)
-    idx = np.arange(len(setting.grasps["block2"]))
-    first = pick_ups(setting, "right", "block2", idx)
-    assert 0 < len(first.idx) < len(idx)
-    with monkeypatch.context() as m:  # asked again, in another order: nothing solved again
-        m.setattr(context, "solve_ik", lambda *a, **k: pytest.fail("solved again"))
-        again = pick_ups(setting, "right", "block2", idx[::-1])
-    assert np.array_equal(again.idx, first.idx[::-1]) and np.array_equal(again.q_pick, first.q_pick[::-1])
-    later = setting.in_round(1)  # the next round draws the restarts anew, keeps the grasp masks
-    assert later._known is setting._known and setting.in_round(0) is setting
-    other = pick_ups(later, "right", "block2", idx)  # some grasps reached, or lost, by other restarts
-    assert not np.array_equal(other.idx, first.idx)
-    assert abs(len(other.idx) - len(first.idx)) < 0.2 * len(first.idx)
 
 
 def test_a_failed_pose_search_met_again_is_not_run_again(nextage, monkeypatch):

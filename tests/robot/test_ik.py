@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from dualasm import DualasmError
-from dualasm.robot import ARMS, IkConfig, Robot, ik_streams, solve_ik
+from dualasm.robot import ARMS, IkConfig, Robot, solve_ik
 
 
 @pytest.fixture(scope="module")
@@ -84,25 +84,6 @@ def test_same_seed_same_solutions(nextage):
     a = solve_ik(nextage, "right", T, rng=np.random.default_rng(7))
     b = solve_ik(nextage, "right", T, rng=np.random.default_rng(7))
     assert np.array_equal(a.q, b.q)
-
-
-def test_a_target_s_own_stream_gives_it_the_same_solution_in_any_batch(nextage, rng):
-    # hard targets (far from home): most need restarts, which come from each target's stream
-    _, T = _reachable_targets(nextage, "left", 200, rng)
-    ids = np.arange(200)
-    config = IkConfig(restarts=20)
-    whole = solve_ik(nextage, "left", T, config=config, streams=ik_streams(3, ("key",), ids))
-    assert (whole.attempts > 1).sum() > 20 and whole.rate > 0.9
-    part = rng.permutation(200)[:37]
-    alone = solve_ik(nextage, "left", T[part], config=config, streams=ik_streams(3, ("key",), ids[part]))
-    assert np.array_equal(alone.q, whole.q[part]) and np.array_equal(alone.attempts, whole.attempts[part])
-    other = solve_ik(nextage, "left", T, config=config, streams=ik_streams(4, ("key",), ids))
-    restarted = (whole.attempts > 1) | (other.attempts > 1)
-    assert not np.allclose(other.q[restarted], whole.q[restarted])  # another seed, other restarts
-    u = ik_streams(0, ("u",), np.arange(10_000))
-    assert len(np.unique(u)) == 10_000
-    with pytest.raises(DualasmError, match="streams"):
-        solve_ik(nextage, "left", T, streams=ids[:3].astype(np.uint64))
 
 
 def test_limit_margin_is_respected(nextage, rng):

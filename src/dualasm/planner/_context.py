@@ -15,7 +15,7 @@ from ..collision import Attachment, FastChecker, Obstacle, SphereModel, gripper_
 from ..geometry import Array, invert
 from ..geometry.tolerances import OPEN_MARGIN
 from ..grasps import GraspSet
-from ..robot import ARMS, Robot, ik_streams, solve_ik
+from ..robot import ARMS, Robot, solve_ik
 from ..space import GASpace
 from ..task import Step, Task
 from ._config import SelectConfig
@@ -46,11 +46,6 @@ class Setting:
     last_held: int | None = None
     """The last step that hand holds it for (``None``: to the end); after it the hand sets the
     sub-assembly down on the table (:mod:`dualasm.planner._put_down`)."""
-    ik_seed: int = 0
-    """The seed of the IK restarts' streams (see :func:`~dualasm.robot.ik_streams`): the plan's."""
-    pick_round: int = 0
-    """The round of the search: the pick-ups' IK restarts are drawn anew in each (a round that
-    failed may find there what it missed)."""
 
     @classmethod
     def at_start(
@@ -61,11 +56,10 @@ class Setting:
         ga: GASpace,
         config: SelectConfig,
         gravity: bool = True,
-        ik_seed: int = 0,
     ) -> Setting:
         h = robot.config.table.height
         layout = {p.name: task.T_world_start(p.name, h) for p in task.parts}
-        return cls(task, robot, model, ga, config, layout, gravity, ik_seed=ik_seed)
+        return cls(task, robot, model, ga, config, layout, gravity)
 
     @property
     def table_height(self) -> float:
@@ -88,12 +82,6 @@ class Setting:
     def resting(self, but: tuple[str, ...] = ()) -> list[Obstacle]:
         """The parts on the table (but ``but``) where they rest."""
         return [Obstacle.part(p.part, self.layout[p.name]) for p in self.task.parts if p.name not in but]
-
-    @cached_property
-    def _picks(self) -> dict[tuple, tuple[np.ndarray, np.ndarray, Array, Array]]:
-        """The pick-ups worked out (:func:`pick_ups`), per (arm, part, where it rests): done, ok,
-        and the configurations at the grasp and at the stand-off, per grasp."""
-        return {}
 
     @cached_property
     def _known(self) -> dict[tuple, np.ndarray]:
@@ -174,15 +162,6 @@ class Setting:
     def with_layout(self, layout: Mapping[str, Array]) -> Setting:
         return replace(self, layout=dict(layout))
 
-    def in_round(self, k: int) -> Setting:
-        """This setting in round ``k`` of the search (its pick-ups worked out anew), the grasp
-        masks it has made kept."""
-        if k == self.pick_round:
-            return self
-        out = replace(self, pick_round=k)
-        out.__dict__["_known"] = self._known  # what they depend on is the same
-        return out
-
     def taken_up_at(self, step: int, layout: Mapping[str, Array]) -> Setting:
         """This setting with the parts where ``layout`` says and a hand taking the sub-assembly
         from the table at ``step``."""
@@ -221,55 +200,31 @@ def pick_ups(
     arm: str,
     name: str,
     idx: np.ndarray,
+    rng: np.random.Generator,
     T_world_part: Array | None = None,
 ) -> PickUps:
     """The grasps ``idx`` of part ``name`` the arm can pick where it rests (or at
     ``T_world_part``, on the table), with the configurations at the grasp and at the stand-off:
     the stand-off clear of the table and the other parts (the jaws open by the approach
-    margin), and at the grasp the arm (but the gripper, checked as boxes in the G-A space) too.
-    Each grasp is worked out once per setting (its IK restarts from its own stream, its checks
-    its own), so a grasp asked for again costs nothing and comes out the same."""
-    T_part = np.asarray(setting.layout[name] if T_world_part is None else T_world_part, dtype=float)
-    idx = np.asarray(idx, dtype=np.int64)
-    key = (arm, name, T_part.tobytes())
-    n, dof = len(setting.grasps[name]), setting.robot.dof
-    done, ok, q_pick, q_pre = setting._picks.setdefault(
-        key, (np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), np.zeros((n, dof)), np.zeros((n, dof)))
-    )
-    todo = np.unique(idx[~done[idx]])
-    if len(todo):
-        ok[todo], q_pick[todo], q_pre[todo] = _pick_ups(setting, arm, name, todo, T_part)
-        done[todo] = True
-    mine = idx[ok[idx]]
-    return PickUps(mine, q_pick[mine], q_pre[mine])
-
-
-def _pick_ups(setting: Setting, arm: str, name: str, idx: np.ndarray, T_part: Array):
-    """:func:`pick_ups` of grasps ``idx`` worked out: per grasp, can the arm pick it, and its
-    configurations at the grasp and at the stand-off."""
+    margin), and at the grasp the arm (but the gripper, checked as boxes in the G-A space) too."""
     config, robot = setting.config, setting.robot
     grasps = setting.grasps[name]
+    T_part = setting.layout[name] if T_world_part is None else T_world_part
     T_grasp = T_part @ grasps.T_part_tcp[idx]
-    where = T_part.tobytes()
-    streams = ik_streams(setting.ik_seed, ("pick", setting.pick_round, arm, name, where), idx)
-    pick = solve_ik(robot, arm, T_grasp, config=config.pick_ik, streams=streams)
-    ok, q_pre = pick.success.copy(), pick.q.copy()
-    if ok.any():  # the stand-off, seeded from the grasp
-        streams = ik_streams(setting.ik_seed, ("stand-off", setting.pick_round, arm, name, where), idx[ok])
-        T_pre = pre_grasp(T_grasp[ok], config)
-        pre = solve_ik(robot, arm, T_pre, seed=pick.q[ok], config=config.screen_ik, streams=streams)
-        q_pre[ok] = pre.q
-        ok[ok] = pre.success
+    pick = solve_ik(robot, arm, T_grasp, rng=rng, config=config.pick_ik)
+    idx, q_pick, T_grasp = idx[pick.success], pick.q[pick.success], T_grasp[pick.success]
+    pre = solve_ik(robot, arm, pre_grasp(T_grasp, config), rng=rng, seed=q_pick, config=config.screen_ik)
     scene = [setting.table, *setting.resting(but=(name,))]
+    ok = pre.success.copy()
     if ok.any():
         free = setting.robot_checker.with_scene(obstacles=scene)
-        ok[ok] = free.valid(q_pre[ok], None, {arm: grasps.width[idx[ok]] + 2 * OPEN_MARGIN})
+        ok[ok] = free.valid(pre.q[ok], None, {arm: grasps.width[idx[ok]] + 2 * OPEN_MARGIN})
     if ok.any():
         reach = setting.checker_but_gripper[arm].with_scene(
             obstacles=[*scene, Obstacle.part(setting.task.part(name).part, T_part)]
         )
-        ok[ok] = reach.valid(pick.q[ok])
-    return ok, pick.q, q_pre
+        ok[ok] = reach.valid(q_pick[ok])
+    return PickUps(idx[ok], q_pick[ok], pre.q[ok])
 
 
 class Scenes(NamedTuple):

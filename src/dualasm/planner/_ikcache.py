@@ -1,7 +1,5 @@
 """IK of grasps at assembly poses, kept across the search's backtracks and rounds: the targets
-of a (arm, key) do not change, so each grasp is solved once (many keys in one batched call).
-Each grasp's restarts come from its own stream (arm, key, grasp and the search's seed), so a
-grasp's solution does not depend on which call solved it, or with what else."""
+of a (arm, key) do not change, so each grasp is solved once (many keys in one batched call)."""
 
 from __future__ import annotations
 
@@ -12,7 +10,7 @@ import numpy as np
 
 from ..geometry import Array
 from ..grasps import GraspSet
-from ..robot import IkConfig, Robot, ik_streams, solve_ik
+from ..robot import IkConfig, Robot, solve_ik
 
 
 class Solved(NamedTuple):
@@ -26,8 +24,8 @@ class IkCache:
     """Per (arm, key): every grasp of the set solved so far, its success and configuration, on
     ``robot``."""
 
-    def __init__(self, robot: Robot, seed: int = 0) -> None:
-        self.robot, self.seed = robot, int(seed)
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
         self._entries: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def solve_many(
@@ -37,6 +35,7 @@ class IkCache:
         grasps: GraspSet,
         idx: np.ndarray | list[np.ndarray],
         targets: Callable[[int, np.ndarray], Array],
+        rng: np.random.Generator,
         *,
         config: IkConfig,
         seed: Callable[[int, np.ndarray], Array] | None = None,
@@ -58,8 +57,7 @@ class IkCache:
             return
         T = np.concatenate([targets(k, g) for k, g in todo])
         seeds = None if seed is None else np.concatenate([seed(k, g) for k, g in todo])
-        streams = np.concatenate([ik_streams(self.seed, (arm, *keys[k]), g) for k, g in todo])
-        res = solve_ik(robot, arm, T, seed=seeds, config=config, streams=streams)
+        res = solve_ik(robot, arm, T, rng=rng, seed=seeds, config=config)
         start = 0
         for k, g in todo:
             done, ok, q = self._entries[(arm, *keys[k])]

@@ -150,7 +150,7 @@ def plan_task(
     unseated = unseatable(task)  # no assembly pose could keep some step's loose parts seated
     if unseated and not config.table:
         return plan_of(task, robot, seed, config, [], [], tally.stats(), unseated[0])
-    setting, model = _setting(task, robot, config, seed, tally, say)
+    setting, model = _setting(task, robot, config, tally, say)
     mover = Mover(task, robot, model, config.sequence, motion_rng, deadline)
 
     def solved(choices: list[StepChoice], motion: Motion) -> Plan:
@@ -189,16 +189,14 @@ def _ready(task: Task, robot: Robot, say) -> Task:
     return task
 
 
-def _setting(
-    task: Task, robot: Robot, config: PlanConfig, seed: int, tally: _Tally, say
-) -> tuple[Setting, SphereModel]:
+def _setting(task: Task, robot: Robot, config: PlanConfig, tally: _Tally, say) -> tuple[Setting, SphereModel]:
     """The G-A space and the sphere model (timed as ``grasps``), and the scene at the start."""
     say("grasps and assembly poses (G-A space)")
     t = time.perf_counter()
     ga = GASpace.build(task, robot.arm("left").gripper, config.grasps, space_config=config.space)
     model = SphereModel.for_robot(robot)
     tally.first["grasps"] = time.perf_counter() - t
-    setting = Setting.at_start(task, robot, model, ga, config.select, config.gravity, ik_seed=seed)
+    setting = Setting.at_start(task, robot, model, ga, config.select, config.gravity)
     if any(p >= len(ga.assembly) for p in config.select.first_poses):
         raise DualasmError(
             f"first_poses {list(config.select.first_poses)}: the assembly space has {len(ga.assembly)} "
@@ -233,7 +231,7 @@ class _Search:
         self.tried: set[str] = set()
         # the same IK targets come back in later rounds, and the same failed pose searches where
         # nothing they depend on changed
-        self.exclude, self.memory = Exclusions(), Memory(IkCache(setting.robot, setting.ik_seed), {})
+        self.exclude, self.memory = Exclusions(), Memory(IkCache(setting.robot), {})
         self.choices: list[StepChoice] = []
         self.reason = "no attempt"
         self.on_table = False
@@ -266,7 +264,6 @@ class _Search:
         if self.put_down:
             return self._put_down_round(attempt, accept, self.held_choices)
         say(f"choosing poses, grasps and IK (round {attempt + 1})")
-        self.setting = self.setting.in_round(attempt)
         self.choices = choices = select_all(
             self.setting,
             rng=self.rng,

@@ -7,8 +7,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..robot import solve_ik
 from ._context import Setting, other_arm, pick_ups
-from ._ikcache import IkCache
 
 
 class Ranking(NamedTuple):
@@ -38,13 +38,13 @@ class Ranking(NamedTuple):
         )
 
 
-def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Generator, ik: IkCache) -> Ranking:
+def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Generator) -> Ranking:
     """Rank the holding grasps ``idx`` of ``arm``: first by the room they leave the other hand
     for every later part (its grasps it can take from the table that clear the holding hand in
     the assembly; the larger their share, in tenths, the better; a step with none rules the
     grasp out), then by the later steps the arm reaches (IK at a seeded sample of each step's
-    allowed poses, ``rng`` drawing it; the IK kept in ``ik``, where the poses' screening finds
-    it), then by the poses it reaches; a stable sort keeps the seeded order among equals."""
+    allowed poses), then by the poses it reaches; a stable sort keeps the seeded order among
+    equals."""
     s = setting
     names = s.names
     grasps = s.grasps[s.task.base.name]
@@ -55,7 +55,7 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
     for k in range(s.first_held + 1, s.held_steps + 1):
         part = s.task.steps[k - 1].part
         add = s.free_in_assembly(part, names[: names.index(part) + 1]) & s.free_at_start(part)
-        takeable = pick_ups(s, other_arm(arm), part, np.flatnonzero(add)).idx
+        takeable = pick_ups(s, other_arm(arm), part, np.flatnonzero(add), rng).idx
         if not len(takeable):
             return unranked._replace(blocked=part)
         add = np.isin(np.arange(len(add)), takeable)
@@ -66,17 +66,9 @@ def rank_holds(setting: Setting, arm: str, idx: np.ndarray, rng: np.random.Gener
         if not len(poses):  # the step fails anyway, with its own reason
             return unranked
         poses = rng.choice(poses, min(s.config.rank_poses, len(poses)), replace=False)
-        keys = [("hold", s.task.base.name, int(p)) for p in poses]  # as the screening's
-        T_asm = s.ga.assembly.T_world_asm[poses]
-        ik.solve_many(
-            arm,
-            keys,
-            grasps,
-            idx,
-            lambda k, g, T=T_asm: T[k] @ grasps.T_part_tcp[g],
-            config=s.config.screen_ik,
-        )
-        reach.append(np.sum([ik.result(arm, key, idx).success for key in keys], axis=0))
+        T = s.ga.assembly.T_world_asm[poses][:, None] @ grasps.T_part_tcp[idx][None]
+        ok = solve_ik(s.robot, arm, T.reshape(-1, 4, 4), rng=rng, config=s.config.screen_ik).success
+        reach.append(ok.reshape(len(poses), len(idx)).sum(axis=0))
     reach = np.array(reach).reshape(len(reach), len(idx))  # no row where the hand holds for one step
     steps, poses = (reach > 0).sum(axis=0), reach.sum(axis=0)
     return Ranking(np.lexsort((-poses, -steps, -room)), room, None, room_for)

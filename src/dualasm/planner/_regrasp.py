@@ -81,7 +81,7 @@ def _takeable(
     assembly (a seeded sample of the grasps decides: the selection looks at them all)."""
     free = np.tile(setting.ga.free_on_table(name, T_world, setting.table_height, setting.layout), 2)
     ok = rng.permutation(np.flatnonzero(free & in_asm))[: config.sample]
-    return any(len(pick_ups(setting, arm, name, ok, T_world_part=T_world).idx) for arm in arms)
+    return any(len(pick_ups(setting, arm, name, ok, rng, T_world_part=T_world).idx) for arm in arms)
 
 
 def _hops_for(
@@ -155,8 +155,8 @@ def _hop(setting: Setting, name: str, T_from: Array, T_to: Array, rng, lift: flo
     grasps = setting.grasps[name]
     side = "left" if T_from[1, 3] > 0 else "right"  # the arm on the part's side first
     for arm in (side, other_arm(side)):
-        idx, _, q_pre = pick_ups(setting, arm, name, both, T_world_part=T_from)
-        at_to = pick_ups(setting, arm, name, idx, T_world_part=T_to).idx
+        idx, _, q_pre = pick_ups(setting, arm, name, both, rng, T_world_part=T_from)
+        at_to = pick_ups(setting, arm, name, idx, rng, T_world_part=T_to).idx
         keep = np.isin(idx, at_to)
         idx, q_pre = idx[keep], q_pre[keep]
         if not len(idx):

@@ -183,7 +183,7 @@ def select_step(
     the pose searches that failed (kept across rounds, as ``memory.ik`` is): one met again with
     the same pick-ups and exclusions would fail the same way (its IK is cached, its checks
     exact), so it fails at once and asks for no further round."""
-    memory = memory or Memory(IkCache(setting.robot, setting.ik_seed))
+    memory = memory or Memory(IkCache(setting.robot))
     searched = memory.searched
     hold_grasp = before.hold_grasp if before is not None else None
     ctx, clock = StepContext(setting, k, holding_arm), _Clock(k, holding_arm)
@@ -196,9 +196,9 @@ def select_step(
     counts = StepCounts(hold_grasps=int(cand.hold.sum()), add_grasps=int(cand.add.sum()))
     if cand.status == "failed":
         return clock.failed(cand.reason, counts, cand.blocked)
-    (pick_rng,) = rng.spawn(1)  # the holding grasps' order and the ranking's poses
+    pick_rng, pose_rng = rng.spawn(2)  # the poses' IK draws do not shift with the pick-ups'
     with clock.timing("ik"):
-        picks = pick_ups_for_step(ctx, cand, pick_rng, memory.ik)
+        picks = pick_ups_for_step(ctx, cand, pick_rng)
     if picks.status == "failed":
         return clock.failed(picks.reason, counts, picks.blocked)
     key = _search_key(k, holding_arm, hold_grasp, picks, (ex_hold, ex_add, bad_pairs))
@@ -211,7 +211,7 @@ def select_step(
             retry=False,
         )
     q_held = before.q_insert if before is not None else None
-    search = _PoseSearch(ctx, picks, bad_pairs, memory.ik, clock, q_held)
+    search = _PoseSearch(ctx, picks, bad_pairs, memory.ik, pose_rng, clock, q_held)
     choice = search.run(poses, deadline, counts)
     if searched is not None and choice.retry:
         searched[key] = choice
@@ -263,12 +263,13 @@ class _PoseSearch:
         picks: StepPickUps,
         bad_pairs,
         ik: IkCache,
+        rng,
         clock: _Clock,
         q_held: Array | None = None,
     ):
         assert picks.add is not None and picks.hold is not None
         self.ctx, self.add, self.hold, self.tiers = ctx, picks.add, picks.hold, picks.tiers
-        self.bad_pairs, self.ik, self.clock = bad_pairs, ik, clock
+        self.bad_pairs, self.ik, self.rng, self.clock = bad_pairs, ik, rng, clock
         self.q_held = q_held
 
     def run(self, poses: np.ndarray, deadline: float, counts: StepCounts) -> StepChoice:
@@ -279,7 +280,7 @@ class _PoseSearch:
         for tier in self.tiers:
             for chunk in _chunks(poses):
                 with self.clock.timing("ik"):  # batched: the poses no holding grasp reaches drop out
-                    live = screen_poses(self.ctx, chunk, self.hold.idx[tier], self.add.idx, self.ik)
+                    live = screen_poses(self.ctx, chunk, self.hold.idx[tier], self.add.idx, self.ik, self.rng)
                 counts = replace(counts, poses_screened=counts.poses_screened + len(chunk))
                 for p in live:
                     if time.perf_counter() > deadline:
@@ -302,7 +303,7 @@ class _PoseSearch:
         if not len(alike):
             return found, counts
         with self.clock.timing("ik"):
-            live = screen_poses(self.ctx, alike, self.hold.idx[tier], self.add.idx, self.ik)
+            live = screen_poses(self.ctx, alike, self.hold.idx[tier], self.add.idx, self.ik, self.rng)
         counts = replace(counts, poses_screened=counts.poses_screened + len(alike))
         best = found
         for p in live:
@@ -431,7 +432,7 @@ def select_all(
     its failure. ``spent(choice)`` sees every step choice made, kept or not; ``memory`` as
     :func:`select_step` takes it."""
     exclude, spent = exclude or Exclusions(), spent or (lambda _c: None)
-    memory = memory or Memory(IkCache(setting.robot, setting.ik_seed))
+    memory = memory or Memory(IkCache(setting.robot))
     task = setting.task
     last: list[StepChoice] = []
     for arm in arms if task.holding_arm is None else (task.holding_arm,):
@@ -455,7 +456,7 @@ def held_by(
 ) -> list[StepChoice]:
     """:func:`select_all` for one holding ``arm``: the steps' choices, or the attempt that got
     furthest, ending with its failure."""
-    memory = memory or Memory(IkCache(setting.robot, setting.ik_seed))
+    memory = memory or Memory(IkCache(setting.robot))
     chosen, furthest = _held_by(setting, arm, exclude, rng, deadline, spent or (lambda _c: None), memory)
     return chosen if chosen is not None else furthest
 

@@ -58,7 +58,6 @@ def grasp_candidates(
     add = s.free_at_start(ctx.step.part) & s.free_in_assembly(ctx.step.part, [*ctx.placed, ctx.step.part])
     add[sorted(exclude_add)] = False
     if not ctx.first:  # the other hand must clear the holding hand where it sets its part
-        assert hold_grasp is not None
         add &= s.clear_of_hold(ctx.adder, ctx.step.part, hold_grasp)
     if not hold.any() or not add.any():
         blocked = ctx.base if not hold.any() else ctx.step.part
@@ -80,22 +79,19 @@ class StepPickUps:
     tiers: tuple[np.ndarray, ...] = ()
 
 
-def pick_ups_for_step(
-    ctx: StepContext, cand: Candidates, rng: np.random.Generator, ik: IkCache
-) -> StepPickUps:
+def pick_ups_for_step(ctx: StepContext, cand: Candidates, rng: np.random.Generator) -> StepPickUps:
     """IK of the pick-ups, once per grasp (the start poses do not depend on the assembly pose);
-    at step 1 the holding grasps (in an order drawn from ``rng``) ranked by the room they leave
-    the other hand (their IK at poses kept in ``ik``)."""
+    at step 1 the holding grasps ranked by the room they leave the other hand."""
     s = ctx.setting
-    add = pick_ups(s, ctx.adder, ctx.step.part, np.flatnonzero(cand.add))
+    add = pick_ups(s, ctx.adder, ctx.step.part, np.flatnonzero(cand.add), rng)
     hold_idx = rng.permutation(np.flatnonzero(cand.hold))  # seeded: backtracking sees varied grasps
     none = np.zeros((len(hold_idx), s.robot.dof))
     hold = PickUps(hold_idx, none, none)
     tiers = None
     if ctx.first:
-        hold = pick_ups(s, ctx.holding_arm, ctx.base, hold_idx)
+        hold = pick_ups(s, ctx.holding_arm, ctx.base, hold_idx, rng)
         if s.held_steps > s.first_held and len(hold.idx):
-            ranked = rank_holds(s, ctx.holding_arm, hold.idx, rng, ik)
+            ranked = rank_holds(s, ctx.holding_arm, hold.idx, rng)
             if ranked.blocked is not None:
                 reason = (
                     f"no grasp of {ranked.blocked} that works in the assembly can be taken where it starts"
@@ -154,6 +150,7 @@ def screen_poses(
     hold_idx: np.ndarray,
     add_idx: np.ndarray,
     ik: IkCache,
+    rng: np.random.Generator,
 ) -> np.ndarray:
     """The IK of assembly ``poses``, batched over all of them, each stage only where the one
     before it succeeded: the holding grasps ``hold_idx`` (screening precision); where one
@@ -172,6 +169,7 @@ def screen_poses(
         G1,
         hold_idx,
         lambda k, g: T_asm[poses[k]] @ G1.T_part_tcp[g],
+        rng,
         config=s.config.screen_ik,
     )
     held = [ik.result(arm, key, hold_idx) for key in hold_keys]
@@ -199,6 +197,7 @@ def screen_poses(
             G2,
             idx,
             lambda k, g, T_part=T_part: T_part[k] @ G2.T_part_tcp[g],
+            rng,
             config=config,
             seed=(lambda k, g, before=before: ik.q(adder, before[k], g)) if after else None,
         )

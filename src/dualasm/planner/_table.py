@@ -201,7 +201,7 @@ def _step_on_table(
         return fail(
             f"no grasp of {part} clear of the table and the parts at its start and on its seat", counts
         )
-    picks = pick_ups(setting, adder, part, rng.permutation(np.flatnonzero(ok)))
+    picks = pick_ups(setting, adder, part, rng.permutation(np.flatnonzero(ok)), rng)
     if not len(picks.idx):
         return fail(f"no grasp of {part} it can reach where it rests", counts)
     Ts = grasps.T_part_tcp[picks.idx]

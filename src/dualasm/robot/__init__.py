@@ -11,7 +11,6 @@ from ._config import TableConfig as TableConfig
 from ._config import builtin_robots as builtin_robots
 from ._ik import IkConfig as IkConfig
 from ._ik import IkResult as IkResult
-from ._ik import ik_streams as ik_streams
 from ._ik import solve_ik as solve_ik
 from ._kinematics import KinematicTree as KinematicTree
 from ._robot import Robot as Robot

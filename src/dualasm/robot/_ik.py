@@ -3,7 +3,6 @@ damping) within joint limits, random restarts, all targets solved in one compile
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
 
 import numba
@@ -77,17 +76,13 @@ def solve_ik(
     side: str,
     T_world_tcp: Array,
     *,
-    rng: np.random.Generator | None = None,
+    rng: np.random.Generator,
     seed: Array | None = None,
     config: IkConfig = IkConfig(),
     chain: ArmChain | None = None,
-    streams: np.ndarray | None = None,
 ) -> IkResult:
     """Solve ``T_world_tcp (n, 4, 4)`` for one arm. ``seed`` is a planned configuration ``(dof,)``
-    or one per target ``(n, dof)`` (default: home); joints other than the arm's keep its values.
-    The random restarts are drawn from ``rng``, or, given ``streams`` ``(n,) uint64`` (see
-    :func:`ik_streams`), each target's from its own stream: a target solved with the same seed
-    and stream comes out the same whatever else the batch holds."""
+    or one per target ``(n, dof)`` (default: home); joints other than the arm's keep its values."""
     T = np.asarray(T_world_tcp, dtype=float)
     if T.shape == (4, 4):
         T = T[None]
@@ -107,16 +102,7 @@ def solve_ik(
     if np.any(lo > hi):
         raise DualasmError(f"ik: limit_margin {config.limit_margin} leaves no range for some joint")
     qa0 = np.ascontiguousarray(np.clip(seeds[:, chain.columns], lo, hi))  # one layout: one compilation
-    if streams is not None:
-        if np.shape(streams) != (n,):
-            raise DualasmError(f"solve_ik: streams of shape {np.shape(streams)}; expected ({n},)")
-        restarts = lo + (hi - lo) * _uniforms(
-            np.asarray(streams, dtype=np.uint64), config.restarts, chain.dof
-        )
-    elif rng is not None:
-        restarts = rng.uniform(lo, hi, size=(n, config.restarts, chain.dof))
-    else:
-        raise DualasmError("solve_ik: give the restarts' rng or their streams")
+    restarts = rng.uniform(lo, hi, size=(n, config.restarts, chain.dof))
     qa = np.empty((n, chain.dof))
     attempts = np.zeros(n, dtype=np.int64)
     arm = (chain.origin, chain.axis, chain.kind, chain.full_col, chain.var, chain.T_flange_tcp, lo, hi)
@@ -140,30 +126,6 @@ def solve_ik(
     rot_err = rotation_angle(reached[:, :3, :3], T[:, :3, :3])
     success = (pos_err <= config.pos_tol) & (rot_err <= config.rot_tol)
     return IkResult(success, q, pos_err, rot_err, attempts)
-
-
-def ik_streams(seed: int, key: object, ids: np.ndarray) -> np.ndarray:
-    """``(n,) uint64``: the restart streams of targets ``ids`` (grasp indices, say) under ``key``
-    (a tuple of names and numbers) in a search seeded ``seed``."""
-    digest = hashlib.sha256(repr((int(seed), key)).encode()).digest()
-    base = np.uint64(int.from_bytes(digest[:8], "little"))
-    return _mix(base + np.asarray(ids, dtype=np.uint64))
-
-
-def _mix(x: np.ndarray) -> np.ndarray:
-    """splitmix64's finaliser, element by element (uint64 arithmetic wraps)."""
-    x = np.asarray(x, dtype=np.uint64)
-    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    return x ^ (x >> np.uint64(31))
-
-
-def _uniforms(streams: np.ndarray, restarts: int, dof: int) -> Array:
-    """``(n, restarts, dof)`` in [0, 1): a counter per stream, mixed."""
-    counter = np.arange(restarts * dof, dtype=np.uint64).reshape(restarts, dof)
-    golden = np.uint64(0x9E3779B97F4A7C15)
-    x = _mix(streams[:, None, None] * golden + counter[None])
-    return (x >> np.uint64(11)).astype(np.float64) * 2.0**-53
 
 
 @numba.njit(cache=True)
