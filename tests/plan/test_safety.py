@@ -245,7 +245,7 @@ def test_seed_must_not_be_negative(tmp_path, capsys):
     assert "--seed -1: expected an integer >= 0" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("delay_s", [0.3, 0.8, 1.4])
+@pytest.mark.parametrize("delay_s", [0.3, 0.6, 0.9])  # a warm `plan rings` is done in about 1.4 s
 def test_a_real_ctrl_c_while_libraries_load_is_one_line_and_exit_130(tmp_path, delay_s):
     """SIGINT to `dualasm plan` while it imports its libraries (some of which swallow a
     KeyboardInterrupt as they import): one line, exit 130, no bundle, whenever it comes."""

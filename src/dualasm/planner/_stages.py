@@ -58,6 +58,7 @@ def grasp_candidates(
     add = s.free_at_start(ctx.step.part) & s.free_in_assembly(ctx.step.part, [*ctx.placed, ctx.step.part])
     add[sorted(exclude_add)] = False
     if not ctx.first:  # the other hand must clear the holding hand where it sets its part
+        assert hold_grasp is not None
         add &= s.clear_of_hold(ctx.adder, ctx.step.part, hold_grasp)
     if not hold.any() or not add.any():
         blocked = ctx.base if not hold.any() else ctx.step.part
