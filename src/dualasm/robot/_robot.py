@@ -127,8 +127,8 @@ class Robot:
 
     @functools.cached_property
     def arm_links(self) -> dict[str, frozenset[int]]:
-        """Per arm, the links whose pose its joints move (its links, its hand and jaws): the
-        links that do not depend on the other arm's joints."""
+        """Per arm, the links whose pose its joints move (its links, its hand and jaws); the
+        other links' poses do not depend on them."""
         tree, out = self.tree, {}
         for side in ARMS:
             driven = set(self.to_full[self.arm_columns[side]].tolist())
